@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(roboplace VERSION 0.1.0 LANGUAGES CXX)
+
+# Release with -O2 -DNDEBUG unless told otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Release flags" FORCE)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(ROBOPLACE_BUILD_TESTS "Build the test suite" ON)
+option(ROBOPLACE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(ROBOPLACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(ROBOPLACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies: Debian packages only. Eigen (NO_MODULE) and FCL before CGAL.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(assimp REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
+
+set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+
+add_subdirectory(core)
+add_subdirectory(planner)
+add_subdirectory(report)
+add_subdirectory(app)
+
+if(ROBOPLACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROBOPLACE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# Installable package: find_package(roboplace) from other C++ code.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS roboplace_core roboplace_planner roboplace_report EXPORT roboplaceTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY core/include/ planner/include/ report/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS roboplace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT roboplaceTargets NAMESPACE roboplace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)
+configure_package_config_file(cmake/roboplaceConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/roboplaceConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/roboplaceConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/roboplaceConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/roboplaceConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)

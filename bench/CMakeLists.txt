@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+file(GLOB ROBOPLACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(roboplace_bench ${ROBOPLACE_BENCH_SOURCES})
+target_include_directories(roboplace_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
+target_link_libraries(roboplace_bench PRIVATE roboplace_app benchmark::benchmark_main)
+target_compile_definitions(roboplace_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,50 @@
+#include "roboplace/core/kinematics.h"
+
+namespace roboplace {
+
+void ForwardKinematics(const Robot& robot, const JointVector& q, KinematicState* state) {
+  state->q = q;
+  state->X_BL[0].setIdentity();
+  for (int k = 0; k < kNumJoints; ++k) {
+    const ChainJoint& joint = robot.joint(k);
+    // Joint frame J_k = L_{k-1} * X_PJ, then the rotation about its axis.
+    const Isometry3& X_BP = state->X_BL[k];
+    const Matrix3 R_BJ = X_BP.linear() * joint.X_PJ.linear();
+    const Vector3 p_BJ = X_BP.translation() + X_BP.linear() * joint.X_PJ.translation();
+    state->p_BJ[k] = p_BJ;
+    state->w_BJ[k] = R_BJ * joint.axis;
+    Isometry3& X_BL = state->X_BL[k + 1];
+    X_BL.linear() = R_BJ * AxisAngleRotation(joint.axis, q[k]);
+    X_BL.translation() = p_BJ;
+    X_BL.makeAffine();
+  }
+  state->X_BF = state->X_BL[kNumJoints] * robot.X_L6F();
+  state->X_BT = state->X_BF * robot.tool().X_FT;
+}
+
+Isometry3 TcpPose(const Robot& robot, const JointVector& q) {
+  KinematicState state;
+  ForwardKinematics(robot, q, &state);
+  return state.X_BT;
+}
+
+Jacobian TcpJacobian(const KinematicState& state) {
+  Jacobian J;
+  const Vector3 p_BT = state.X_BT.translation();
+  for (int k = 0; k < kNumJoints; ++k) {
+    const Vector3& w = state.w_BJ[k];
+    J.block<3, 1>(0, k) = w.cross(p_BT - state.p_BJ[k]);
+    J.block<3, 1>(3, k) = w;
+  }
+  return J;
+}
+
+void LinkPoses(const Robot& robot, const KinematicState& state, std::vector<Isometry3>* X_BL) {
+  const auto& links = robot.links();
+  X_BL->resize(links.size());
+  for (size_t i = 0; i < links.size(); ++i) {
+    (*X_BL)[i] = state.X_BL[links[i].frame] * links[i].X_AL;
+  }
+}
+
+}  // namespace roboplace

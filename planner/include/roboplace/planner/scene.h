@@ -1,0 +1,134 @@
+// A planning scene: the robots, the patient frame, the stereotactic trajectories, the weights of
+// the objective, the floor bounds, the environment for collision checks and the options.
+//
+// Read from YAML by LoadScene (format in docs/scene-format.md). Lengths in metres and angles in
+// radians once loaded; the file takes degrees in `*_deg` keys. The loaded scene owns its robots
+// (URDF + tool), shared immutably so that copies of a scene (REPL undo, sweeps) are cheap.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "roboplace/core/geometry.h"
+#include "roboplace/core/ik.h"
+#include "roboplace/core/pose.h"
+#include "roboplace/core/robot.h"
+
+namespace roboplace::planner {
+
+using Vector2 = Eigen::Vector2d;
+
+enum class RobotRole {
+  kGuide,   ///< Holds its tool at each trajectory's entry point.
+  kInsert,  ///< Moves its tool linearly from entry to target.
+};
+const char* ToString(RobotRole role);
+
+/// Which IK branch a robot uses: chosen per trajectory by the cost (automatic), or one fixed.
+struct PostureChoice {
+  bool automatic = true;
+  IkBranch branch;  ///< Used when !automatic.
+};
+
+struct SceneRobot {
+  std::string name;
+  std::string urdf_path;  ///< Absolute, resolved against the scene file.
+  std::string tool_path;  ///< Absolute; "" = no tool.
+  RobotRole role = RobotRole::kGuide;
+  double base_z = 0.0;    ///< m, fixed height of the base in W.
+  double base_yaw = 0.0;  ///< rad, fixed yaw of the base about W's z.
+  std::optional<Vector2> start;  ///< Initial guess of the base x, y in W (m).
+  PostureChoice posture;
+  std::shared_ptr<const Robot> robot;  ///< Loaded URDF with its tool and IK model.
+  double characteristic_length = 0.0;  ///< L of robot + tool, m (computed at load, cached).
+};
+
+/// A straight stereotactic trajectory in the patient frame P.
+struct Trajectory {
+  std::string name;
+  Vector3 p_PE = Vector3::Zero();  ///< Entry point in P, m.
+  Vector3 p_PG = Vector3::Zero();  ///< Target point in P, m.
+};
+
+/// Weights of Q = k1 sum(c) + k2 sum(phi) + k3 e (+ k4 clearance term, our addition).
+struct Weights {
+  double k1 = 0.1;
+  double k2 = 0.6;
+  double k3 = 0.3;
+  double k_clearance = 0.0;       ///< Weight of the optional clearance penalty (0 = off).
+  double clearance_margin = 0.02;  ///< m; clearances below this are penalised when k_clearance > 0.
+};
+
+struct Bounds {
+  double x_min = -1.5, x_max = 1.5;  ///< m, floor region allowed for the bases.
+  double y_min = -1.5, y_max = 1.5;
+};
+
+enum class SolverKind { kAuto, kNelderMead, kCeres };
+const char* ToString(SolverKind kind);
+enum class RollMode { kPerRobot, kPerTrajectory };
+const char* ToString(RollMode mode);
+
+struct PlanOptions {
+  SolverKind solver = SolverKind::kAuto;
+  int starts = 8;          ///< Multi-start count for kAuto.
+  unsigned seed = 1;       ///< Seed of every random choice: same seed, same plan.
+  RollMode roll = RollMode::kPerRobot;
+  int threads = 1;         ///< Worker threads for the starts (results do not depend on it).
+  int insertion_samples = 0;  ///< Extra poses between entry and target in the criteria.
+  int max_evaluations = 4000;  ///< Per local search.
+};
+
+/// Thresholds of the execution check (verification.h). Scene key `verification`.
+struct VerificationOptions {
+  double step = 0.001;                 ///< m, insertion sampling step (at most).
+  double joint_margin = DegToRad(2.0);  ///< rad, required distance from every joint limit.
+  double max_joint_step = DegToRad(5.0);  ///< rad per sample, larger is a jump (wrist flip).
+  double max_condition_number = 100.0;  ///< Worst allowed normalized condition number.
+  double clearance_margin = 0.005;      ///< m, minimum allowed distance between bodies.
+  int robustness_samples = 32;          ///< Perturbed patient poses to re-check (0 = off).
+  double robustness_translation = 0.002;  ///< m, +- per axis.
+  double robustness_rotation = DegToRad(2.0);  ///< rad, +- per axis.
+};
+
+/// An obstacle in the world frame: table, head, frame, lamp...
+struct EnvironmentObject {
+  std::string name;
+  PlacedShape shape;  ///< X_LS is the pose of the shape in W.
+};
+
+struct Scene {
+  std::string name;
+  std::string source;  ///< Path of the scene file ("" when built in code).
+  std::vector<SceneRobot> robots;
+  Isometry3 X_WP = Isometry3::Identity();  ///< Patient frame in W.
+  std::vector<Trajectory> trajectories;
+  Weights weights;
+  Bounds bounds;
+  PlanOptions options;
+  VerificationOptions verification;
+  std::vector<EnvironmentObject> environment;
+  /// Pairs allowed to touch: "ROBOT/LINK", "ROBOT/tool", or an environment name.
+  std::vector<std::pair<std::string, std::string>> allowed_contacts;
+  /// SHA-256 (hex) of every input file (scene, URDFs, tools, meshes), keyed by path.
+  std::map<std::string, std::string> input_checksums;
+
+  int FindRobot(const std::string& name) const;       ///< -1 when absent.
+  int FindTrajectory(const std::string& name) const;  ///< -1 when absent.
+};
+
+/// Reads and validates a scene file; loads its robots and tools. Throws std::runtime_error with
+/// "FILE: KEY.PATH: problem, got VALUE" messages (nested causes kept).
+Scene LoadScene(const std::string& path);
+/// Same from YAML text; `source` names it in messages and anchors relative paths.
+Scene LoadSceneFromString(const std::string& yaml, const std::string& source);
+/// Checks cross-field consistency (names unique, k not all zero, entry != target, ...); throws.
+void ValidateScene(const Scene& scene);
+/// Writes the scene back to YAML (for the REPL's save), paths relative to `path`'s folder.
+std::string SceneToYaml(const Scene& scene, const std::string& path);
+
+}  // namespace roboplace::planner

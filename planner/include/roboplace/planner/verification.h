@@ -1,0 +1,58 @@
+// Proof that a plan executes: every trajectory simulated with full-link clearance from FCL.
+//
+// The guide robot holds at the entry; the insertion robot is sampled at most every
+// VerificationOptions::step from entry to target on one continuous IK branch. At every sample
+// the check requires an IK solution, joints inside limits by a margin, no joint jump, the
+// condition number under a threshold and clearance above a margin for robot-robot,
+// robot-environment and self pairs (allowed contacts and adjacent links excepted).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "roboplace/planner/placement.h"
+#include "roboplace/planner/scene.h"
+
+namespace roboplace::planner {
+
+/// Smallest distance found between two bodies, with their names ("guide/link_3", "table").
+struct ClearanceRecord {
+  double distance = 0.0;  ///< m; negative or 0 when in contact.
+  std::string body_a;
+  std::string body_b;
+  double s = 0.0;  ///< Where along the insertion, 0 = entry, 1 = target.
+};
+
+struct TrajectoryCheck {
+  std::string name;
+  bool ok = false;
+  std::string failure;     ///< "" when ok; otherwise what failed first, e.g. "collision".
+  std::string detail;      ///< Human-readable: which links, which joint, which value.
+  double failure_s = 0.0;  ///< Where along the insertion the first failure happened (0..1).
+  ClearanceRecord min_clearance;
+  std::vector<JointVector> min_clearance_q;  ///< Configurations of every robot at that sample.
+  double j5_distance = 0.0;         ///< m, min over samples and robot pairs.
+  double worst_condition_number = 0.0;
+  double min_joint_margin = 0.0;    ///< rad, smallest distance to a joint limit.
+  std::vector<std::pair<double, double>> clearance_profile;  ///< (s, clearance m) per sample.
+};
+
+struct RobustnessResult {
+  int samples = 0;
+  double executable_fraction = 0.0;  ///< Perturbed patient poses whose every trajectory passes.
+  double worst_min_clearance = 0.0;  ///< m, over all samples.
+  double translation = 0.0;          ///< m, the +- range used.
+  double rotation = 0.0;             ///< rad, the +- range used.
+  std::string worst_failure;         ///< "" when all pass.
+};
+
+struct VerificationResult {
+  std::vector<TrajectoryCheck> trajectories;
+  double execution_rate = 0.0;  ///< Passing trajectories / all.
+  ClearanceRecord min_clearance;
+  std::optional<RobustnessResult> robustness;
+  bool all_pass() const { return execution_rate >= 1.0; }
+};
+
+}  // namespace roboplace::planner
