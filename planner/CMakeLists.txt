@@ -1,13 +1,13 @@
 # roboplace::planner: scenes, the cost Q, optimizers, workspace hulls, clearance, verification.
 # CGAL (slow to compile, needs -frounding-math) lives in its own privately linked target.
 file(GLOB ROBOPLACE_PLANNER_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cgal/*.cc)
-add_library(roboplace_planner_cgal STATIC ${ROBOPLACE_PLANNER_CGAL_SOURCES})
+add_library(roboplace_planner_cgal STATIC ${ROBOPLACE_PLANNER_CGAL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/empty.cc)
 target_include_directories(roboplace_planner_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(roboplace_planner_cgal PUBLIC roboplace::core PRIVATE CGAL::CGAL)
 target_compile_options(roboplace_planner_cgal PRIVATE -frounding-math ${ROBOPLACE_WARNINGS})
 
 file(GLOB ROBOPLACE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-add_library(roboplace_planner ${ROBOPLACE_PLANNER_SOURCES})
+add_library(roboplace_planner ${ROBOPLACE_PLANNER_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/empty.cc)
 add_library(roboplace::planner ALIAS roboplace_planner)
 set_target_properties(roboplace_planner PROPERTIES EXPORT_NAME planner)
 target_include_directories(roboplace_planner PUBLIC

@@ -1,0 +1,67 @@
+#include "cli.h"
+
+#include <exception>
+#include <iostream>
+
+namespace roboplace::app {
+
+void PrintErrorChain(std::ostream& err, const std::exception& e) {
+  err << "roboplace: error: " << e.what() << "\n";
+  const std::exception* current = &e;
+  for (;;) {
+    try {
+      std::rethrow_if_nested(*current);
+      break;
+    } catch (const std::exception& cause) {
+      err << "  caused by: " << cause.what() << "\n";
+      // The nested exception object lives as long as this handler; walk it recursively.
+      PrintErrorChain(err, cause);
+      return;
+    } catch (...) {
+      err << "  caused by: unknown error\n";
+      break;
+    }
+  }
+}
+
+int RunCli(int argc, const char* const* argv, const Io& io) {
+  CLI::App app{"roboplace: plans where to place collaborating robot arms around a patient",
+               "roboplace"};
+  app.set_version_flag("--version", std::string("roboplace ") + ROBOPLACE_VERSION);
+  app.require_subcommand(0, 1);
+  CommandRunner runner;
+  SetupCommands(app, &runner);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    *io.out << app.help();
+    return kExitOk;
+  } catch (const CLI::CallForAllHelp& e) {
+    *io.out << app.help("", CLI::AppFormatMode::All);
+    return kExitOk;
+  } catch (const CLI::CallForVersion& e) {
+    *io.out << e.what() << "\n";
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    // Subcommand help is raised from the subcommand; CLI11 formats it through exit().
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
+      app.exit(e, *io.out, *io.err);
+      return kExitOk;
+    }
+    *io.err << "roboplace: " << e.what() << "\n";
+    *io.err << "Run with --help for more information.\n";
+    return kExitBadInput;
+  }
+  if (!runner) {
+    *io.out << app.help();
+    return kExitOk;
+  }
+  try {
+    return runner(io);
+  } catch (const std::exception& e) {
+    PrintErrorChain(*io.err, e);
+    return kExitBadInput;
+  }
+}
+
+}  // namespace roboplace::app

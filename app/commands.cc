@@ -1,0 +1,9 @@
+#include "cli.h"
+
+namespace roboplace::app {
+
+void SetupCommands(CLI::App& app, CommandRunner* runner) {
+  SetupRobotCommand(app, runner);
+}
+
+}  // namespace roboplace::app

@@ -1,0 +1,85 @@
+// The normalized condition number (paper eqs. 1-2) and the characteristic length.
+#include "roboplace/core/conditioning.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <random>
+
+#include "roboplace/core/kinematics.h"
+#include "roboplace/core/urdf_loader.h"
+#include "test_support.h"
+
+namespace roboplace {
+namespace {
+
+TEST(ConditionNumber, IsTheRatioOfExtremeSingularValuesOfADiagonalJacobian) {
+  Jacobian J = Jacobian::Zero();
+  J.diagonal() << 2.0, 1.0, 0.5, 4.0, 1.0, 1.0;
+  EXPECT_NEAR(ConditionNumber(J), 8.0, 1e-12);
+  EXPECT_NEAR(InverseConditionNumber(J), 0.125, 1e-12);
+}
+
+TEST(NormalizedJacobian, DividesOnlyTheLinearRowsByTheLength) {
+  // Linear rows 0.3 I, angular rows I: normalization by L = 0.3 makes it isotropic (c = 1).
+  Jacobian J = Jacobian::Identity();
+  J.topLeftCorner<3, 3>() *= 0.3;
+  EXPECT_NEAR(ConditionNumber(J), 1.0 / 0.3, 1e-12);
+  const Jacobian J_N = NormalizedJacobian(J, 0.3);
+  EXPECT_NEAR(ConditionNumber(J_N), 1.0, 1e-12);
+  EXPECT_NEAR(J_N(0, 0), 1.0, 1e-15);
+  EXPECT_NEAR(J_N(3, 3), 1.0, 1e-15);
+}
+
+TEST(ConditionNumber, AgreesWithAnSvdOnRandomMatrices) {
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int i = 0; i < 1000; ++i) {
+    Jacobian J;
+    for (int k = 0; k < 36; ++k) J.data()[k] = n(rng);
+    const Eigen::JacobiSVD<Jacobian> svd(J);
+    const double expected = svd.singularValues()(0) / svd.singularValues()(5);
+    EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, 1e-8);
+    EXPECT_NEAR(InverseConditionNumber(J) * expected, 1.0, 1e-8);
+  }
+}
+
+TEST(ConditionNumber, IsInfiniteAndItsInverseZeroForASingularJacobian) {
+  Jacobian J = Jacobian::Identity();
+  J.col(4) = J.col(3);
+  EXPECT_TRUE(std::isinf(ConditionNumber(J)));
+  EXPECT_EQ(InverseConditionNumber(J), 0.0);
+  EXPECT_EQ(InverseConditionNumber(Jacobian::Zero()), 0.0);
+}
+
+TEST(CharacteristicLength, NoRandomPostureOrLengthConditionsTheKr6Better) {
+  const Robot robot =
+      LoadRobotFromUrdf(testing::DataPath("robots/kuka_kr6r900sixx.urdf"), {.kinematics_only = true});
+  const CharacteristicLength L = ComputeCharacteristicLength(robot);
+  EXPECT_GT(L.length, 0.05);
+  EXPECT_LT(L.length, 1.5);
+  EXPECT_GE(L.condition_number, 1.0);
+  EXPECT_TRUE(robot.WithinLimits(L.q));
+  KinematicState state;
+  ForwardKinematics(robot, L.q, &state);
+  EXPECT_NEAR(ConditionNumber(NormalizedJacobian(TcpJacobian(state), L.length)), L.condition_number,
+              1e-9);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> length(0.05, 2.0);
+  for (int i = 0; i < 3000; ++i) {
+    ForwardKinematics(robot, testing::RandomJoints(robot, rng), &state);
+    const double c = ConditionNumber(NormalizedJacobian(TcpJacobian(state), length(rng)));
+    EXPECT_GE(c, L.condition_number - 1e-6);
+  }
+}
+
+TEST(CharacteristicLength, IsDeterministic) {
+  const Robot robot = LoadRobotFromUrdf(testing::DataPath("robots/ur5.urdf"), {.kinematics_only = true});
+  const CharacteristicLength a = ComputeCharacteristicLength(robot);
+  const CharacteristicLength b = ComputeCharacteristicLength(robot);
+  EXPECT_EQ(a.length, b.length);
+  EXPECT_EQ(a.q, b.q);
+}
+
+}  // namespace
+}  // namespace roboplace
