@@ -30,21 +30,19 @@ double PoseJointLimitAvoidance(const JointVector& k) {
 
 void JointLimitAccumulator::Add(double k) {
   ++count_;
-  sum_ += k;
-  sum_squares_ += k * k;
+  const double delta = k - mean_;
+  mean_ += delta / count_;
+  m2_ += delta * (k - mean_);
 }
 
 void JointLimitAccumulator::Add(const JointVector& k) {
   for (int i = 0; i < kNumJoints; ++i) Add(k[i]);
 }
 
-double JointLimitAccumulator::mean() const { return count_ == 0 ? 0.0 : sum_ / count_; }
+double JointLimitAccumulator::mean() const { return mean_; }
 
 double JointLimitAccumulator::std_dev() const {
-  if (count_ == 0) return 0.0;
-  const double m = sum_ / count_;
-  // k lies in [0, ~1], so the one-pass variance loses nothing that matters; clamp rounding.
-  return std::sqrt(std::max(0.0, sum_squares_ / count_ - m * m));
+  return count_ == 0 ? 0.0 : std::sqrt(std::max(0.0, m2_ / count_));
 }
 
 double SeparationCriterion(const Vector3& p_a, const Vector3& p_b) {

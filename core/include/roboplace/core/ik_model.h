@@ -3,7 +3,8 @@
 // The loader detects the arm's geometry and fills one of these; ik.h solves with it. Solver
 // angles relate to URDF joint angles by theta_k = sign_k * q_k + offset_k, and the solver works
 // between its canonical base frame C and its canonical flange frame E, placed in the robot's
-// frames by X_BC and X_FE. The model is verified against forward kinematics on random
+// frames by X_BC and X_FE. Note the sign of the offsets: opw_kinematics and DESIGN.md write
+// theta = sign * q - offset, so their KR6 offset (0, -90 deg, 0, ...) is our (0, +90 deg, 0, ...). The model is verified against forward kinematics on random
 // configurations before use; `verification_error` is the worst pose error found (metres or
 // radians).
 #pragma once
@@ -42,7 +43,14 @@ struct IkModel {
   std::array<double, 6> signs{1, 1, 1, 1, 1, 1};  ///< +-1
   Isometry3 X_BC = Isometry3::Identity();         ///< Solver base frame in the robot base.
   Isometry3 X_FE = Isometry3::Identity();         ///< Solver flange frame in the tip link.
+  /// Worst pose error (m or rad) of the final solutions over the verification configurations.
   double verification_error = 0.0;
+  /// Worst pose error of the raw closed form before polishing (the URDF's deviation from the
+  /// ideal geometry, e.g. 2e-10 for rpy values written as 1.570796327).
+  double model_error = 0.0;
+  /// Newton steps on the true chain applied to each closed-form solution; 0 when the raw closed
+  /// form is exact to round-off (model_error <= 1e-12), else 2.
+  int refine_iterations = 0;
   std::string note;  ///< Why this kind was chosen (e.g. "axes 4-6 do not intersect").
 };
 

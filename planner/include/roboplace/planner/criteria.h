@@ -34,13 +34,13 @@ JointVector JointLimitCoefficients(const JointVector& q, const JointVector& mid,
 /// mean + population std of the six coefficients of one pose (phi of that pose alone).
 double PoseJointLimitAvoidance(const JointVector& k);
 
-/// Running mean + population standard deviation over many coefficients (eq. 3), order
-/// independent up to rounding; deterministic for a fixed order.
+/// Running mean + population standard deviation over many coefficients (eq. 3), by Welford's
+/// stable one-pass update; order independent up to rounding, deterministic for a fixed order.
 class JointLimitAccumulator {
  public:
   void Add(double k);
   void Add(const JointVector& k);
-  void Clear() { count_ = 0, sum_ = 0.0, sum_squares_ = 0.0; }
+  void Clear() { count_ = 0, mean_ = 0.0, m2_ = 0.0; }
   int count() const { return count_; }
   double mean() const;
   /// Population standard deviation (divides by the count, not count - 1).
@@ -50,8 +50,8 @@ class JointLimitAccumulator {
 
  private:
   int count_ = 0;
-  double sum_ = 0.0;
-  double sum_squares_ = 0.0;
+  double mean_ = 0.0;
+  double m2_ = 0.0;  ///< Sum of squared deviations from the running mean.
 };
 
 /// e = 1 / |p_a - p_b| of two joint-5 origins (same frame), 1/m; +inf when they coincide.

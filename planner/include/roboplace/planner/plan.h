@@ -74,4 +74,9 @@ nlohmann::json PlanToJson(const Scene& scene, const PlanResult& plan);
 /// std::runtime_error naming `source`, the key and the value on bad input.
 PlanResult PlanFromJson(const Scene& scene, const nlohmann::json& json, const std::string& source);
 
+/// The "verification" object of the plan JSON (docs/plan-format.md); angles in *_deg keys.
+nlohmann::json VerificationToJson(const VerificationResult& verification);
+/// Inverse of VerificationToJson; throws std::runtime_error naming `source` and the key.
+VerificationResult VerificationFromJson(const nlohmann::json& json, const std::string& source);
+
 }  // namespace roboplace::planner

@@ -34,6 +34,11 @@ struct PostureChoice {
   IkBranch branch;  ///< Used when !automatic.
 };
 
+struct Bounds {
+  double x_min = -1.5, x_max = 1.5;  ///< m, floor region allowed for the bases.
+  double y_min = -1.5, y_max = 1.5;
+};
+
 struct SceneRobot {
   std::string name;
   std::string urdf_path;  ///< Absolute, resolved against the scene file.
@@ -43,6 +48,9 @@ struct SceneRobot {
   double base_yaw = 0.0;  ///< rad, fixed yaw of the base about W's z.
   std::optional<Vector2> start;  ///< Initial guess of the base x, y in W (m).
   PostureChoice posture;
+  /// Floor region allowed for this robot's base (scene key robots[i].bounds); when absent the
+  /// scene's `bounds` apply. Our addition: keeps each cart on its side of the table.
+  std::optional<Bounds> bounds;
   std::shared_ptr<const Robot> robot;  ///< Loaded URDF with its tool and IK model.
   double characteristic_length = 0.0;  ///< L of robot + tool, m (computed at load, cached).
 };
@@ -61,11 +69,6 @@ struct Weights {
   double k3 = 0.3;
   double k_clearance = 0.0;       ///< Weight of the optional clearance penalty (0 = off).
   double clearance_margin = 0.02;  ///< m; clearances below this are penalised when k_clearance > 0.
-};
-
-struct Bounds {
-  double x_min = -1.5, x_max = 1.5;  ///< m, floor region allowed for the bases.
-  double y_min = -1.5, y_max = 1.5;
 };
 
 enum class SolverKind { kAuto, kNelderMead, kCeres };
@@ -99,6 +102,8 @@ struct VerificationOptions {
 struct EnvironmentObject {
   std::string name;
   PlacedShape shape;  ///< X_LS is the pose of the shape in W.
+  std::string mesh_file;                 ///< kMesh: absolute path of the file ("" otherwise).
+  Vector3 mesh_scale = Vector3::Ones();  ///< kMesh: scale applied at load.
 };
 
 struct Scene {
@@ -119,6 +124,10 @@ struct Scene {
 
   int FindRobot(const std::string& name) const;       ///< -1 when absent.
   int FindTrajectory(const std::string& name) const;  ///< -1 when absent.
+  /// Floor region of robot r's base: its own bounds when given, else the scene's.
+  const Bounds& RobotBounds(int r) const {
+    return robots[r].bounds ? *robots[r].bounds : bounds;
+  }
 };
 
 /// Reads and validates a scene file; loads its robots and tools. Throws std::runtime_error with

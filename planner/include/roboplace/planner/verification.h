@@ -27,14 +27,21 @@ struct ClearanceRecord {
 struct TrajectoryCheck {
   std::string name;
   bool ok = false;
-  std::string failure;     ///< "" when ok; otherwise what failed first, e.g. "collision".
-  std::string detail;      ///< Human-readable: which links, which joint, which value.
-  double failure_s = 0.0;  ///< Where along the insertion the first failure happened (0..1).
+  std::string failure;        ///< "" when ok; otherwise what failed first, e.g. "collision".
+  std::string detail;         ///< Human-readable: which links, which joint, which value.
+  double failure_s = 0.0;     ///< Where along the insertion the first failure happened (0..1).
+  std::string failure_robot;  ///< Robot of a kinematic failure ("" for clearance failures).
+  int failure_joint = -1;     ///< 0..5 for "joint jump" and "joint limit", else -1.
+  /// The offending value: rad for joint failures (the step, or the joint position), the
+  /// condition number, or the clearance in m.
+  double failure_value = 0.0;
+  std::vector<std::string> failure_bodies;  ///< The two bodies of a collision/clearance failure.
+  int samples = 0;  ///< Insertion samples evaluated (entry and target included).
   ClearanceRecord min_clearance;
   std::vector<JointVector> min_clearance_q;  ///< Configurations of every robot at that sample.
-  double j5_distance = 0.0;         ///< m, min over samples and robot pairs.
+  double j5_distance = 0.0;                  ///< m, min over samples and robot pairs.
   double worst_condition_number = 0.0;
-  double min_joint_margin = 0.0;    ///< rad, smallest distance to a joint limit.
+  double min_joint_margin = 0.0;  ///< rad, smallest distance to a joint limit.
   std::vector<std::pair<double, double>> clearance_profile;  ///< (s, clearance m) per sample.
 };
 

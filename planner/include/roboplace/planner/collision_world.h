@@ -1,0 +1,113 @@
+// The collision world of a scene: every robot link and tool and every environment object as FCL
+// bodies, with the pairs to check and the smallest clearance between them.
+//
+// Built once per scene (the FCL geometry, mesh BVHs and the pair list are made in the
+// constructor); afterwards only poses change. Bodies are named "ROBOT/LINK" for each robot link
+// that carries collision geometry, "ROBOT/tool" for each tool with geometry, and by their own
+// name for environment objects. Body indices run robots first (in scene order, links in
+// Robot::links() order, then the tool), then the environment.
+//
+// Pairs skipped (docs/verification.md): environment-environment (they never move); within one
+// robot, links whose attachment frames are equal or consecutive along the chain (parent-child
+// links, links sharing a frame, the base-fixed links against link_1; the tool rides on the tip
+// link's frame L_6); and every pair listed in Scene::allowed_contacts. Everything else is
+// checked: robot-robot, robot-environment (the base-fixed links against the table too) and the
+// non-adjacent self pairs.
+//
+// Distances are signed: positive is the gap, negative the penetration depth of primitive pairs
+// (for meshes, the depth of the deepest contact FCL reports, or 0). A mesh body wholly inside
+// another body without touching its surface is not detected (FCL meshes are surfaces).
+//
+// A cheap broad phase runs first: each body carries a bounding sphere, pairs whose spheres are
+// farther apart than the best distance found so far are never sent to FCL, and pair distances
+// are cached until one of the two bodies moves (so a guide robot held still is queried once).
+// Queries are const but update that cache: one world per thread.
+//
+// Usage:
+//   CollisionWorld world(scene);                       // throws on a bad allowed-contact name
+//   world.SetConfiguration(0, X_WB0, q0);
+//   world.SetConfiguration(1, X_WB1, q1);
+//   ClearanceRecord c = world.MinimumClearance();      // c.distance, c.body_a, c.body_b
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "roboplace/core/kinematics.h"
+#include "roboplace/core/pose.h"
+#include "roboplace/planner/scene.h"
+#include "roboplace/planner/verification.h"
+
+namespace roboplace::planner {
+
+/// Checks that every name in scene.allowed_contacts is "ROBOT/LINK" (a link of that robot),
+/// "ROBOT/tool" or an environment object. Throws std::runtime_error naming the scene file, the
+/// entry and the bad name, with the names that would have been valid.
+void ValidateAllowedContacts(const Scene& scene);
+
+/// Counters of the work done by queries, to check and tune the broad phase.
+struct CollisionStatistics {
+  long pair_queries = 0;  ///< Body pairs considered by the queries.
+  long pruned = 0;        ///< Skipped by the bounding spheres.
+  long cache_hits = 0;    ///< Answered from the cache (neither body moved).
+  long fcl_queries = 0;   ///< Shape-pair distance calls into FCL.
+};
+
+class CollisionWorld {
+ public:
+  /// Builds every body and the checked pair list. Throws std::runtime_error on an unknown
+  /// allowed-contact name (see ValidateAllowedContacts) or a shape FCL cannot represent.
+  /// Until SetConfiguration is called, robot r stands at W's origin with q = 0.
+  explicit CollisionWorld(const Scene& scene);
+  ~CollisionWorld();
+  CollisionWorld(CollisionWorld&&) noexcept;
+  CollisionWorld& operator=(CollisionWorld&&) noexcept;
+  CollisionWorld(const CollisionWorld&) = delete;
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  int num_robots() const;
+  int num_bodies() const;
+  const std::string& body_name(int body) const;
+  /// Index of the body with this name; -1 when there is none.
+  int FindBody(const std::string& name) const;
+  /// Number of body pairs the clearance queries consider (after filtering).
+  int num_checked_pairs() const;
+  /// Whether the pair is checked (false when skipped as adjacent, allowed, or static).
+  /// Throws std::invalid_argument naming an unknown body.
+  bool IsPairChecked(const std::string& body_a, const std::string& body_b) const;
+  /// Every checked pair by name, in index order.
+  std::vector<std::pair<std::string, std::string>> CheckedPairs() const;
+
+  /// Places robot r: base pose X_WB in W, joint positions q (rad). Cheap when nothing changed.
+  void SetConfiguration(int robot, const Isometry3& X_WB, const JointVector& q);
+  /// Same with forward kinematics already computed by the caller (state.q must be its q).
+  void SetConfiguration(int robot, const Isometry3& X_WB, const KinematicState& state);
+
+  /// Smallest signed distance over the checked pairs, with the two body names (s left 0).
+  /// Distance +infinity and empty names when no pair is checked.
+  ClearanceRecord MinimumClearance() const;
+  /// Every checked pair closer than `threshold` (m), nearest first.
+  std::vector<ClearanceRecord> ClearancesBelow(double threshold) const;
+  /// Signed distance (m) between two named bodies at the current poses, whether or not the pair
+  /// is checked. Throws std::invalid_argument naming an unknown body.
+  double Distance(const std::string& body_a, const std::string& body_b) const;
+
+  const CollisionStatistics& statistics() const;
+
+ private:
+  friend double ClearancePenalty(const CollisionWorld& world, double margin);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Clearance term of the cost, for the current poses of `world`: the sum over checked pairs of
+/// (max(0, margin - d) / margin)^2. Zero when every pair is at least `margin` (m, > 0) apart,
+/// C1 in the distances, grows quadratically with the penetration; never NaN.
+double ClearancePenalty(const CollisionWorld& world, double margin);
+
+/// Same after placing every robot: X_WB[r] and q[r] for r = 0..num_robots-1.
+double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_WB,
+                        const std::vector<JointVector>& q, double margin);
+
+}  // namespace roboplace::planner

@@ -1,0 +1,121 @@
+// The objective Q of a scene as a function of the placement variables (paper eqs. 1-9).
+//
+// A CostModel is built once per scene: it precomputes the trajectories in the world frame, the
+// pose slots of every robot (guide: each entry; insert: entry, options.insertion_samples points
+// between, target), the joint mid-ranges, and each robot's reach shell for the infeasibility
+// measure. Evaluate() then does only IK, FK, Jacobian and condition number per pose, in a
+// caller-owned Workspace (one per thread; no heap allocation after the first evaluation).
+//
+// Per robot r and trajectory i the IK branch is chosen by the scene's posture: "auto" takes,
+// among the branches that are inside the joint limits at all of r's poses on i and continuous
+// along the insertion, the one with the smallest k1 * mean(c) + k2 * mean(phi_pose) (ties: lower
+// branch index); a fixed posture uses its branch only. Among the q +- 2 pi copies of a joint the
+// copy nearest mid-range is taken at the entry and the copy nearest the previous pose after it.
+//
+// Q = k1 sum_r c_r + k2 sum_r phi_r + k3 e (+ k_clearance * clearance penalty), with c_r the mean
+// condition number over r's poses, phi_r = mean + population std of k over all of r's poses, and
+// e = sum over robot pairs of the mean over trajectories of 1 / |p_J5,a - p_J5,b| (entry poses).
+// When any robot cannot execute any trajectory, Q = infeasible_offset() + 10 * (failing robot-
+// trajectory pairs) + 100 * (violation), where the violation sums, per failing pair, the least
+// over branches of how far its poses are outside the workspace (wrist-centre distance to the
+// reach shell, m) or the joint limits (rad). It is finite, never NaN, and decreases towards
+// feasibility; every feasible Q is below infeasible_offset(). The cost is a pure function of x.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "roboplace/planner/placement.h"
+#include "roboplace/planner/plan.h"
+#include "roboplace/planner/scene.h"
+
+namespace roboplace::planner {
+
+/// The configuration chosen for one robot at one point of one trajectory (feasible poses only).
+struct PoseSolution {
+  int robot = 0;
+  int trajectory = 0;
+  double s = 0.0;  ///< 0 = entry, 1 = target.
+  JointVector q = JointVector::Zero();
+};
+
+/// What a clearance term sees of one evaluation.
+struct ClearanceQuery {
+  const Scene* scene = nullptr;
+  const Isometry3* X_WB = nullptr;       ///< [robot], base poses in W.
+  const PoseSolution* poses = nullptr;   ///< Every chosen configuration of every robot.
+  int num_poses = 0;
+};
+
+/// Extension point for the optional clearance term of Q (k_clearance, clearance_margin): the
+/// verification code implements it with FCL. Called once per feasible evaluation, from the
+/// optimizer's worker threads, each with its own Scratch made by MakeScratch().
+class ClearanceTerm {
+ public:
+  struct Scratch {
+    virtual ~Scratch() = default;
+  };
+  virtual ~ClearanceTerm() = default;
+  virtual std::unique_ptr<Scratch> MakeScratch() const { return nullptr; }
+  /// Penalty >= 0 (finite), e.g. sum of squared margin violations in m^2; 0 when all clear.
+  virtual double Penalty(const ClearanceQuery& query, Scratch* scratch) const = 0;
+};
+
+class CostModel {
+ public:
+  /// Per-thread scratch of Evaluate(); opaque.
+  class Workspace;
+
+  /// Builds the model; `scene` must outlive it. `clearance` may be null (term off).
+  explicit CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> clearance = nullptr);
+  ~CostModel();
+  CostModel(const CostModel&) = delete;
+  CostModel& operator=(const CostModel&) = delete;
+
+  const Scene& scene() const { return *scene_; }
+  int num_variables() const { return num_variables_; }
+  int num_robots() const { return static_cast<int>(scene_->robots.size()); }
+  /// Every pose slot evaluated per call (all robots, all trajectories).
+  int num_poses() const;
+  /// Lower bound of every infeasible Q and upper bound of every feasible Q.
+  double infeasible_offset() const { return infeasible_offset_; }
+
+  std::unique_ptr<Workspace> MakeWorkspace() const;
+
+  /// Q at the variables x (size num_variables(); layout of placement.h's Pack()).
+  double Evaluate(const double* x, Workspace* workspace) const;
+  /// Q and its terms after an Evaluate() with this workspace.
+  const CostBreakdown& LastBreakdown(const Workspace& workspace) const;
+  /// Everything for reporting: the terms, every pose and every trajectory record, with the
+  /// failure reasons naming trajectory and robot. Allocates; not for the inner loop.
+  CostBreakdown Evaluate(const Placement& placement, std::vector<TrajectoryRecord>* trajectories)
+      const;
+
+  /// Wrist-centre (joint-5 origin) position in the TCP frame of robot r (constant for wrists
+  /// whose joint-5 origin lies on joint 6's axis).
+  const Vector3& p_TJ5(int r) const;
+
+ private:
+  struct RobotModel;
+  struct SlotModel;
+
+  void EvaluateInto(const double* x, Workspace* ws, bool record) const;
+  std::string DescribeFailure(const SlotModel& slot, const Workspace& ws,
+                              const std::array<bool, 8>& valid,
+                              const std::array<double, 8>& violation) const;
+
+  const Scene* scene_;
+  std::shared_ptr<const ClearanceTerm> clearance_;
+  int num_variables_ = 0;
+  double infeasible_offset_ = 1e3;
+  std::vector<RobotModel> robots_;
+  std::vector<SlotModel> slots_;  ///< Robot-trajectory pairs, robot-major.
+  std::vector<Vector3> p_WE_, p_WG_, d_W_;  ///< [trajectory] entry, target, unit axis in W.
+};
+
+/// Convenience: a model built and evaluated once (reporting, `roboplace evaluate`).
+PlanResult EvaluateScenePlacement(const Scene& scene, const Placement& placement);
+
+}  // namespace roboplace::planner

@@ -1,0 +1,78 @@
+// Planning a scene: the search for the base positions and tool rolls that minimise Q.
+//
+// Solvers (scene.options.solver):
+//   - nelder-mead: NLopt's LN_NELDERMEAD, the paper's fminsearch, from each start;
+//   - ceres: a Ceres least-squares problem whose residuals r satisfy 0.5 |r|^2 = Q (numeric
+//     central differences for the IK-dependent terms, auto-diff for a tiny roll regularisation),
+//     from each start;
+//   - auto (default): Nelder-Mead from each start, then Nelder-Mead restarted and Ceres polishing
+//     the best result; the best point found is kept.
+// Starts (scene.options.starts): the first one from the scene's `start` keys when every robot has
+// one; the others sampled inside the floor regions of workspace_hull.h (the base positions from
+// which every wrist centre a robot needs lies in its sampled reachable hull), each the best of a
+// few draws. Start k draws from its own generator seeded by (options.seed, k) and the results are
+// reduced in start order, so the plan depends on the seed only, not on options.threads.
+// Bounds (the scene's or each robot's floor region) are respected; rolls are unbounded and
+// reported wrapped to (-180, 180] degrees.
+//
+// The library never prints: progress goes to the optional callback, serialized (never called
+// concurrently), from whichever thread finished the work.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "roboplace/planner/cost.h"
+#include "roboplace/planner/plan.h"
+#include "roboplace/planner/scene.h"
+
+namespace roboplace::planner {
+
+struct PlanProgress {
+  std::string stage;        ///< "regions", "starts", "polish" or "done".
+  int starts_done = 0;      ///< Starts finished so far.
+  int starts = 0;           ///< Starts in total.
+  int evaluations = 0;      ///< Cost evaluations so far (all threads).
+  double best_Q = 0.0;      ///< Best Q so far (+inf before the first start finished).
+  bool feasible = false;    ///< Whether that best is feasible.
+};
+using ProgressCallback = std::function<void(const PlanProgress&)>;
+
+/// Where the starts come from.
+enum class StartStrategy {
+  kWorkspaceRegions,  ///< Inside the CGAL floor regions (default).
+  kUniform,           ///< Uniform in the bounds ("naive", for comparison).
+};
+
+/// What a caller can set beyond the scene's options.
+struct PlannerSettings {
+  StartStrategy start_strategy = StartStrategy::kWorkspaceRegions;
+  /// Optional clearance term of Q (used when scene.weights.k_clearance > 0).
+  std::shared_ptr<const ClearanceTerm> clearance;
+  /// When set and true, every search stops at its next evaluation; the plan then holds the best
+  /// point found so far with status infeasible and reason "cancelled".
+  const std::atomic<bool>* cancel = nullptr;
+  /// Draws per start of the workspace-region sampling; the best of them starts the search.
+  int draws_per_start = 8;
+};
+
+/// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid
+/// (ValidateScene's messages); an unreachable scene is a value (status infeasible, reason naming
+/// the trajectory and robot that fail and why).
+PlanResult Plan(const Scene& scene, const ProgressCallback& progress = {});
+PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
+                const ProgressCallback& progress = {});
+
+/// One local search from x0 with the given solver (nelder-mead or ceres), for tests and studies:
+/// returns the best x and its Q; `evaluations` receives the evaluations used.
+std::vector<double> LocalSearch(const CostModel& model, SolverKind solver,
+                                const std::vector<double>& x0, int max_evaluations, double* Q,
+                                int* evaluations);
+
+/// Gradient of 0.5 |r|^2 = Q as Ceres computes it (numeric central differences of the residual
+/// block, plus the auto-diff regularisation, which is zero at its reference point x_ref = x).
+std::vector<double> CeresGradient(const CostModel& model, const std::vector<double>& x);
+
+}  // namespace roboplace::planner

@@ -1,0 +1,621 @@
+#include "roboplace/planner/cost.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "roboplace/core/conditioning.h"
+#include "roboplace/core/ik.h"
+#include "roboplace/core/kinematics.h"
+#include "roboplace/planner/criteria.h"
+
+namespace roboplace::planner {
+namespace {
+
+constexpr int kBranches = 8;
+constexpr double kTwoPi = 2.0 * kPi;
+/// Condition numbers above this count as this: a pose that close to a singularity is as bad as
+/// one at it, and the cap keeps Q finite (+inf at an exact singularity).
+constexpr double kConditionCap = 1e3;
+/// J5 distances below this count as this (1 mm), so e stays finite.
+constexpr double kMinSeparation = 1e-3;
+/// Largest joint change between consecutive poses of one insertion on one branch; more is a
+/// jump (a wrist flip through a singularity, or a 2 pi unwinding), not a continuous motion.
+constexpr double kMaxJointStep = DegToRad(60.0);
+/// Upper bound of the clearance penalty used in Q.
+constexpr double kClearanceCap = 1e3;
+/// Violation charged for a pose where the branch has no solution although the wrist centre lies
+/// inside the reach shell (a branch-specific limit of the arm's reach), in the violation's units.
+constexpr double kMissingBranchViolation = 0.1;
+/// Q of infeasible variables: offset + kPerFailure * failing pairs + kPerViolation * violation.
+constexpr double kPerFailure = 10.0;
+constexpr double kPerViolation = 100.0;
+
+// Picks the copy q + 2 pi n of one joint inside [lo, hi] nearest `reference`; returns the
+// distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
+double SelectTurn(double q, double lo, double hi, double reference, double* out) {
+  const double n0 = std::round((reference - q) / kTwoPi);
+  double best = 0.0, best_gap = std::numeric_limits<double>::infinity();
+  double best_outside = 0.0, best_excess = std::numeric_limits<double>::infinity();
+  for (int dn = -2; dn <= 2; ++dn) {
+    const double v = q + (n0 + dn) * kTwoPi;
+    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    if (excess <= 1e-9) {
+      const double gap = std::abs(v - reference);
+      if (gap < best_gap) best_gap = gap, best = v;
+    } else if (excess < best_excess) {
+      best_excess = excess, best_outside = v;
+    }
+  }
+  if (best_gap < std::numeric_limits<double>::infinity()) {
+    *out = best;
+    return 0.0;
+  }
+  *out = best_outside;
+  return best_excess;
+}
+
+}  // namespace
+
+struct CostModel::RobotModel {
+  const Robot* robot = nullptr;
+  double L = 1.0;
+  Matrix3 R_BW = Matrix3::Identity();
+  double z = 0.0;
+  JointVector lower, upper, mid, half_range;
+  Vector3 p_TJ5 = Vector3::Zero();
+  Vector3 shell_center = Vector3::Zero();  ///< In B.
+  double shell_min = 0.0, shell_max = 0.0;  ///< m, reach of the wrist centre from the centre.
+  bool flip_invariant = false;  ///< Wrist flip leaves c and p_J5 unchanged (spherical wrist).
+  bool automatic = true;
+  int fixed_branch = 0;
+  bool guide = true;
+};
+
+struct CostModel::SlotModel {
+  int robot = 0;
+  int trajectory = 0;
+  int roll_index = 0;   ///< Into x.
+  int first_pose = 0;   ///< Index of its first pose among all poses.
+  std::vector<double> s;  ///< Points along the trajectory, 0 = entry, 1 = target.
+};
+
+// Scratch of one thread. Sized at construction; Evaluate never allocates (IkResult vectors keep
+// their capacity after the first call).
+class CostModel::Workspace {
+ public:
+  std::vector<IkResult> ik;                  ///< [point of the current slot]
+  std::vector<Isometry3> X_BT;               ///< [point]
+  std::vector<std::array<JointVector, kBranches>> q;  ///< [point][branch] selected turns
+  std::vector<std::array<double, kBranches>> c;       ///< [point][branch], NaN = not computed
+  std::vector<std::array<Vector3, kBranches>> p_BJ5;  ///< [point][branch]
+  std::vector<std::array<double, kBranches>> phi;     ///< [point][branch]
+  std::vector<std::array<int, kBranches>> raw;        ///< [point][branch] solution index or -1
+  KinematicState state;
+  IkOptions ik_options;
+
+  // Per pose (all slots): the chosen solution.
+  std::vector<JointVector> pose_q;
+  std::vector<double> pose_c, pose_phi;
+  std::vector<Vector3> pose_p_WJ5;
+  std::vector<int> pose_branch;
+  std::vector<char> pose_reachable;
+  // Per slot.
+  std::vector<char> slot_ok;
+  std::vector<double> slot_violation;
+  std::vector<int> slot_branch;
+  std::vector<std::string> slot_failure;  ///< Only filled when recording.
+  std::vector<Isometry3> X_WB;
+  std::vector<PoseSolution> solutions;
+  std::unique_ptr<ClearanceTerm::Scratch> clearance_scratch;
+  CostBreakdown breakdown;
+};
+
+CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> clearance)
+    : scene_(&scene), clearance_(std::move(clearance)) {
+  num_variables_ = NumVariables(scene);
+  const int n = static_cast<int>(scene.robots.size());
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (const Trajectory& t : scene.trajectories) {
+    p_WE_.push_back(scene.X_WP * t.p_PE);
+    p_WG_.push_back(scene.X_WP * t.p_PG);
+    d_W_.push_back((p_WG_.back() - p_WE_.back()).normalized());
+  }
+
+  std::mt19937 rng(20240601u);
+  for (int r = 0; r < n; ++r) {
+    const SceneRobot& sr = scene.robots[r];
+    RobotModel m;
+    m.robot = sr.robot.get();
+    m.L = sr.characteristic_length;
+    m.R_BW = AxisAngleRotation(Vector3::UnitZ(), -sr.base_yaw);
+    m.z = sr.base_z;
+    m.lower = m.robot->lower_limits();
+    m.upper = m.robot->upper_limits();
+    m.mid = 0.5 * (m.lower + m.upper);
+    m.half_range = 0.5 * (m.upper - m.lower);
+    m.automatic = sr.posture.automatic;
+    m.fixed_branch = sr.posture.branch.index();
+    m.guide = sr.role == RobotRole::kGuide;
+
+    KinematicState state, flipped;
+    ForwardKinematics(*m.robot, m.mid, &state);
+    m.p_TJ5 = state.X_BT.inverse() * state.p_BJ[4];
+    // Reach shell of the wrist centre about the shoulder (joint 1's axis at joint 2's height).
+    const Vector3 w1 = state.w_BJ[0].normalized();
+    ForwardKinematics(*m.robot, JointVector::Zero(), &state);
+    m.shell_center = state.p_BJ[0] + w1 * w1.dot(state.p_BJ[1] - state.p_BJ[0]);
+    m.shell_min = std::numeric_limits<double>::infinity();
+    m.shell_max = 0.0;
+    bool flip_invariant = true;
+    for (int k = 0; k < 4000; ++k) {
+      JointVector q;
+      for (int j = 0; j < kNumJoints; ++j) {
+        q[j] = std::uniform_real_distribution<double>(m.lower[j], m.upper[j])(rng);
+      }
+      ForwardKinematics(*m.robot, q, &state);
+      const double d = (state.p_BJ[4] - m.shell_center).norm();
+      m.shell_min = std::min(m.shell_min, d);
+      m.shell_max = std::max(m.shell_max, d);
+      if (k < 16) {
+        // Flip: q4 + pi, -q5, q6 + pi reaches the same TCP pose; with a spherical wrist it leaves
+        // the joint-5 origin and the condition number unchanged.
+        JointVector qf = q;
+        qf[3] += kPi, qf[4] = -qf[4], qf[5] += kPi;
+        ForwardKinematics(*m.robot, qf, &flipped);
+        const double c_a = PoseConditionNumber(state, m.L), c_b = PoseConditionNumber(flipped, m.L);
+        flip_invariant = flip_invariant &&
+                         (state.X_BT.matrix() - flipped.X_BT.matrix()).norm() < 1e-9 &&
+                         (state.p_BJ[4] - flipped.p_BJ[4]).norm() < 1e-9 &&
+                         std::abs(c_a - c_b) <= 1e-7 * c_a;
+      }
+    }
+    m.flip_invariant = flip_invariant;
+    robots_.push_back(m);
+  }
+
+  int pose = 0;
+  const int samples = scene.options.insertion_samples;
+  for (int r = 0; r < n; ++r) {
+    for (int i = 0; i < T; ++i) {
+      SlotModel slot;
+      slot.robot = r;
+      slot.trajectory = i;
+      slot.roll_index =
+          2 * n + (scene.options.roll == RollMode::kPerRobot ? r : r * T + i);
+      slot.first_pose = pose;
+      slot.s.push_back(0.0);
+      if (!robots_[r].guide) {
+        for (int k = 1; k <= samples; ++k) slot.s.push_back(static_cast<double>(k) / (samples + 1));
+        slot.s.push_back(1.0);
+      }
+      pose += static_cast<int>(slot.s.size());
+      slots_.push_back(std::move(slot));
+    }
+  }
+
+  const double pairs = 0.5 * n * (n - 1);
+  const Weights& w = scene.weights;
+  const double feasible_max = w.k1 * n * kConditionCap + w.k2 * n * 1.5 +
+                              w.k3 * pairs / kMinSeparation +
+                              (clearance_ ? w.k_clearance * kClearanceCap : 0.0);
+  infeasible_offset_ = std::max(1e3, 2.0 * feasible_max);
+}
+
+CostModel::~CostModel() = default;
+
+int CostModel::num_poses() const {
+  int count = 0;
+  for (const SlotModel& slot : slots_) count += static_cast<int>(slot.s.size());
+  return count;
+}
+
+const Vector3& CostModel::p_TJ5(int r) const { return robots_[r].p_TJ5; }
+
+std::unique_ptr<CostModel::Workspace> CostModel::MakeWorkspace() const {
+  auto ws = std::make_unique<Workspace>();
+  size_t max_points = 1;
+  for (const SlotModel& slot : slots_) max_points = std::max(max_points, slot.s.size());
+  ws->ik.resize(max_points);
+  for (IkResult& result : ws->ik) result.solutions.reserve(16);
+  ws->X_BT.resize(max_points);
+  ws->q.resize(max_points);
+  ws->c.resize(max_points);
+  ws->p_BJ5.resize(max_points);
+  ws->phi.resize(max_points);
+  ws->raw.resize(max_points);
+  // Every branch, raw: the joint limits and 2 pi turns are applied here, which also tells how
+  // far outside the limits an infeasible pose is.
+  ws->ik_options.all_turns = false;
+  ws->ik_options.limit_tolerance = 4.0 * kPi;  // every wrapped solution passes
+  const int poses = num_poses();
+  ws->pose_q.resize(poses);
+  ws->pose_c.resize(poses);
+  ws->pose_phi.resize(poses);
+  ws->pose_p_WJ5.resize(poses);
+  ws->pose_branch.resize(poses);
+  ws->pose_reachable.resize(poses);
+  ws->slot_ok.resize(slots_.size());
+  ws->slot_violation.resize(slots_.size());
+  ws->slot_branch.resize(slots_.size());
+  ws->slot_failure.resize(slots_.size());
+  ws->X_WB.resize(robots_.size());
+  ws->solutions.resize(poses);
+  if (clearance_) ws->clearance_scratch = clearance_->MakeScratch();
+  ws->breakdown.c.resize(robots_.size());
+  ws->breakdown.phi.resize(robots_.size());
+  return ws;
+}
+
+const CostBreakdown& CostModel::LastBreakdown(const Workspace& workspace) const {
+  return workspace.breakdown;
+}
+
+double CostModel::Evaluate(const double* x, Workspace* ws) const {
+  EvaluateInto(x, ws, false);
+  return ws->breakdown.Q;
+}
+
+void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const {
+  const Scene& scene = *scene_;
+  const Weights& w = scene.weights;
+  const int n = static_cast<int>(robots_.size());
+  const bool need_c = w.k1 > 0.0 || record;
+  CostBreakdown& out = ws->breakdown;
+  for (int r = 0; r < n; ++r) {
+    ws->X_WB[r].linear() = robots_[r].R_BW.transpose();
+    ws->X_WB[r].translation() = Vector3(x[2 * r], x[2 * r + 1], robots_[r].z);
+    ws->X_WB[r].makeAffine();
+  }
+
+  int failures = 0;
+  double violation = 0.0;
+  for (size_t slot_index = 0; slot_index < slots_.size(); ++slot_index) {
+    const SlotModel& slot = slots_[slot_index];
+    const RobotModel& m = robots_[slot.robot];
+    const Robot& robot = *m.robot;
+    const int points = static_cast<int>(slot.s.size());
+    const Vector3& p_WE = p_WE_[slot.trajectory];
+    const Vector3 p_WB = ws->X_WB[slot.robot].translation();
+    const double roll = x[slot.roll_index];
+    // R_WT is the same at every point of the axis (the roll reference only depends on the axis).
+    const Isometry3 X_WT_entry = ToolPose(p_WE, d_W_[slot.trajectory], p_WB, roll);
+    const Matrix3 R_BT = m.R_BW * X_WT_entry.linear();
+    const Vector3 delta_W = p_WG_[slot.trajectory] - p_WE;
+
+    for (int j = 0; j < points; ++j) {
+      Isometry3& X_BT = ws->X_BT[j];
+      X_BT.linear() = R_BT;
+      X_BT.translation() = m.R_BW * (p_WE + slot.s[j] * delta_W - p_WB);
+      X_BT.makeAffine();
+      InverseKinematics(robot, X_BT, ws->ik_options, &ws->ik[j]);
+      ws->raw[j].fill(-1);
+      const auto& solutions = ws->ik[j].solutions;
+      for (size_t k = 0; k < solutions.size(); ++k) {
+        const int b = solutions[k].branch.index();
+        if (ws->raw[j][b] < 0) ws->raw[j][b] = static_cast<int>(k);
+      }
+    }
+
+    // Candidate branches: limits and turns, continuity, violation measure.
+    std::array<bool, kBranches> valid{};
+    std::array<double, kBranches> branch_violation;
+    branch_violation.fill(std::numeric_limits<double>::infinity());
+    double least_violation = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < kBranches; ++b) {
+      if (!m.automatic && b != m.fixed_branch) continue;
+      bool ok = true;
+      double v = 0.0;
+      bool have_previous = false;
+      JointVector previous = m.mid;
+      for (int j = 0; j < points; ++j) {
+        const int k = ws->raw[j][b];
+        if (k < 0) {
+          ok = false;
+          const Vector3 p_BW = ws->X_BT[j] * m.p_TJ5;
+          const double d = (p_BW - m.shell_center).norm();
+          v += std::max(0.0, d - m.shell_max) + std::max(0.0, m.shell_min - d) +
+               kMissingBranchViolation;
+          continue;
+        }
+        const JointVector& raw = ws->ik[j].solutions[k].q;
+        JointVector& q = ws->q[j][b];
+        double excess = 0.0;
+        for (int i = 0; i < kNumJoints; ++i) {
+          excess += SelectTurn(raw[i], m.lower[i], m.upper[i], previous[i], &q[i]);
+        }
+        if (excess > 0.0) ok = false, v += excess;
+        if (have_previous) {
+          const double step = (q - previous).cwiseAbs().maxCoeff();
+          if (step > kMaxJointStep) ok = false, v += step - kMaxJointStep;
+        }
+        previous = q;
+        have_previous = true;
+      }
+      valid[b] = ok;
+      branch_violation[b] = v;
+      least_violation = std::min(least_violation, v);
+    }
+
+    // Among valid branches, the best k1 * mean(c) + k2 * mean(phi_pose). phi first (cheap), then
+    // c only while the bound k1 * 1 + k2 * mean(phi) can still beat the best so far.
+    std::array<double, kBranches> phi_mean{};
+    for (int b = 0; b < kBranches; ++b) {
+      if (!valid[b]) continue;
+      double sum = 0.0;
+      for (int j = 0; j < points; ++j) {
+        ws->phi[j][b] = PoseJointLimitAvoidance(
+            JointLimitCoefficients(ws->q[j][b], m.mid, m.half_range));
+        sum += ws->phi[j][b];
+      }
+      phi_mean[b] = sum / points;
+    }
+    std::array<int, kBranches> order;
+    int candidates = 0;
+    for (int b = 0; b < kBranches; ++b) {
+      if (valid[b]) order[candidates++] = b;
+    }
+    std::stable_sort(order.begin(), order.begin() + candidates,
+                     [&](int a, int b) { return phi_mean[a] < phi_mean[b]; });
+    for (int j = 0; j < points; ++j) ws->c[j].fill(-1.0);
+    int best = -1;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (int o = 0; o < candidates; ++o) {
+      const int b = order[o];
+      const double bound = w.k1 * 1.0 + w.k2 * phi_mean[b];
+      if (best >= 0 && bound > best_score) continue;
+      double c_sum = 0.0;
+      for (int j = 0; j < points; ++j) {
+        const int partner = b ^ 1;  // same shoulder and elbow, other wrist
+        if (m.flip_invariant && ws->c[j][partner] >= 0.0) {
+          ws->c[j][b] = ws->c[j][partner];
+          ws->p_BJ5[j][b] = ws->p_BJ5[j][partner];
+        } else if (need_c || (w.k3 > 0.0 && j == 0)) {
+          ForwardKinematics(robot, ws->q[j][b], &ws->state);
+          ws->c[j][b] = need_c ? std::min(PoseConditionNumber(ws->state, m.L), kConditionCap) : 1.0;
+          ws->p_BJ5[j][b] = ws->state.p_BJ[4];
+        } else {
+          ws->c[j][b] = 1.0;
+        }
+        c_sum += ws->c[j][b];
+      }
+      const double score = w.k1 * c_sum / points + w.k2 * phi_mean[b];
+      if (best < 0 || score < best_score || (score == best_score && b < best)) {
+        best_score = score, best = b;
+      }
+    }
+
+    ws->slot_ok[slot_index] = best >= 0;
+    ws->slot_branch[slot_index] = best;
+    ws->slot_violation[slot_index] = best >= 0 ? 0.0 : least_violation;
+    if (best < 0) {
+      ++failures;
+      violation += least_violation;
+    }
+    for (int j = 0; j < points; ++j) {
+      const int pose = slot.first_pose + j;
+      ws->pose_reachable[pose] = best >= 0;
+      ws->pose_branch[pose] = best;
+      if (best >= 0) {
+        ws->pose_q[pose] = ws->q[j][best];
+        ws->pose_c[pose] = ws->c[j][best];
+        ws->pose_phi[pose] = ws->phi[j][best];
+        // Off the entry, p_J5 is only computed when c is (k1 > 0 or recording); e needs the entry.
+        ws->pose_p_WJ5[pose] = ws->X_WB[slot.robot] * ws->p_BJ5[j][best];
+      }
+    }
+    if (record && best < 0) {
+      ws->slot_failure[slot_index] = DescribeFailure(slot, *ws, valid, branch_violation);
+    }
+  }
+
+  out.c.assign(n, 0.0);
+  out.phi.assign(n, 0.0);
+  out.e = 0.0;
+  out.clearance = 0.0;
+  if (failures > 0) {
+    out.feasible = false;
+    out.Q = infeasible_offset_ + kPerFailure * failures + kPerViolation * violation;
+    if (!std::isfinite(out.Q)) out.Q = std::numeric_limits<double>::max();
+    return;
+  }
+  out.feasible = true;
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (int r = 0; r < n; ++r) {
+    JointLimitAccumulator phi;
+    double c_sum = 0.0;
+    int count = 0;
+    const RobotModel& m = robots_[r];
+    for (int i = 0; i < T; ++i) {
+      const SlotModel& slot = slots_[r * T + i];
+      for (size_t j = 0; j < slot.s.size(); ++j) {
+        const int pose = slot.first_pose + static_cast<int>(j);
+        c_sum += ws->pose_c[pose];
+        phi.Add(JointLimitCoefficients(ws->pose_q[pose], m.mid, m.half_range));
+        ++count;
+      }
+    }
+    out.c[r] = c_sum / count;
+    out.phi[r] = phi.Value();
+  }
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      double sum = 0.0;
+      for (int i = 0; i < T; ++i) {
+        const Vector3& p_a = ws->pose_p_WJ5[slots_[a * T + i].first_pose];
+        const Vector3& p_b = ws->pose_p_WJ5[slots_[b * T + i].first_pose];
+        sum += 1.0 / std::max((p_a - p_b).norm(), kMinSeparation);
+      }
+      out.e += sum / T;
+    }
+  }
+  out.Q = Objective(w, out.c.data(), out.phi.data(), n, out.e);
+  if (clearance_ && w.k_clearance > 0.0) {
+    int count = 0;
+    for (const SlotModel& slot : slots_) {
+      for (size_t j = 0; j < slot.s.size(); ++j) {
+        PoseSolution& solution = ws->solutions[count++];
+        solution.robot = slot.robot;
+        solution.trajectory = slot.trajectory;
+        solution.s = slot.s[j];
+        solution.q = ws->pose_q[slot.first_pose + static_cast<int>(j)];
+      }
+    }
+    ClearanceQuery query{&scene, ws->X_WB.data(), ws->solutions.data(), count};
+    double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
+    if (!(penalty >= 0.0)) penalty = 0.0;  // NaN or negative: the term is off for this call.
+    out.clearance = std::min(penalty, kClearanceCap);
+    out.Q += w.k_clearance * out.clearance;
+  }
+}
+
+std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& ws,
+                                       const std::array<bool, 8>& valid,
+                                       const std::array<double, 8>& violation) const {
+  (void)valid;
+  const RobotModel& m = robots_[slot.robot];
+  const Robot& robot = *m.robot;
+  const std::string who = fmt::format("robot '{}'", scene_->robots[slot.robot].name);
+  const int points = static_cast<int>(slot.s.size());
+  auto where = [&](int j) {
+    return j == 0 ? std::string("the entry")
+                  : (j == points - 1 ? std::string("the target")
+                                     : fmt::format("s = {:.2f} of the insertion", slot.s[j]));
+  };
+  // No solution on any branch at some point: out of reach.
+  for (int j = 0; j < points; ++j) {
+    if (!ws.ik[j].solutions.empty()) continue;
+    const Vector3 p_BW = ws.X_BT[j] * m.p_TJ5;
+    const double d = (p_BW - m.shell_center).norm();
+    if (d > m.shell_max) {
+      return fmt::format("{} cannot reach {}: no IK solution, the wrist centre is {:.3f} m beyond "
+                         "its reach ({:.3f} m from the shoulder, reach {:.3f} m)",
+                         who, where(j), d - m.shell_max, d, m.shell_max);
+    }
+    return fmt::format("{} cannot reach {}: no IK solution (wrist centre {:.3f} m from the "
+                       "shoulder)", who, where(j), d);
+  }
+  int best = -1;
+  for (int b = 0; b < kBranches; ++b) {
+    if (std::isfinite(violation[b]) && (best < 0 || violation[b] < violation[best])) best = b;
+  }
+  const std::string posture = m.automatic ? std::string("on every IK branch; closest is ")
+                                          : std::string("with the fixed posture ");
+  if (best < 0) return fmt::format("{}: no IK branch can be used", who);
+  const std::string branch = ToString(IkBranch::FromIndex(best));
+  JointVector previous = m.mid;
+  for (int j = 0; j < points; ++j) {
+    const int k = ws.raw[j][best];
+    if (k < 0) {
+      return fmt::format("{} has no {} solution at {} ({}{})", who, branch, where(j), posture,
+                         branch);
+    }
+    const JointVector& q = ws.q[j][best];
+    for (int i = 0; i < kNumJoints; ++i) {
+      if (q[i] < m.lower[i] - 1e-9 || q[i] > m.upper[i] + 1e-9) {
+        return fmt::format("{}: joint '{}' would need {:.1f} deg at {}, outside its limits "
+                           "[{:.1f}, {:.1f}] deg ({}{})",
+                           who, robot.joint(i).name, RadToDeg(q[i]), where(j),
+                           RadToDeg(m.lower[i]), RadToDeg(m.upper[i]), posture, branch);
+      }
+    }
+    if (j > 0) {
+      int worst = 0;
+      const JointVector step = (q - previous).cwiseAbs();
+      step.maxCoeff(&worst);
+      if (step[worst] > kMaxJointStep) {
+        return fmt::format("{}: not continuous along the insertion, joint '{}' jumps {:.1f} deg "
+                           "before {} ({}{})",
+                           who, robot.joint(worst).name, RadToDeg(step[worst]), where(j), posture,
+                           branch);
+      }
+    }
+    previous = q;
+  }
+  return fmt::format("{}: no usable IK branch", who);
+}
+
+CostBreakdown CostModel::Evaluate(const Placement& placement,
+                                  std::vector<TrajectoryRecord>* trajectories) const {
+  const std::vector<double> x = Pack(placement);
+  std::unique_ptr<Workspace> ws = MakeWorkspace();
+  EvaluateInto(x.data(), ws.get(), true);
+  CostBreakdown breakdown = ws->breakdown;
+  const Scene& scene = *scene_;
+  const int n = static_cast<int>(robots_.size());
+  const int T = static_cast<int>(scene.trajectories.size());
+
+  std::vector<std::string> reasons;
+  std::vector<TrajectoryRecord> records(T);
+  for (int i = 0; i < T; ++i) {
+    TrajectoryRecord& record = records[i];
+    record.name = scene.trajectories[i].name;
+    record.reachable = true;
+    for (int r = 0; r < n; ++r) {
+      const SlotModel& slot = slots_[r * T + i];
+      const bool ok = ws->slot_ok[r * T + i];
+      if (!ok) {
+        record.reachable = false;
+        const std::string why = ws->slot_failure[r * T + i];
+        record.failure += (record.failure.empty() ? "" : "; ") + why;
+        reasons.push_back(fmt::format("trajectory {}: {}", record.name, why));
+      }
+      for (size_t j = 0; j < slot.s.size(); ++j) {
+        const int pose = slot.first_pose + static_cast<int>(j);
+        PoseRecord p;
+        p.robot = r;
+        p.s = slot.s[j];
+        p.at_entry = j == 0;
+        p.reachable = ok;
+        if (ok) {
+          p.q = ws->pose_q[pose];
+          p.branch = IkBranch::FromIndex(ws->pose_branch[pose]);
+          p.condition_number = ws->pose_c[pose];
+          p.phi = ws->pose_phi[pose];
+          p.p_WJ5 = ws->pose_p_WJ5[pose];
+        }
+        record.poses.push_back(p);
+      }
+    }
+    record.j5_distance = 0.0;
+    if (record.reachable && n >= 2) {
+      double smallest = std::numeric_limits<double>::infinity();
+      for (int a = 0; a < n; ++a) {
+        for (int b = a + 1; b < n; ++b) {
+          const Vector3& p_a = ws->pose_p_WJ5[slots_[a * T + i].first_pose];
+          const Vector3& p_b = ws->pose_p_WJ5[slots_[b * T + i].first_pose];
+          smallest = std::min(smallest, (p_a - p_b).norm());
+        }
+      }
+      record.j5_distance = smallest;
+    }
+  }
+  breakdown.infeasible_reason.clear();
+  for (const std::string& reason : reasons) {
+    breakdown.infeasible_reason += (breakdown.infeasible_reason.empty() ? "" : "; ") + reason;
+  }
+  if (trajectories != nullptr) *trajectories = std::move(records);
+  return breakdown;
+}
+
+}  // namespace roboplace::planner
+
+namespace roboplace::planner {
+
+PlanResult EvaluateScenePlacement(const Scene& scene, const Placement& placement) {
+  const CostModel model(scene);
+  PlanResult result;
+  result.placement = placement;
+  result.cost = model.Evaluate(placement, &result.trajectories);
+  result.status = result.cost.feasible ? PlanStatus::kFeasible : PlanStatus::kInfeasible;
+  result.reason = result.cost.infeasible_reason;
+  result.solver.name = "evaluate";
+  result.solver.evaluations = 1;
+  return result;
+}
+
+}  // namespace roboplace::planner

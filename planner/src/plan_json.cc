@@ -1,0 +1,528 @@
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "roboplace/planner/plan.h"
+
+namespace roboplace::planner {
+
+using nlohmann::json;
+
+const char* ToString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kFeasible:
+      return "feasible";
+    case PlanStatus::kInfeasible:
+      return "infeasible";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Numbers go through here: a non-finite value is written as null and its key path recorded, so
+// the document never holds NaN or infinity (which JSON cannot carry) and the reader is told.
+class Writer {
+ public:
+  json Number(double value, const std::string& path) {
+    if (std::isfinite(value)) return value;
+    non_finite_.push_back(path);
+    return nullptr;
+  }
+  json Vector(const double* v, int size, const std::string& path) {
+    json out = json::array();
+    for (int i = 0; i < size; ++i) out.push_back(Number(v[i], fmt::format("{}[{}]", path, i)));
+    return out;
+  }
+  json Vector(const Vector3& v, const std::string& path) { return Vector(v.data(), 3, path); }
+  json Vector(const JointVector& q, const std::string& path) { return Vector(q.data(), 6, path); }
+  const std::vector<std::string>& non_finite() const { return non_finite_; }
+
+ private:
+  std::vector<std::string> non_finite_;
+};
+
+json ClearanceToJson(const ClearanceRecord& c, const std::string& path, Writer* w) {
+  return {{"distance", w->Number(c.distance, path + ".distance")},
+          {"body_a", c.body_a},
+          {"body_b", c.body_b},
+          {"s", w->Number(c.s, path + ".s")}};
+}
+
+json VerificationToJsonImpl(const VerificationResult& v, Writer* w) {
+  json out;
+  out["all_pass"] = v.all_pass();
+  out["execution_rate"] = w->Number(v.execution_rate, "verification.execution_rate");
+  out["min_clearance"] = ClearanceToJson(v.min_clearance, "verification.min_clearance", w);
+  json trajectories = json::array();
+  for (size_t i = 0; i < v.trajectories.size(); ++i) {
+    const TrajectoryCheck& t = v.trajectories[i];
+    const std::string path = fmt::format("verification.trajectories[{}]", i);
+    json item;
+    item["name"] = t.name;
+    item["ok"] = t.ok;
+    item["failure"] = t.failure;
+    item["detail"] = t.detail;
+    item["failure_s"] = w->Number(t.failure_s, path + ".failure_s");
+    item["failure_robot"] = t.failure_robot;
+    item["failure_joint"] = t.failure_joint;
+    item["failure_value"] = w->Number(t.failure_value, path + ".failure_value");
+    item["failure_bodies"] = t.failure_bodies;
+    item["samples"] = t.samples;
+    item["min_clearance"] = ClearanceToJson(t.min_clearance, path + ".min_clearance", w);
+    json configurations = json::array();
+    for (size_t k = 0; k < t.min_clearance_q.size(); ++k) {
+      configurations.push_back(
+          w->Vector(t.min_clearance_q[k], fmt::format("{}.min_clearance_q[{}]", path, k)));
+    }
+    item["min_clearance_q"] = configurations;
+    item["j5_distance"] = w->Number(t.j5_distance, path + ".j5_distance");
+    item["worst_condition_number"] =
+        w->Number(t.worst_condition_number, path + ".worst_condition_number");
+    item["min_joint_margin_deg"] =
+        w->Number(RadToDeg(t.min_joint_margin), path + ".min_joint_margin_deg");
+    json profile = json::array();
+    for (size_t k = 0; k < t.clearance_profile.size(); ++k) {
+      const std::string p = fmt::format("{}.clearance_profile[{}]", path, k);
+      profile.push_back(json::array({w->Number(t.clearance_profile[k].first, p + "[0]"),
+                                     w->Number(t.clearance_profile[k].second, p + "[1]")}));
+    }
+    item["clearance_profile"] = profile;
+    trajectories.push_back(item);
+  }
+  out["trajectories"] = trajectories;
+  if (v.robustness) {
+    const RobustnessResult& r = *v.robustness;
+    out["robustness"] = {
+        {"samples", r.samples},
+        {"executable_fraction",
+         w->Number(r.executable_fraction, "verification.robustness.executable_fraction")},
+        {"worst_min_clearance",
+         w->Number(r.worst_min_clearance, "verification.robustness.worst_min_clearance")},
+        {"translation", w->Number(r.translation, "verification.robustness.translation")},
+        {"rotation_deg", w->Number(RadToDeg(r.rotation), "verification.robustness.rotation_deg")},
+        {"worst_failure", r.worst_failure}};
+  }
+  return out;
+}
+
+// Reading: every access names the source and the key path.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
+    throw std::runtime_error(source_ + ": " + (path.empty() ? "" : path + ": ") + what);
+  }
+
+  const json& Get(const json& object, const char* key, const std::string& path) const {
+    if (!object.is_object()) Fail(path, "expected an object");
+    const auto it = object.find(key);
+    if (it == object.end()) Fail(path, std::string("missing key '") + key + "'");
+    return *it;
+  }
+
+  bool Has(const json& object, const char* key) const {
+    return object.is_object() && object.contains(key) && !object.at(key).is_null();
+  }
+
+  // null reads as NaN only where the writer may have put a non-finite number; callers decide.
+  double Number(const json& value, const std::string& path) const {
+    if (value.is_null()) return std::nan("");
+    if (!value.is_number()) Fail(path, "expected a number, got " + value.dump());
+    return value.get<double>();
+  }
+
+  double Number(const json& object, const char* key, const std::string& path) const {
+    return Number(Get(object, key, path), path + "." + key);
+  }
+
+  int Integer(const json& object, const char* key, const std::string& path) const {
+    const json& value = Get(object, key, path);
+    if (!value.is_number_integer()) Fail(path + "." + key, "expected an integer, got " + value.dump());
+    return value.get<int>();
+  }
+
+  std::string String(const json& object, const char* key, const std::string& path) const {
+    const json& value = Get(object, key, path);
+    if (!value.is_string()) Fail(path + "." + key, "expected a string, got " + value.dump());
+    return value.get<std::string>();
+  }
+
+  bool Bool(const json& object, const char* key, const std::string& path) const {
+    const json& value = Get(object, key, path);
+    if (!value.is_boolean()) Fail(path + "." + key, "expected true or false, got " + value.dump());
+    return value.get<bool>();
+  }
+
+  const json& Array(const json& object, const char* key, const std::string& path) const {
+    const json& value = Get(object, key, path);
+    if (!value.is_array()) Fail(path + "." + key, "expected a list, got " + value.dump());
+    return value;
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> Vector(const json& object, const char* key,
+                                     const std::string& path) const {
+    const json& value = Array(object, key, path);
+    if (value.size() != N) {
+      Fail(path + "." + key, fmt::format("expected {} numbers, got {}", N, value.size()));
+    }
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) v[i] = Number(value[i], fmt::format("{}.{}[{}]", path, key, i));
+    return v;
+  }
+
+  ClearanceRecord Clearance(const json& value, const std::string& path) const {
+    ClearanceRecord c;
+    c.distance = Number(value, "distance", path);
+    c.body_a = String(value, "body_a", path);
+    c.body_b = String(value, "body_b", path);
+    c.s = Number(value, "s", path);
+    return c;
+  }
+
+ private:
+  std::string source_;
+};
+
+VerificationResult VerificationFromJsonImpl(const json& v, const Reader& in,
+                                            const std::string& root) {
+  VerificationResult out;
+  out.execution_rate = in.Number(v, "execution_rate", root);
+  out.min_clearance = in.Clearance(in.Get(v, "min_clearance", root), root + ".min_clearance");
+  const json& trajectories = in.Array(v, "trajectories", root);
+  for (size_t i = 0; i < trajectories.size(); ++i) {
+    const json& item = trajectories[i];
+    const std::string path = fmt::format("{}.trajectories[{}]", root, i);
+    TrajectoryCheck t;
+    t.name = in.String(item, "name", path);
+    t.ok = in.Bool(item, "ok", path);
+    t.failure = in.String(item, "failure", path);
+    t.detail = in.String(item, "detail", path);
+    t.failure_s = in.Number(item, "failure_s", path);
+    if (in.Has(item, "failure_robot")) t.failure_robot = in.String(item, "failure_robot", path);
+    if (in.Has(item, "failure_joint")) t.failure_joint = in.Integer(item, "failure_joint", path);
+    if (in.Has(item, "failure_value")) t.failure_value = in.Number(item, "failure_value", path);
+    if (in.Has(item, "failure_bodies")) {
+      for (const json& body : in.Array(item, "failure_bodies", path)) {
+        if (!body.is_string()) in.Fail(path + ".failure_bodies", "expected names");
+        t.failure_bodies.push_back(body.get<std::string>());
+      }
+    }
+    if (in.Has(item, "samples")) t.samples = in.Integer(item, "samples", path);
+    t.min_clearance = in.Clearance(in.Get(item, "min_clearance", path), path + ".min_clearance");
+    const json& configurations = in.Array(item, "min_clearance_q", path);
+    for (size_t k = 0; k < configurations.size(); ++k) {
+      const std::string p = fmt::format("{}.min_clearance_q[{}]", path, k);
+      if (!configurations[k].is_array() || configurations[k].size() != 6) {
+        in.Fail(p, "expected 6 numbers");
+      }
+      JointVector q;
+      for (int j = 0; j < 6; ++j) q[j] = in.Number(configurations[k][j], p);
+      t.min_clearance_q.push_back(q);
+    }
+    t.j5_distance = in.Number(item, "j5_distance", path);
+    t.worst_condition_number = in.Number(item, "worst_condition_number", path);
+    t.min_joint_margin = DegToRad(in.Number(item, "min_joint_margin_deg", path));
+    const json& profile = in.Array(item, "clearance_profile", path);
+    for (size_t k = 0; k < profile.size(); ++k) {
+      const std::string p = fmt::format("{}.clearance_profile[{}]", path, k);
+      if (!profile[k].is_array() || profile[k].size() != 2) in.Fail(p, "expected [s, distance]");
+      t.clearance_profile.emplace_back(in.Number(profile[k][0], p), in.Number(profile[k][1], p));
+    }
+    out.trajectories.push_back(std::move(t));
+  }
+  if (in.Has(v, "robustness")) {
+    const json& r = v.at("robustness");
+    const std::string path = root + ".robustness";
+    RobustnessResult robustness;
+    robustness.samples = in.Integer(r, "samples", path);
+    robustness.executable_fraction = in.Number(r, "executable_fraction", path);
+    robustness.worst_min_clearance = in.Number(r, "worst_min_clearance", path);
+    robustness.translation = in.Number(r, "translation", path);
+    robustness.rotation = DegToRad(in.Number(r, "rotation_deg", path));
+    robustness.worst_failure = in.String(r, "worst_failure", path);
+    out.robustness = robustness;
+  }
+  return out;
+}
+
+const char* PointName(const PoseRecord& pose) {
+  if (pose.at_entry) return "entry";
+  return pose.s >= 1.0 ? "target" : "sample";
+}
+
+}  // namespace
+
+json VerificationToJson(const VerificationResult& verification) {
+  Writer writer;
+  json out = VerificationToJsonImpl(verification, &writer);
+  if (!writer.non_finite().empty()) out["non_finite"] = writer.non_finite();
+  return out;
+}
+
+VerificationResult VerificationFromJson(const json& json_value, const std::string& source) {
+  return VerificationFromJsonImpl(json_value, Reader(source), "verification");
+}
+
+json PlanToJson(const Scene& scene, const PlanResult& plan) {
+  Writer w;
+  json out;
+  out["format"] = "roboplace-plan";
+  out["version"] = 1;
+  out["status"] = ToString(plan.status);
+  out["reason"] = plan.reason;
+
+  json checksums = json::object();
+  for (const auto& [path, sha] : scene.input_checksums) checksums[path] = sha;
+  out["scene"] = {{"name", scene.name},
+                  {"file", std::filesystem::path(scene.source).filename().string()},
+                  {"checksums", checksums}};
+
+  const Weights& k = scene.weights;
+  out["weights"] = {{"k1", w.Number(k.k1, "weights.k1")},
+                    {"k2", w.Number(k.k2, "weights.k2")},
+                    {"k3", w.Number(k.k3, "weights.k3")},
+                    {"k_clearance", w.Number(k.k_clearance, "weights.k_clearance")},
+                    {"clearance_margin", w.Number(k.clearance_margin, "weights.clearance_margin")}};
+  out["options"] = {{"solver", ToString(scene.options.solver)},
+                    {"starts", scene.options.starts},
+                    {"seed", scene.options.seed},
+                    {"roll", ToString(scene.options.roll)},
+                    {"insertion_samples", scene.options.insertion_samples}};
+
+  json robots = json::array();
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const SceneRobot& robot = scene.robots[r];
+    const std::string path = fmt::format("robots[{}]", r);
+    json item;
+    item["name"] = robot.name;
+    item["role"] = ToString(robot.role);
+    if (r < plan.placement.base_xy.size()) {
+      const Isometry3 X_WB = BasePose(scene, plan.placement, static_cast<int>(r));
+      const Vector3 rpy_deg = RpyFromRotation(X_WB.linear()) * (180.0 / kPi);
+      item["X_WB"] = {{"xyz", w.Vector(Vector3(X_WB.translation()), path + ".X_WB.xyz")},
+                      {"rpy_deg", w.Vector(rpy_deg, path + ".X_WB.rpy_deg")}};
+      const std::vector<double>& rolls = plan.placement.roll[r];
+      if (scene.options.roll == RollMode::kPerRobot && rolls.size() == 1) {
+        item["roll_deg"] = w.Number(RadToDeg(rolls[0]), path + ".roll_deg");
+      } else {
+        json list = json::array();
+        for (size_t i = 0; i < rolls.size(); ++i) {
+          list.push_back(w.Number(RadToDeg(rolls[i]), fmt::format("{}.roll_deg[{}]", path, i)));
+        }
+        item["roll_deg"] = list;
+      }
+    }
+    item["characteristic_length"] =
+        w.Number(robot.characteristic_length, path + ".characteristic_length");
+    robots.push_back(item);
+  }
+  out["robots"] = robots;
+
+  const CostBreakdown& cost = plan.cost;
+  out["cost"] = {{"Q", w.Number(cost.Q, "cost.Q")},
+                 {"c", w.Vector(cost.c.data(), static_cast<int>(cost.c.size()), "cost.c")},
+                 {"phi", w.Vector(cost.phi.data(), static_cast<int>(cost.phi.size()), "cost.phi")},
+                 {"e", w.Number(cost.e, "cost.e")},
+                 {"clearance", w.Number(cost.clearance, "cost.clearance")},
+                 {"feasible", cost.feasible}};
+
+  json trajectories = json::array();
+  for (size_t i = 0; i < plan.trajectories.size(); ++i) {
+    const TrajectoryRecord& t = plan.trajectories[i];
+    const std::string path = fmt::format("trajectories[{}]", i);
+    json item;
+    item["name"] = t.name;
+    item["reachable"] = t.reachable;
+    item["failure"] = t.failure;
+    item["j5_distance"] = scene.robots.size() >= 2 && t.reachable
+                              ? w.Number(t.j5_distance, path + ".j5_distance")
+                              : json(nullptr);
+    json poses = json::array();
+    for (size_t j = 0; j < t.poses.size(); ++j) {
+      const PoseRecord& p = t.poses[j];
+      const std::string pose_path = fmt::format("{}.poses[{}]", path, j);
+      json pose;
+      pose["robot"] = p.robot >= 0 && p.robot < static_cast<int>(scene.robots.size())
+                          ? json(scene.robots[p.robot].name)
+                          : json(p.robot);
+      pose["point"] = PointName(p);
+      pose["s"] = w.Number(p.s, pose_path + ".s");
+      pose["reachable"] = p.reachable;
+      if (p.reachable) {
+        pose["q"] = w.Vector(p.q, pose_path + ".q");
+        pose["branch"] = ToString(p.branch);
+        pose["condition_number"] = w.Number(p.condition_number, pose_path + ".condition_number");
+        pose["inverse_condition_number"] =
+            w.Number(p.condition_number > 0.0 ? 1.0 / p.condition_number : 0.0,
+                     pose_path + ".inverse_condition_number");
+        pose["phi"] = w.Number(p.phi, pose_path + ".phi");
+        pose["p_WJ5"] = w.Vector(p.p_WJ5, pose_path + ".p_WJ5");
+      }
+      poses.push_back(pose);
+    }
+    item["poses"] = poses;
+    trajectories.push_back(item);
+  }
+  out["trajectories"] = trajectories;
+
+  json history = json::array();
+  for (size_t k = 0; k < plan.solver.history.size(); ++k) {
+    history.push_back(json::array(
+        {plan.solver.history[k].first,
+         w.Number(plan.solver.history[k].second, fmt::format("solver.history[{}][1]", k))}));
+  }
+  out["solver"] = {{"name", plan.solver.name},
+                   {"starts", plan.solver.starts},
+                   {"evaluations", plan.solver.evaluations},
+                   {"history", history}};
+  // Wall time is the one field that differs between runs: kept apart so that the rest of the
+  // document is byte-identical for the same inputs and seed.
+  out["timing"] = {{"solver_seconds", w.Number(plan.solver.seconds, "timing.solver_seconds")}};
+
+  if (plan.verification) out["verification"] = VerificationToJsonImpl(*plan.verification, &w);
+  if (!w.non_finite().empty()) out["non_finite"] = w.non_finite();
+  return out;
+}
+
+PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& source) {
+  const Reader in(source);
+  if (!j.is_object()) in.Fail("", "expected a JSON object (a roboplace plan)");
+  PlanResult plan;
+  const std::string status = in.String(j, "status", "");
+  if (status == "feasible") {
+    plan.status = PlanStatus::kFeasible;
+  } else if (status == "infeasible") {
+    plan.status = PlanStatus::kInfeasible;
+  } else {
+    in.Fail("status", "expected 'feasible' or 'infeasible', got '" + status + "'");
+  }
+  if (in.Has(j, "reason")) plan.reason = in.String(j, "reason", "");
+
+  const json& robots = in.Array(j, "robots", "");
+  if (robots.size() != scene.robots.size()) {
+    in.Fail("robots", fmt::format("the plan has {} robots, the scene '{}' has {}", robots.size(),
+                                  scene.name, scene.robots.size()));
+  }
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (size_t r = 0; r < robots.size(); ++r) {
+    const std::string path = fmt::format("robots[{}]", r);
+    const std::string name = in.String(robots[r], "name", path);
+    if (name != scene.robots[r].name) {
+      in.Fail(path + ".name", fmt::format("'{}' does not match the scene's robot '{}'", name,
+                                          scene.robots[r].name));
+    }
+    const json& X_WB = in.Get(robots[r], "X_WB", path);
+    const Vector3 xyz = in.Vector<3>(X_WB, "xyz", path + ".X_WB");
+    if (!xyz.allFinite()) in.Fail(path + ".X_WB.xyz", "not finite");
+    plan.placement.base_xy.emplace_back(xyz.x(), xyz.y());
+    const json& roll = in.Get(robots[r], "roll_deg", path);
+    std::vector<double> rolls;
+    if (roll.is_array()) {
+      for (size_t i = 0; i < roll.size(); ++i) {
+        rolls.push_back(DegToRad(in.Number(roll[i], fmt::format("{}.roll_deg[{}]", path, i))));
+      }
+    } else {
+      rolls.push_back(DegToRad(in.Number(roll, path + ".roll_deg")));
+    }
+    const size_t expected = scene.options.roll == RollMode::kPerRobot ? 1 : static_cast<size_t>(T);
+    if (rolls.size() != expected) {
+      in.Fail(path + ".roll_deg",
+              fmt::format("expected {} roll angle{} (roll mode {}), got {}", expected,
+                          expected == 1 ? "" : "s", ToString(scene.options.roll), rolls.size()));
+    }
+    for (double a : rolls) {
+      if (!std::isfinite(a)) in.Fail(path + ".roll_deg", "not finite");
+    }
+    plan.placement.roll.push_back(rolls);
+  }
+
+  const json& cost = in.Get(j, "cost", "");
+  plan.cost.Q = in.Number(cost, "Q", "cost");
+  for (const json& v : in.Array(cost, "c", "cost")) plan.cost.c.push_back(in.Number(v, "cost.c"));
+  for (const json& v : in.Array(cost, "phi", "cost")) {
+    plan.cost.phi.push_back(in.Number(v, "cost.phi"));
+  }
+  plan.cost.e = in.Number(cost, "e", "cost");
+  if (in.Has(cost, "clearance")) plan.cost.clearance = in.Number(cost, "clearance", "cost");
+  if (in.Has(cost, "feasible")) plan.cost.feasible = in.Bool(cost, "feasible", "cost");
+  plan.cost.infeasible_reason = plan.reason;
+
+  const json& trajectories = in.Array(j, "trajectories", "");
+  for (size_t i = 0; i < trajectories.size(); ++i) {
+    const json& item = trajectories[i];
+    const std::string path = fmt::format("trajectories[{}]", i);
+    TrajectoryRecord t;
+    t.name = in.String(item, "name", path);
+    if (scene.FindTrajectory(t.name) < 0) {
+      in.Fail(path + ".name", "no trajectory '" + t.name + "' in scene '" + scene.name + "'");
+    }
+    t.reachable = in.Has(item, "reachable") ? in.Bool(item, "reachable", path) : true;
+    if (in.Has(item, "failure")) t.failure = in.String(item, "failure", path);
+    t.j5_distance = in.Has(item, "j5_distance") ? in.Number(item, "j5_distance", path) : 0.0;
+    const json& poses = in.Array(item, "poses", path);
+    for (size_t k = 0; k < poses.size(); ++k) {
+      const json& pose = poses[k];
+      const std::string pose_path = fmt::format("{}.poses[{}]", path, k);
+      PoseRecord p;
+      const json& robot = in.Get(pose, "robot", pose_path);
+      if (robot.is_string()) {
+        p.robot = scene.FindRobot(robot.get<std::string>());
+        if (p.robot < 0) in.Fail(pose_path + ".robot", "unknown robot " + robot.dump());
+      } else if (robot.is_number_integer()) {
+        p.robot = robot.get<int>();
+      } else {
+        in.Fail(pose_path + ".robot", "expected a robot name, got " + robot.dump());
+      }
+      const std::string point = in.String(pose, "point", pose_path);
+      if (point != "entry" && point != "target" && point != "sample") {
+        in.Fail(pose_path + ".point", "expected entry, target or sample, got '" + point + "'");
+      }
+      p.at_entry = point == "entry";
+      p.s = in.Has(pose, "s") ? in.Number(pose, "s", pose_path) : (p.at_entry ? 0.0 : 1.0);
+      p.reachable = in.Has(pose, "reachable") ? in.Bool(pose, "reachable", pose_path) : true;
+      if (p.reachable) {
+        p.q = in.Vector<6>(pose, "q", pose_path);
+        try {
+          p.branch = ParseIkBranch(in.String(pose, "branch", pose_path));
+        } catch (const std::invalid_argument& e) {
+          in.Fail(pose_path + ".branch", e.what());
+        }
+        p.condition_number = in.Number(pose, "condition_number", pose_path);
+        if (in.Has(pose, "phi")) p.phi = in.Number(pose, "phi", pose_path);
+        p.p_WJ5 = in.Vector<3>(pose, "p_WJ5", pose_path);
+      }
+      t.poses.push_back(p);
+    }
+    plan.trajectories.push_back(std::move(t));
+  }
+
+  if (in.Has(j, "solver")) {
+    const json& solver = j.at("solver");
+    plan.solver.name = in.String(solver, "name", "solver");
+    plan.solver.starts = in.Integer(solver, "starts", "solver");
+    plan.solver.evaluations = in.Integer(solver, "evaluations", "solver");
+    if (in.Has(solver, "history")) {
+      for (const json& entry : in.Array(solver, "history", "solver")) {
+        if (!entry.is_array() || entry.size() != 2 || !entry[0].is_number_integer()) {
+          in.Fail("solver.history", "expected [evaluation, Q] pairs, got " + entry.dump());
+        }
+        plan.solver.history.emplace_back(entry[0].get<int>(),
+                                         in.Number(entry[1], "solver.history"));
+      }
+    }
+  }
+  if (in.Has(j, "timing") && in.Has(j.at("timing"), "solver_seconds")) {
+    plan.solver.seconds = in.Number(j.at("timing"), "solver_seconds", "timing");
+  }
+  if (in.Has(j, "verification")) {
+    plan.verification = VerificationFromJsonImpl(j.at("verification"), in, "verification");
+  }
+  return plan;
+}
+
+}  // namespace roboplace::planner

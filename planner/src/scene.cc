@@ -1,0 +1,885 @@
+#include "roboplace/planner/scene.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "roboplace/core/conditioning.h"
+#include "roboplace/core/urdf_loader.h"
+#include "sha256.h"
+
+namespace roboplace::planner {
+namespace fs = std::filesystem;
+
+const char* ToString(RobotRole role) {
+  switch (role) {
+    case RobotRole::kGuide:
+      return "guide";
+    case RobotRole::kInsert:
+      return "insert";
+  }
+  return "unknown";
+}
+
+const char* ToString(SolverKind kind) {
+  switch (kind) {
+    case SolverKind::kAuto:
+      return "auto";
+    case SolverKind::kNelderMead:
+      return "nelder-mead";
+    case SolverKind::kCeres:
+      return "ceres";
+  }
+  return "unknown";
+}
+
+const char* ToString(RollMode mode) {
+  switch (mode) {
+    case RollMode::kPerRobot:
+      return "per-robot";
+    case RollMode::kPerTrajectory:
+      return "per-trajectory";
+  }
+  return "unknown";
+}
+
+int Scene::FindRobot(const std::string& robot_name) const {
+  for (size_t r = 0; r < robots.size(); ++r) {
+    if (robots[r].name == robot_name) return static_cast<int>(r);
+  }
+  return -1;
+}
+
+int Scene::FindTrajectory(const std::string& trajectory_name) const {
+  for (size_t i = 0; i < trajectories.size(); ++i) {
+    if (trajectories[i].name == trajectory_name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+namespace {
+
+// A loaded robot with its tool and characteristic length, shared by every scene that uses the
+// same URDF and tool files (same paths and same bytes): loading derives and verifies the IK model
+// and L is a global optimisation, both worth doing once per process.
+struct LoadedRobot {
+  std::shared_ptr<const Robot> robot;
+  double characteristic_length = 0.0;
+};
+
+LoadedRobot LoadRobotCached(const std::string& urdf_path, const std::string& urdf_sha,
+                            const std::string& tool_path, const std::string& tool_sha) {
+  static std::mutex mutex;
+  static std::map<std::string, LoadedRobot> cache;
+  const std::string key = urdf_path + "\n" + urdf_sha + "\n" + tool_path + "\n" + tool_sha;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+  }
+  RobotLoadOptions options;
+  options.tool_file = tool_path;
+  LoadedRobot loaded;
+  loaded.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf_path, options));
+  loaded.characteristic_length = ComputeCharacteristicLength(*loaded.robot).length;
+  std::lock_guard<std::mutex> lock(mutex);
+  return cache.emplace(key, loaded).first->second;
+}
+
+std::string Describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return fmt::format("a list of {}", node.size());
+  return "a map";
+}
+
+std::string JoinWords(std::initializer_list<const char*> words) {
+  std::string text;
+  for (const char* word : words) text += (text.empty() ? "" : ", ") + std::string(word);
+  return text;
+}
+
+// Reads one scene document. Every message is "FILE: KEY.PATH: problem, got VALUE".
+class SceneReader {
+ public:
+  SceneReader(std::string source, fs::path folder)
+      : source_(std::move(source)), folder_(std::move(folder)) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw std::runtime_error(source_ + ": " + (key.empty() ? "" : key + ": ") + what);
+  }
+
+  void ExpectMap(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsMap()) Fail(key, "expected a map of keys, got " + Describe(node));
+  }
+
+  void ExpectList(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence()) Fail(key, "expected a list, got " + Describe(node));
+  }
+
+  void CheckKeys(const YAML::Node& node, const std::string& key,
+                 std::initializer_list<const char*> allowed) const {
+    std::set<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string name = entry.first.Scalar();
+      bool known = false;
+      for (const char* a : allowed) known = known || name == a;
+      if (!known) {
+        Fail(key.empty() ? name : key + "." + name,
+             "unknown key '" + name + "' (expected one of " + JoinWords(allowed) + ")");
+      }
+      if (!seen.insert(name).second) Fail(key, "duplicate key '" + name + "'");
+    }
+  }
+
+  double Number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) Fail(key, "expected a number, got " + Describe(node));
+    double value = 0.0;
+    if (!YAML::convert<double>::decode(node, value)) {
+      Fail(key, "not a number: '" + node.Scalar() + "'");
+    }
+    if (!std::isfinite(value)) Fail(key, "not a finite number: '" + node.Scalar() + "'");
+    return value;
+  }
+
+  double NonNegative(const YAML::Node& node, const std::string& key) const {
+    const double value = Number(node, key);
+    if (value < 0.0) Fail(key, "must not be negative, got " + node.Scalar());
+    return value;
+  }
+
+  double Positive(const YAML::Node& node, const std::string& key) const {
+    const double value = Number(node, key);
+    if (!(value > 0.0)) Fail(key, "must be positive, got " + node.Scalar());
+    return value;
+  }
+
+  long long Integer(const YAML::Node& node, const std::string& key, long long min_value,
+                    long long max_value) const {
+    if (!node.IsScalar()) Fail(key, "expected an integer, got " + Describe(node));
+    long long value = 0;
+    if (!YAML::convert<long long>::decode(node, value)) {
+      Fail(key, "not an integer: '" + node.Scalar() + "'");
+    }
+    if (value < min_value || value > max_value) {
+      Fail(key, fmt::format("must be in [{}, {}], got {}", min_value, max_value, node.Scalar()));
+    }
+    return value;
+  }
+
+  std::string String(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar() || node.Scalar().empty()) {
+      Fail(key, "expected a non-empty string, got " + Describe(node));
+    }
+    return node.Scalar();
+  }
+
+  Vector3 Vector(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 3) {
+      Fail(key, "expected a list of 3 numbers, got " + Describe(node));
+    }
+    Vector3 v;
+    for (int i = 0; i < 3; ++i) v[i] = Number(node[i], fmt::format("{}[{}]", key, i));
+    return v;
+  }
+
+  std::pair<double, double> Range(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 2) {
+      Fail(key, "expected [min, max], got " + Describe(node));
+    }
+    const double lo = Number(node[0], key + "[0]"), hi = Number(node[1], key + "[1]");
+    if (!(lo < hi)) Fail(key, fmt::format("min must be below max, got [{}, {}]", lo, hi));
+    return {lo, hi};
+  }
+
+  // {xyz: [3] metres, rpy_deg: [3] degrees}, both optional (zero).
+  Isometry3 Pose(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"xyz", "rpy_deg"});
+    const Vector3 xyz = node["xyz"] ? Vector(node["xyz"], key + ".xyz") : Vector3::Zero();
+    const Vector3 rpy_deg =
+        node["rpy_deg"] ? Vector(node["rpy_deg"], key + ".rpy_deg") : Vector3::Zero();
+    return MakePose(xyz, rpy_deg * (kPi / 180.0));
+  }
+
+  // Absolute, normalised path of a file named relative to the scene file; must exist.
+  std::string File(const YAML::Node& node, const std::string& key) const {
+    const std::string name = String(node, key);
+    const fs::path path = (folder_ / fs::path(name)).lexically_normal();
+    std::error_code ec;
+    if (!fs::exists(path, ec)) Fail(key, "file not found: " + path.string());
+    if (fs::is_directory(path, ec)) Fail(key, "is a folder, expected a file: " + path.string());
+    return path.string();
+  }
+
+  Bounds ReadBounds(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"x", "y"});
+    Bounds bounds;
+    if (node["x"]) std::tie(bounds.x_min, bounds.x_max) = Range(node["x"], key + ".x");
+    if (node["y"]) std::tie(bounds.y_min, bounds.y_max) = Range(node["y"], key + ".y");
+    return bounds;
+  }
+
+  PostureChoice ReadPosture(const YAML::Node& node, const std::string& key) const {
+    PostureChoice posture;
+    if (node.IsScalar()) {
+      const std::string text = node.Scalar();
+      if (text == "auto") return posture;
+      try {
+        posture.branch = ParseIkBranch(text);
+      } catch (const std::exception&) {
+        Fail(key, "expected 'auto', 'front/up/noflip' or {shoulder, elbow, wrist}, got '" +
+                      text + "'");
+      }
+      posture.automatic = false;
+      return posture;
+    }
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"shoulder", "elbow", "wrist"});
+    auto word = [&](const char* name, const char* yes, const char* no, bool fallback) {
+      if (!node[name]) return fallback;
+      const std::string value = String(node[name], key + "." + name);
+      if (value == yes) return true;
+      if (value == no) return false;
+      Fail(key + "." + name,
+           fmt::format("expected '{}' or '{}', got '{}'", yes, no, node[name].Scalar()));
+    };
+    posture.automatic = false;
+    posture.branch.shoulder_front = word("shoulder", "front", "back", true);
+    posture.branch.elbow_up = word("elbow", "up", "down", true);
+    posture.branch.wrist_flip = word("wrist", "flip", "noflip", false);
+    return posture;
+  }
+
+  SceneRobot ReadRobot(const YAML::Node& node, const std::string& key, Scene* scene) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key,
+              {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds"});
+    SceneRobot robot;
+    if (!node["name"]) Fail(key, "missing key 'name'");
+    robot.name = String(node["name"], key + ".name");
+    if (!node["urdf"]) Fail(key, "missing key 'urdf'");
+    robot.urdf_path = File(node["urdf"], key + ".urdf");
+    if (node["tool"]) robot.tool_path = File(node["tool"], key + ".tool");
+    if (!node["role"]) Fail(key, "missing key 'role' (guide or insert)");
+    const std::string role = String(node["role"], key + ".role");
+    if (role == "guide") {
+      robot.role = RobotRole::kGuide;
+    } else if (role == "insert") {
+      robot.role = RobotRole::kInsert;
+    } else {
+      Fail(key + ".role", "expected 'guide' or 'insert', got '" + role + "'");
+    }
+    if (const YAML::Node base = node["base"]) {
+      ExpectMap(base, key + ".base");
+      CheckKeys(base, key + ".base", {"z", "yaw_deg"});
+      if (base["z"]) robot.base_z = Number(base["z"], key + ".base.z");
+      if (base["yaw_deg"]) robot.base_yaw = DegToRad(Number(base["yaw_deg"], key + ".base.yaw_deg"));
+    }
+    if (const YAML::Node start = node["start"]) {
+      ExpectMap(start, key + ".start");
+      CheckKeys(start, key + ".start", {"x", "y"});
+      if (!start["x"] || !start["y"]) Fail(key + ".start", "needs both x and y");
+      robot.start = Vector2(Number(start["x"], key + ".start.x"), Number(start["y"], key + ".start.y"));
+    }
+    if (node["posture"]) robot.posture = ReadPosture(node["posture"], key + ".posture");
+    if (node["bounds"]) robot.bounds = ReadBounds(node["bounds"], key + ".bounds");
+
+    const std::string urdf_sha = Checksum(robot.urdf_path, key + ".urdf", scene);
+    const std::string tool_sha =
+        robot.tool_path.empty() ? "" : Checksum(robot.tool_path, key + ".tool", scene);
+    LoadedRobot loaded;
+    try {
+      loaded = LoadRobotCached(robot.urdf_path, urdf_sha, robot.tool_path, tool_sha);
+    } catch (const std::exception& e) {
+      std::throw_with_nested(
+          std::runtime_error(fmt::format("{}: {}: cannot load robot '{}': {}", source_, key,
+                                         robot.name, e.what())));
+    }
+    robot.robot = loaded.robot;
+    robot.characteristic_length = loaded.characteristic_length;
+    // Collision meshes of the URDF are inputs of the plan too.
+    for (const ChainLink& link : robot.robot->links()) {
+      for (const PlacedShape& placed : link.collision) {
+        if (placed.shape.kind == ShapeKind::kMesh && placed.shape.mesh &&
+            !placed.shape.mesh->source.empty()) {
+          Checksum(placed.shape.mesh->source, key + ".urdf", scene);
+        }
+      }
+    }
+    return robot;
+  }
+
+  Trajectory ReadTrajectory(const YAML::Node& node, const std::string& key, int index) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"name", "entry", "target"});
+    Trajectory trajectory;
+    trajectory.name =
+        node["name"] ? String(node["name"], key + ".name") : fmt::format("T{}", index + 1);
+    if (!node["entry"]) Fail(key, "missing key 'entry'");
+    if (!node["target"]) Fail(key, "missing key 'target'");
+    trajectory.p_PE = Vector(node["entry"], key + ".entry");
+    trajectory.p_PG = Vector(node["target"], key + ".target");
+    return trajectory;
+  }
+
+  Weights ReadWeights(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"k1", "k2", "k3", "k_clearance", "clearance_margin"});
+    Weights weights;
+    if (node["k1"]) weights.k1 = NonNegative(node["k1"], key + ".k1");
+    if (node["k2"]) weights.k2 = NonNegative(node["k2"], key + ".k2");
+    if (node["k3"]) weights.k3 = NonNegative(node["k3"], key + ".k3");
+    if (node["k_clearance"]) {
+      weights.k_clearance = NonNegative(node["k_clearance"], key + ".k_clearance");
+    }
+    if (node["clearance_margin"]) {
+      weights.clearance_margin = NonNegative(node["clearance_margin"], key + ".clearance_margin");
+    }
+    return weights;
+  }
+
+  PlanOptions ReadOptions(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key,
+              {"solver", "starts", "seed", "roll", "threads", "insertion_samples",
+               "max_evaluations"});
+    PlanOptions options;
+    if (node["solver"]) {
+      const std::string solver = String(node["solver"], key + ".solver");
+      if (solver == "auto") {
+        options.solver = SolverKind::kAuto;
+      } else if (solver == "nelder-mead") {
+        options.solver = SolverKind::kNelderMead;
+      } else if (solver == "ceres") {
+        options.solver = SolverKind::kCeres;
+      } else {
+        Fail(key + ".solver", "expected 'auto', 'nelder-mead' or 'ceres', got '" + solver + "'");
+      }
+    }
+    if (node["starts"]) {
+      options.starts = static_cast<int>(Integer(node["starts"], key + ".starts", 1, 100000));
+    }
+    if (node["seed"]) {
+      options.seed = static_cast<unsigned>(Integer(node["seed"], key + ".seed", 0, 4294967295LL));
+    }
+    if (node["roll"]) {
+      const std::string roll = String(node["roll"], key + ".roll");
+      if (roll == "per-robot") {
+        options.roll = RollMode::kPerRobot;
+      } else if (roll == "per-trajectory") {
+        options.roll = RollMode::kPerTrajectory;
+      } else {
+        Fail(key + ".roll", "expected 'per-robot' or 'per-trajectory', got '" + roll + "'");
+      }
+    }
+    if (node["threads"]) {
+      options.threads = static_cast<int>(Integer(node["threads"], key + ".threads", 1, 256));
+    }
+    if (node["insertion_samples"]) {
+      options.insertion_samples =
+          static_cast<int>(Integer(node["insertion_samples"], key + ".insertion_samples", 0, 1000));
+    }
+    if (node["max_evaluations"]) {
+      options.max_evaluations = static_cast<int>(
+          Integer(node["max_evaluations"], key + ".max_evaluations", 10, 100000000));
+    }
+    return options;
+  }
+
+  VerificationOptions ReadVerification(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key,
+              {"step", "joint_margin_deg", "max_joint_step_deg", "max_condition_number",
+               "clearance_margin", "robustness_samples", "robustness_translation",
+               "robustness_rotation_deg"});
+    VerificationOptions v;
+    if (node["step"]) v.step = Positive(node["step"], key + ".step");
+    if (node["joint_margin_deg"]) {
+      v.joint_margin = DegToRad(NonNegative(node["joint_margin_deg"], key + ".joint_margin_deg"));
+    }
+    if (node["max_joint_step_deg"]) {
+      v.max_joint_step =
+          DegToRad(Positive(node["max_joint_step_deg"], key + ".max_joint_step_deg"));
+    }
+    if (node["max_condition_number"]) {
+      v.max_condition_number = Number(node["max_condition_number"], key + ".max_condition_number");
+      if (!(v.max_condition_number >= 1.0)) {
+        Fail(key + ".max_condition_number",
+             "must be at least 1, got " + node["max_condition_number"].Scalar());
+      }
+    }
+    if (node["clearance_margin"]) {
+      v.clearance_margin = NonNegative(node["clearance_margin"], key + ".clearance_margin");
+    }
+    if (node["robustness_samples"]) {
+      v.robustness_samples = static_cast<int>(
+          Integer(node["robustness_samples"], key + ".robustness_samples", 0, 1000000));
+    }
+    if (node["robustness_translation"]) {
+      v.robustness_translation =
+          NonNegative(node["robustness_translation"], key + ".robustness_translation");
+    }
+    if (node["robustness_rotation_deg"]) {
+      v.robustness_rotation = DegToRad(
+          NonNegative(node["robustness_rotation_deg"], key + ".robustness_rotation_deg"));
+    }
+    return v;
+  }
+
+  EnvironmentObject ReadObject(const YAML::Node& node, const std::string& key,
+                               Scene* scene) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"name", "box", "sphere", "cylinder", "capsule", "mesh", "pose"});
+    EnvironmentObject object;
+    if (!node["name"]) Fail(key, "missing key 'name'");
+    object.name = String(node["name"], key + ".name");
+    static constexpr const char* kKinds[] = {"box", "sphere", "cylinder", "capsule", "mesh"};
+    std::string found;
+    for (const char* kind : kKinds) {
+      if (!node[kind]) continue;
+      if (!found.empty()) {
+        Fail(key, "holds two shapes ('" + found + "' and '" + kind + "'); give one per object");
+      }
+      found = kind;
+    }
+    if (found.empty()) Fail(key, "needs one shape key: box, sphere, cylinder, capsule or mesh");
+    const std::string shape_key = key + "." + found;
+    const YAML::Node shape_node = node[found];
+    ExpectMap(shape_node, shape_key);
+    Shape& shape = object.shape.shape;
+    auto required = [&](const char* name) {
+      if (!shape_node[name]) Fail(shape_key, std::string("missing key '") + name + "'");
+      return shape_node[name];
+    };
+    if (found == "box") {
+      CheckKeys(shape_node, shape_key, {"size"});
+      shape.kind = ShapeKind::kBox;
+      shape.size = Vector(required("size"), shape_key + ".size");
+      for (int i = 0; i < 3; ++i) {
+        if (!(shape.size[i] > 0.0)) {
+          Fail(fmt::format("{}.size[{}]", shape_key, i),
+               fmt::format("must be positive, got {}", shape_node["size"][i].Scalar()));
+        }
+      }
+    } else if (found == "sphere") {
+      CheckKeys(shape_node, shape_key, {"radius"});
+      shape.kind = ShapeKind::kSphere;
+      shape.radius = Positive(required("radius"), shape_key + ".radius");
+    } else if (found == "cylinder" || found == "capsule") {
+      CheckKeys(shape_node, shape_key, {"radius", "length"});
+      shape.kind = found == "cylinder" ? ShapeKind::kCylinder : ShapeKind::kCapsule;
+      shape.radius = Positive(required("radius"), shape_key + ".radius");
+      shape.length = Positive(required("length"), shape_key + ".length");
+    } else {
+      CheckKeys(shape_node, shape_key, {"file", "scale"});
+      shape.kind = ShapeKind::kMesh;
+      const std::string file = File(required("file"), shape_key + ".file");
+      Vector3 scale = Vector3::Ones();
+      if (shape_node["scale"]) {
+        scale = Vector(shape_node["scale"], shape_key + ".scale");
+        for (int i = 0; i < 3; ++i) {
+          if (!(scale[i] > 0.0)) {
+            Fail(fmt::format("{}.scale[{}]", shape_key, i),
+                 fmt::format("must be positive, got {}", shape_node["scale"][i].Scalar()));
+          }
+        }
+      }
+      Checksum(file, shape_key + ".file", scene);
+      object.mesh_file = file;
+      object.mesh_scale = scale;
+      try {
+        shape.mesh = std::make_shared<const TriangleMesh>(LoadTriangleMesh(file, scale));
+      } catch (const std::exception& e) {
+        std::throw_with_nested(std::runtime_error(
+            fmt::format("{}: {}: cannot load mesh: {}", source_, shape_key + ".file", e.what())));
+      }
+    }
+    if (node["pose"]) object.shape.X_LS = Pose(node["pose"], key + ".pose");
+    return object;
+  }
+
+  std::pair<std::string, std::string> ReadContact(const YAML::Node& node,
+                                                  const std::string& key) const {
+    if (!node.IsSequence() || node.size() != 2) {
+      Fail(key, "expected a pair [A, B], got " + Describe(node));
+    }
+    return {String(node[0], key + "[0]"), String(node[1], key + "[1]")};
+  }
+
+  Scene Read(const YAML::Node& root, const std::string& text) const {
+    if (!root.IsDefined() || root.IsNull()) Fail("", "empty scene file");
+    ExpectMap(root, "");
+    CheckKeys(root, "",
+              {"name", "robots", "patient", "trajectories", "weights", "bounds", "options",
+               "verification", "environment", "allowed_contacts"});
+    Scene scene;
+    scene.source = source_;
+    scene.name = root["name"] ? String(root["name"], "name") : fs::path(source_).stem().string();
+    scene.input_checksums[RelativeName(source_)] = Sha256Hex(text);
+
+    // Options first: nothing else depends on them, but a bad option should not wait for robots.
+    if (root["options"]) scene.options = ReadOptions(root["options"], "options");
+    if (root["weights"]) scene.weights = ReadWeights(root["weights"], "weights");
+    if (root["bounds"]) scene.bounds = ReadBounds(root["bounds"], "bounds");
+    if (root["verification"]) {
+      scene.verification = ReadVerification(root["verification"], "verification");
+    }
+    if (const YAML::Node patient = root["patient"]) {
+      ExpectMap(patient, "patient");
+      CheckKeys(patient, "patient", {"X_WP"});
+      if (patient["X_WP"]) scene.X_WP = Pose(patient["X_WP"], "patient.X_WP");
+    }
+    if (!root["trajectories"]) Fail("", "missing key 'trajectories'");
+    ExpectList(root["trajectories"], "trajectories");
+    for (size_t i = 0; i < root["trajectories"].size(); ++i) {
+      scene.trajectories.push_back(ReadTrajectory(root["trajectories"][i],
+                                                  fmt::format("trajectories[{}]", i),
+                                                  static_cast<int>(i)));
+    }
+    if (const YAML::Node environment = root["environment"]) {
+      ExpectList(environment, "environment");
+      for (size_t i = 0; i < environment.size(); ++i) {
+        scene.environment.push_back(
+            ReadObject(environment[i], fmt::format("environment[{}]", i), &scene));
+      }
+    }
+    if (!root["robots"]) Fail("", "missing key 'robots'");
+    ExpectList(root["robots"], "robots");
+    for (size_t r = 0; r < root["robots"].size(); ++r) {
+      scene.robots.push_back(ReadRobot(root["robots"][r], fmt::format("robots[{}]", r), &scene));
+    }
+    if (const YAML::Node contacts = root["allowed_contacts"]) {
+      ExpectList(contacts, "allowed_contacts");
+      for (size_t i = 0; i < contacts.size(); ++i) {
+        scene.allowed_contacts.push_back(
+            ReadContact(contacts[i], fmt::format("allowed_contacts[{}]", i)));
+      }
+    }
+    return scene;
+  }
+
+ private:
+  // Path as recorded in input_checksums: relative to the scene's folder, '/' separated.
+  std::string RelativeName(const std::string& path) const {
+    const fs::path absolute = fs::absolute(path).lexically_normal();
+    const fs::path folder = fs::absolute(folder_).lexically_normal();
+    const fs::path relative = absolute.lexically_relative(folder);
+    return relative.empty() ? absolute.generic_string() : relative.generic_string();
+  }
+
+  std::string Checksum(const std::string& path, const std::string& key, Scene* scene) const {
+    try {
+      std::string sha = Sha256FileHex(path);
+      scene->input_checksums[RelativeName(path)] = sha;
+      return sha;
+    } catch (const std::exception& e) {
+      Fail(key, e.what());
+    }
+  }
+
+  std::string source_;
+  fs::path folder_;
+};
+
+void Check(bool ok, const std::string& source, const std::string& key, const std::string& what) {
+  if (!ok) throw std::runtime_error(source + ": " + (key.empty() ? "" : key + ": ") + what);
+}
+
+}  // namespace
+
+void ValidateScene(const Scene& scene) {
+  const std::string& src = scene.source.empty() ? std::string("scene") : scene.source;
+  Check(!scene.robots.empty(), src, "robots", "at least one robot is needed");
+  Check(!scene.trajectories.empty(), src, "trajectories", "at least one trajectory is needed");
+  Check(IsFinite(scene.X_WP), src, "patient.X_WP", "not finite");
+
+  std::set<std::string> names;
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const SceneRobot& robot = scene.robots[r];
+    const std::string key = fmt::format("robots[{}]", r);
+    Check(!robot.name.empty(), src, key + ".name", "empty name");
+    Check(robot.name.find('/') == std::string::npos, src, key + ".name",
+          "must not contain '/', got '" + robot.name + "'");
+    Check(names.insert(robot.name).second, src, key + ".name",
+          "duplicate robot name '" + robot.name + "'");
+    Check(robot.robot != nullptr, src, key, "robot '" + robot.name + "' is not loaded");
+    Check(std::isfinite(robot.base_z) && std::isfinite(robot.base_yaw), src, key + ".base",
+          "not finite");
+    Check(std::isfinite(robot.characteristic_length) && robot.characteristic_length > 0.0, src,
+          key, fmt::format("characteristic length must be positive, got {}",
+                           robot.characteristic_length));
+    const Bounds& b = scene.RobotBounds(static_cast<int>(r));
+    Check(b.x_min < b.x_max && b.y_min < b.y_max, src,
+          robot.bounds ? key + ".bounds" : std::string("bounds"),
+          fmt::format("empty region x [{}, {}], y [{}, {}]", b.x_min, b.x_max, b.y_min, b.y_max));
+    if (robot.start) {
+      const Vector2& s = *robot.start;
+      Check(s.x() >= b.x_min && s.x() <= b.x_max && s.y() >= b.y_min && s.y() <= b.y_max, src,
+            key + ".start",
+            fmt::format("({}, {}) lies outside the allowed floor region x [{}, {}], y [{}, {}]",
+                        s.x(), s.y(), b.x_min, b.x_max, b.y_min, b.y_max));
+    }
+  }
+
+  std::set<std::string> trajectory_names;
+  for (size_t i = 0; i < scene.trajectories.size(); ++i) {
+    const Trajectory& t = scene.trajectories[i];
+    const std::string key = fmt::format("trajectories[{}] ({})", i, t.name);
+    Check(!t.name.empty(), src, fmt::format("trajectories[{}].name", i), "empty name");
+    Check(trajectory_names.insert(t.name).second, src, key,
+          "duplicate trajectory name '" + t.name + "'");
+    Check(t.p_PE.allFinite() && t.p_PG.allFinite(), src, key, "entry or target not finite");
+    Check((t.p_PG - t.p_PE).norm() > 1e-6, src, key, "entry equals target");
+  }
+
+  const Weights& w = scene.weights;
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"k1", w.k1}, {"k2", w.k2}, {"k3", w.k3},
+        {"k_clearance", w.k_clearance}, {"clearance_margin", w.clearance_margin}}) {
+    Check(std::isfinite(value) && value >= 0.0, src, std::string("weights.") + name,
+          fmt::format("must be a finite number >= 0, got {}", value));
+  }
+  Check(w.k1 > 0.0 || w.k2 > 0.0 || w.k3 > 0.0, src, "weights", "k1, k2, k3 are all zero");
+
+  const PlanOptions& o = scene.options;
+  Check(o.starts >= 1, src, "options.starts", fmt::format("must be at least 1, got {}", o.starts));
+  Check(o.threads >= 1, src, "options.threads",
+        fmt::format("must be at least 1, got {}", o.threads));
+  Check(o.insertion_samples >= 0, src, "options.insertion_samples",
+        fmt::format("must not be negative, got {}", o.insertion_samples));
+  Check(o.max_evaluations >= 10, src, "options.max_evaluations",
+        fmt::format("must be at least 10, got {}", o.max_evaluations));
+
+  const VerificationOptions& v = scene.verification;
+  Check(std::isfinite(v.step) && v.step > 0.0, src, "verification.step",
+        fmt::format("must be positive, got {}", v.step));
+  Check(v.robustness_samples >= 0, src, "verification.robustness_samples",
+        fmt::format("must not be negative, got {}", v.robustness_samples));
+
+  std::set<std::string> object_names;
+  for (size_t i = 0; i < scene.environment.size(); ++i) {
+    const EnvironmentObject& object = scene.environment[i];
+    const std::string key = fmt::format("environment[{}]", i);
+    Check(object_names.insert(object.name).second, src, key + ".name",
+          "duplicate environment name '" + object.name + "'");
+    Check(names.count(object.name) == 0, src, key + ".name",
+          "'" + object.name + "' is also a robot name");
+    Check(IsFinite(object.shape.X_LS), src, key + ".pose", "not finite");
+  }
+
+  // "ROBOT/LINK", "ROBOT/tool" or an environment name.
+  auto check_body = [&](const std::string& body, const std::string& key) {
+    const size_t slash = body.find('/');
+    if (slash == std::string::npos) {
+      Check(object_names.count(body) > 0, src, key,
+            "'" + body + "' is neither an environment object nor ROBOT/LINK");
+      return;
+    }
+    const std::string robot_name = body.substr(0, slash), link = body.substr(slash + 1);
+    const int r = scene.FindRobot(robot_name);
+    Check(r >= 0, src, key, "unknown robot '" + robot_name + "' in '" + body + "'");
+    if (link == "tool") return;
+    bool found = false;
+    for (const ChainLink& chain_link : scene.robots[r].robot->links()) {
+      found = found || chain_link.name == link;
+    }
+    Check(found, src, key, "robot '" + robot_name + "' has no link '" + link + "'");
+  };
+  for (size_t i = 0; i < scene.allowed_contacts.size(); ++i) {
+    const auto& [a, b] = scene.allowed_contacts[i];
+    check_body(a, fmt::format("allowed_contacts[{}][0]", i));
+    check_body(b, fmt::format("allowed_contacts[{}][1]", i));
+  }
+}
+
+Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
+  fs::path folder = fs::path(source).parent_path();
+  if (folder.empty()) folder = fs::current_path();
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(fmt::format("{}: line {}, column {}: YAML syntax error: {}", source,
+                                         e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+  Scene scene = SceneReader(source, fs::absolute(folder)).Read(root, yaml);
+  ValidateScene(scene);
+  return scene;
+}
+
+Scene LoadScene(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": scene file not found");
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open() || fs::is_directory(path, ec)) {
+    throw std::runtime_error(path + ": cannot read scene file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return LoadSceneFromString(text.str(), path);
+}
+
+namespace {
+
+void EmitVector(YAML::Emitter& out, const Vector3& v) {
+  out << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+}
+
+void EmitPose(YAML::Emitter& out, const Isometry3& X) {
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "xyz" << YAML::Value;
+  EmitVector(out, X.translation());
+  out << YAML::Key << "rpy_deg" << YAML::Value;
+  EmitVector(out, RpyFromRotation(X.linear()) * (180.0 / kPi));
+  out << YAML::EndMap;
+}
+
+void EmitBounds(YAML::Emitter& out, const Bounds& b) {
+  out << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "x" << YAML::Value << YAML::Flow << YAML::BeginSeq << b.x_min << b.x_max
+      << YAML::EndSeq;
+  out << YAML::Key << "y" << YAML::Value << YAML::Flow << YAML::BeginSeq << b.y_min << b.y_max
+      << YAML::EndSeq;
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+std::string SceneToYaml(const Scene& scene, const std::string& path) {
+  fs::path folder = fs::absolute(fs::path(path)).parent_path();
+  auto relative = [&](const std::string& file) {
+    const fs::path rel = fs::absolute(file).lexically_normal().lexically_relative(folder);
+    return rel.empty() ? file : rel.generic_string();
+  };
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << scene.name;
+  out << YAML::Key << "robots" << YAML::Value << YAML::BeginSeq;
+  for (const SceneRobot& robot : scene.robots) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << robot.name;
+    out << YAML::Key << "urdf" << YAML::Value << relative(robot.urdf_path);
+    if (!robot.tool_path.empty()) {
+      out << YAML::Key << "tool" << YAML::Value << relative(robot.tool_path);
+    }
+    out << YAML::Key << "role" << YAML::Value << ToString(robot.role);
+    out << YAML::Key << "base" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "z"
+        << YAML::Value << robot.base_z << YAML::Key << "yaw_deg" << YAML::Value
+        << RadToDeg(robot.base_yaw) << YAML::EndMap;
+    if (robot.start) {
+      out << YAML::Key << "start" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+          << "x" << YAML::Value << robot.start->x() << YAML::Key << "y" << YAML::Value
+          << robot.start->y() << YAML::EndMap;
+    }
+    if (robot.posture.automatic) {
+      out << YAML::Key << "posture" << YAML::Value << "auto";
+    } else {
+      const IkBranch& b = robot.posture.branch;
+      out << YAML::Key << "posture" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      out << YAML::Key << "shoulder" << YAML::Value << (b.shoulder_front ? "front" : "back");
+      out << YAML::Key << "elbow" << YAML::Value << (b.elbow_up ? "up" : "down");
+      out << YAML::Key << "wrist" << YAML::Value << (b.wrist_flip ? "flip" : "noflip");
+      out << YAML::EndMap;
+    }
+    if (robot.bounds) {
+      out << YAML::Key << "bounds" << YAML::Value;
+      EmitBounds(out, *robot.bounds);
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "patient" << YAML::Value << YAML::BeginMap << YAML::Key << "X_WP"
+      << YAML::Value;
+  EmitPose(out, scene.X_WP);
+  out << YAML::EndMap;
+  out << YAML::Key << "trajectories" << YAML::Value << YAML::BeginSeq;
+  for (const Trajectory& t : scene.trajectories) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << t.name;
+    out << YAML::Key << "entry" << YAML::Value;
+    EmitVector(out, t.p_PE);
+    out << YAML::Key << "target" << YAML::Value;
+    EmitVector(out, t.p_PG);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  const Weights& w = scene.weights;
+  out << YAML::Key << "weights" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "k1" << YAML::Value << w.k1 << YAML::Key << "k2" << YAML::Value << w.k2;
+  out << YAML::Key << "k3" << YAML::Value << w.k3;
+  out << YAML::Key << "k_clearance" << YAML::Value << w.k_clearance;
+  out << YAML::Key << "clearance_margin" << YAML::Value << w.clearance_margin << YAML::EndMap;
+  out << YAML::Key << "bounds" << YAML::Value;
+  EmitBounds(out, scene.bounds);
+  const PlanOptions& o = scene.options;
+  out << YAML::Key << "options" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  out << YAML::Key << "solver" << YAML::Value << ToString(o.solver);
+  out << YAML::Key << "starts" << YAML::Value << o.starts;
+  out << YAML::Key << "seed" << YAML::Value << o.seed;
+  out << YAML::Key << "roll" << YAML::Value << ToString(o.roll);
+  out << YAML::Key << "threads" << YAML::Value << o.threads;
+  out << YAML::Key << "insertion_samples" << YAML::Value << o.insertion_samples;
+  out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations << YAML::EndMap;
+  const VerificationOptions& v = scene.verification;
+  out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "step" << YAML::Value << v.step;
+  out << YAML::Key << "joint_margin_deg" << YAML::Value << RadToDeg(v.joint_margin);
+  out << YAML::Key << "max_joint_step_deg" << YAML::Value << RadToDeg(v.max_joint_step);
+  out << YAML::Key << "max_condition_number" << YAML::Value << v.max_condition_number;
+  out << YAML::Key << "clearance_margin" << YAML::Value << v.clearance_margin;
+  out << YAML::Key << "robustness_samples" << YAML::Value << v.robustness_samples;
+  out << YAML::Key << "robustness_translation" << YAML::Value << v.robustness_translation;
+  out << YAML::Key << "robustness_rotation_deg" << YAML::Value << RadToDeg(v.robustness_rotation);
+  out << YAML::EndMap;
+  if (!scene.environment.empty()) {
+    out << YAML::Key << "environment" << YAML::Value << YAML::BeginSeq;
+    for (const EnvironmentObject& object : scene.environment) {
+      const Shape& shape = object.shape.shape;
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << object.name;
+      out << YAML::Key << ToString(shape.kind) << YAML::Value << YAML::Flow << YAML::BeginMap;
+      switch (shape.kind) {
+        case ShapeKind::kBox:
+          out << YAML::Key << "size" << YAML::Value;
+          EmitVector(out, shape.size);
+          break;
+        case ShapeKind::kSphere:
+          out << YAML::Key << "radius" << YAML::Value << shape.radius;
+          break;
+        case ShapeKind::kCylinder:
+        case ShapeKind::kCapsule:
+          out << YAML::Key << "radius" << YAML::Value << shape.radius << YAML::Key << "length"
+              << YAML::Value << shape.length;
+          break;
+        case ShapeKind::kMesh:
+          out << YAML::Key << "file" << YAML::Value << relative(object.mesh_file);
+          out << YAML::Key << "scale" << YAML::Value;
+          EmitVector(out, object.mesh_scale);
+          break;
+      }
+      out << YAML::EndMap << YAML::Key << "pose" << YAML::Value;
+      EmitPose(out, object.shape.X_LS);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  }
+  if (!scene.allowed_contacts.empty()) {
+    out << YAML::Key << "allowed_contacts" << YAML::Value << YAML::BeginSeq;
+    for (const auto& [a, b] : scene.allowed_contacts) {
+      out << YAML::Flow << YAML::BeginSeq << a << b << YAML::EndSeq;
+    }
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace roboplace::planner

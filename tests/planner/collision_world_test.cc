@@ -1,0 +1,407 @@
+#include "roboplace/planner/collision_world.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "roboplace/core/kinematics.h"
+#include "roboplace/core/urdf_loader.h"
+#include "test_support.h"
+
+namespace roboplace::planner {
+namespace {
+
+using ::testing::HasSubstr;
+
+Shape Sphere(double radius) {
+  Shape shape;
+  shape.kind = ShapeKind::kSphere;
+  shape.radius = radius;
+  return shape;
+}
+
+Shape Box(double x, double y, double z) {
+  Shape shape;
+  shape.kind = ShapeKind::kBox;
+  shape.size = Vector3(x, y, z);
+  return shape;
+}
+
+Shape Capsule(double radius, double length) {
+  Shape shape;
+  shape.kind = ShapeKind::kCapsule;
+  shape.radius = radius;
+  shape.length = length;
+  return shape;
+}
+
+// A closed triangulated box of full edge lengths `size`, centred on its frame.
+Shape MeshBox(const Vector3& size) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  for (int i = 0; i < 8; ++i) {
+    mesh->vertices.push_back(
+        0.5 * Vector3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1).cwiseProduct(size));
+  }
+  mesh->triangles = {{0, 1, 3}, {0, 3, 2}, {4, 6, 7}, {4, 7, 5}, {0, 4, 5}, {0, 5, 1},
+                     {2, 3, 7}, {2, 7, 6}, {0, 2, 6}, {0, 6, 4}, {1, 5, 7}, {1, 7, 3}};
+  mesh->source = "box built in code";
+  Shape shape;
+  shape.kind = ShapeKind::kMesh;
+  shape.mesh = mesh;
+  return shape;
+}
+
+Isometry3 At(double x, double y, double z, const Vector3& rpy = Vector3::Zero()) {
+  return MakePose(Vector3(x, y, z), rpy);
+}
+
+EnvironmentObject Object(const std::string& name, const Shape& shape, const Isometry3& X_WS) {
+  return EnvironmentObject{name, PlacedShape{shape, X_WS}};
+}
+
+// The shipped KR6 R900 with a shipped tool, loaded once per tool file.
+std::shared_ptr<const Robot> Kr6(const std::string& tool) {
+  static std::map<std::string, std::shared_ptr<const Robot>> cache;
+  auto& robot = cache[tool];
+  if (!robot) {
+    RobotLoadOptions options;
+    options.tool_file = roboplace::testing::DataPath("tools/" + tool);
+    robot = std::make_shared<const Robot>(
+        LoadRobotFromUrdf(roboplace::testing::DataPath("robots/kuka_kr6r900sixx.urdf"), options));
+  }
+  return robot;
+}
+
+SceneRobot Member(const std::string& name, std::shared_ptr<const Robot> robot) {
+  SceneRobot member;
+  member.name = name;
+  member.robot = std::move(robot);
+  return member;
+}
+
+Isometry3 BaseAt(double x, double y, double yaw) {
+  return At(x, y, 0.0, Vector3(0.0, 0.0, yaw));
+}
+
+// --- Distances of hand-placed primitives against analytic values. -----------------------------
+
+TEST(CollisionWorld, SphereSphereDistanceIsAnalytic) {
+  Scene scene;
+  scene.environment = {Object("a", Sphere(0.1), At(0, 0, 0)),
+                       Object("b", Sphere(0.05), At(0.3, 0.1, -0.2))};
+  const CollisionWorld world(scene);
+  EXPECT_NEAR(world.Distance("a", "b"), std::sqrt(0.09 + 0.01 + 0.04) - 0.15, 1e-6);
+}
+
+TEST(CollisionWorld, BoxSphereDistanceIsAnalyticOnAFaceAndAtACorner) {
+  Scene scene;
+  // A box of half sizes (0.1, 0.2, 0.3) turned 90 deg about z: half sizes (0.2, 0.1, 0.3) in W.
+  scene.environment = {Object("box", Box(0.2, 0.4, 0.6), At(1, 0, 0, Vector3(0, 0, kPi / 2))),
+                       Object("face", Sphere(0.05), At(1.0, 0.5, 0.1)),
+                       Object("corner", Sphere(0.05), At(1.5, 0.4, 0.7))};
+  const CollisionWorld world(scene);
+  EXPECT_NEAR(world.Distance("box", "face"), 0.5 - 0.1 - 0.05, 1e-6);
+  EXPECT_NEAR(world.Distance("box", "corner"), Vector3(0.3, 0.3, 0.4).norm() - 0.05, 1e-6);
+}
+
+TEST(CollisionWorld, CapsuleCapsuleDistanceIsAnalyticForSkewAndEndToEndAxes) {
+  Scene scene;
+  // a: axis along z, z in [-0.2, 0.2]; b: axis along x (pitch 90 deg) at y = 0.2, z = 0.1;
+  // c: along z, z in [0.3, 0.7], offset 0.1 in x, so the nearest points are the two ends.
+  scene.environment = {Object("a", Capsule(0.03, 0.4), At(0, 0, 0)),
+                       Object("b", Capsule(0.02, 0.3), At(0, 0.2, 0.1, Vector3(0, kPi / 2, 0))),
+                       Object("c", Capsule(0.02, 0.4), At(0.1, 0, 0.5))};
+  const CollisionWorld world(scene);
+  EXPECT_NEAR(world.Distance("a", "b"), 0.2 - 0.05, 1e-6);
+  EXPECT_NEAR(world.Distance("a", "c"), std::sqrt(0.01 + 0.01) - 0.05, 1e-6);
+}
+
+TEST(CollisionWorld, OverlappingPrimitivesGiveTheirPenetrationDepth) {
+  Scene scene;
+  scene.environment = {Object("a", Sphere(0.1), At(0, 0, 0)),
+                       Object("b", Sphere(0.1), At(0.15, 0, 0)),
+                       Object("box", Box(0.2, 0.2, 0.2), At(0, 0, -0.15))};
+  const CollisionWorld world(scene);
+  EXPECT_NEAR(world.Distance("a", "b"), -0.05, 1e-4);
+  // Sphere a reaches 0.1 below its centre, the box top is at -0.05: depth 0.05.
+  EXPECT_NEAR(world.Distance("a", "box"), -0.05, 1e-4);
+}
+
+TEST(CollisionWorld, MeshAgainstPrimitiveMatchesTheBoxItTriangulates) {
+  Scene scene;
+  const Isometry3 X_WM = At(0.2, -0.1, 0.3, Vector3(0.3, -0.2, 0.5));
+  scene.environment = {Object("mesh", MeshBox(Vector3(0.2, 0.3, 0.1)), X_WM),
+                       Object("box", Box(0.2, 0.3, 0.1), X_WM),
+                       Object("far", Capsule(0.02, 0.2), At(0.7, 0.2, 0.4, Vector3(1, 0, 0))),
+                       Object("touching", Sphere(0.05), X_WM * At(0.1, 0, 0))};
+  const CollisionWorld world(scene);
+  const double box_distance = world.Distance("box", "far");
+  EXPECT_GT(box_distance, 0.05);
+  EXPECT_NEAR(world.Distance("mesh", "far"), box_distance, 1e-6);
+  EXPECT_LE(world.Distance("mesh", "touching"), 0.0);
+}
+
+// --- Which pairs are checked. ------------------------------------------------------------------
+
+TEST(CollisionWorld, NamesBodiesByRobotAndLinkAndNeverChecksTheEnvironmentAgainstItself) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.6, 0, 1.1)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(1.0, 0, 0.97))};
+  const CollisionWorld world(scene);
+  // Seven links with geometry, the tool and two objects.
+  EXPECT_EQ(world.num_bodies(), 10);
+  EXPECT_GE(world.FindBody("guide/link_3"), 0);
+  EXPECT_GE(world.FindBody("guide/tool"), 0);
+  EXPECT_EQ(world.FindBody("guide/flange"), -1);  // No geometry, no body.
+  EXPECT_FALSE(world.IsPairChecked("head", "table"));
+  EXPECT_TRUE(world.IsPairChecked("guide/base_link", "table"));
+  EXPECT_TRUE(world.IsPairChecked("guide/tool", "head"));
+  EXPECT_THROW(world.IsPairChecked("guide/link_9", "head"), std::invalid_argument);
+}
+
+TEST(CollisionWorld, SkipsAdjacentLinksOfARobotAndChecksTheRest) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
+                  Member("instrument", Kr6("drill.yaml"))};
+  const CollisionWorld world(scene);
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+           {"base_link", "link_1"},
+           {"link_1", "link_2"},
+           {"link_3", "link_4"},
+           {"link_5", "link_6"},
+           {"link_5", "tool"},
+           {"link_6", "tool"}}) {
+    EXPECT_FALSE(world.IsPairChecked("guide/" + a, "guide/" + b)) << a << " " << b;
+  }
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+           {"base_link", "link_2"}, {"link_1", "link_3"}, {"link_2", "link_4"},
+           {"link_4", "link_6"},    {"link_4", "tool"},   {"base_link", "tool"}}) {
+    EXPECT_TRUE(world.IsPairChecked("guide/" + a, "guide/" + b)) << a << " " << b;
+  }
+  // Between robots every pair is checked, adjacent or not.
+  EXPECT_TRUE(world.IsPairChecked("guide/link_1", "instrument/link_2"));
+  EXPECT_TRUE(world.IsPairChecked("guide/base_link", "instrument/base_link"));
+  EXPECT_TRUE(world.IsPairChecked("guide/tool", "instrument/tool"));
+  // 8 bodies per robot on frames 0, 1, ..., 6, 6: 28 pairs each, 8 of them adjacent; 64 between
+  // the robots.
+  EXPECT_EQ(world.num_checked_pairs(), 2 * (28 - 8) + 64);
+}
+
+TEST(CollisionWorld, HonoursAllowedContacts) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
+                  Member("instrument", Kr6("drill.yaml"))};
+  // The head sits on the guide's tool tip at q = 0.
+  const Isometry3 X_WT = TcpPose(*scene.robots[0].robot, JointVector::Zero());
+  scene.environment = {Object("head", Sphere(0.05), X_WT * At(0, 0, 0.04))};
+  {
+    CollisionWorld world(scene);
+    world.SetConfiguration(1, BaseAt(0, 3, 0), JointVector::Zero());
+    const ClearanceRecord touching = world.MinimumClearance();
+    EXPECT_LT(touching.distance, 0.0);
+    EXPECT_EQ(touching.body_a, "guide/tool");
+    EXPECT_EQ(touching.body_b, "head");
+  }
+  scene.allowed_contacts = {{"head", "guide/tool"}, {"instrument/tool", "guide/tool"}};
+  CollisionWorld world(scene);
+  world.SetConfiguration(1, BaseAt(0, 3, 0), JointVector::Zero());
+  EXPECT_FALSE(world.IsPairChecked("guide/tool", "head"));
+  EXPECT_FALSE(world.IsPairChecked("instrument/tool", "guide/tool"));
+  EXPECT_TRUE(world.IsPairChecked("instrument/tool", "head"));
+  const ClearanceRecord record = world.MinimumClearance();
+  EXPECT_GT(record.distance, 0.0);
+  EXPECT_NE(record.body_b, "head");
+  EXPECT_LT(world.Distance("guide/tool", "head"), 0.0);  // Still measurable on demand.
+}
+
+TEST(CollisionWorld, RejectsUnknownAllowedContactNamesPrecisely) {
+  Scene scene;
+  scene.source = "scenes/demo.yaml";
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.6, 0, 1.1))};
+  const auto message = [&](std::pair<std::string, std::string> contact) -> std::string {
+    scene.allowed_contacts = {{"guide/tool", "head"}, contact};
+    try {
+      CollisionWorld world(scene);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  EXPECT_THAT(message({"head", "guide/link_9"}),
+              HasSubstr("scenes/demo.yaml: allowed_contacts[1][1]: unknown body 'guide/link_9': "
+                        "robot 'guide' has no link 'link_9' (links: base_link, link_1,"));
+  EXPECT_THAT(message({"gide/tool", "head"}),
+              HasSubstr("scenes/demo.yaml: allowed_contacts[1][0]: unknown body 'gide/tool': no "
+                        "robot 'gide' (robots: guide)"));
+  EXPECT_THAT(message({"guide/tool", "lamp"}),
+              HasSubstr("allowed_contacts[1][1]: unknown body 'lamp': no environment object "
+                        "'lamp' (environment: head;"));
+  // A link without geometry is a valid name (nothing to skip).
+  EXPECT_EQ(message({"guide/flange", "head"}), "no exception");
+}
+
+// --- Collisions found and named. ---------------------------------------------------------------
+
+TEST(CollisionWorld, ReportsTheLinkThatHitsTheTableByName) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  // At q = 0 the upper arm (radius 0.07 about z = 0.4) runs along x from 0.025 to 0.48; its
+  // lower side is at z = 0.33. A block under its middle, top face at z = 0.34.
+  scene.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.27))};
+  CollisionWorld world(scene);
+  const ClearanceRecord record = world.MinimumClearance();
+  EXPECT_EQ(record.body_a, "guide/link_2");
+  EXPECT_EQ(record.body_b, "block");
+  EXPECT_NEAR(record.distance, -0.01, 1e-4);
+  // Lower the block by 3 cm: a 2 cm gap, still to the upper arm.
+  scene.environment[0].shape.X_LS = At(0.3, 0, 0.24);
+  const ClearanceRecord gap = CollisionWorld(scene).MinimumClearance();
+  EXPECT_EQ(gap.body_a, "guide/link_2");
+  EXPECT_NEAR(gap.distance, 0.02, 1e-4);
+}
+
+TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
+                  Member("instrument", Kr6("drill.yaml"))};
+  CollisionWorld world(scene);
+  // Both arms stretched along x (q = 0), facing each other, tool tips 1 cm into each other.
+  const double guide_tip = TcpPose(*scene.robots[0].robot, JointVector::Zero()).translation().x();
+  const double drill_tip = TcpPose(*scene.robots[1].robot, JointVector::Zero()).translation().x();
+  world.SetConfiguration(1, BaseAt(guide_tip + drill_tip - 0.01, 0, kPi), JointVector::Zero());
+  const ClearanceRecord record = world.MinimumClearance();
+  EXPECT_EQ(record.body_a, "guide/tool");
+  EXPECT_EQ(record.body_b, "instrument/tool");
+  EXPECT_LT(record.distance, 0.0);
+  EXPECT_GT(record.distance, -0.011);
+  // Pulled 5 cm apart: 4 cm of clearance between the same two tools.
+  world.SetConfiguration(1, BaseAt(guide_tip + drill_tip + 0.04, 0, kPi), JointVector::Zero());
+  const ClearanceRecord apart = world.MinimumClearance();
+  EXPECT_EQ(apart.body_a, "guide/tool");
+  EXPECT_EQ(apart.body_b, "instrument/tool");
+  EXPECT_NEAR(apart.distance, 0.04, 1e-5);
+}
+
+TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
+                  Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld world(scene);
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> spread(-0.3, 0.3);
+  long pruned_before = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    world.SetConfiguration(0, BaseAt(spread(rng), -0.6 + spread(rng), kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
+    world.SetConfiguration(1, BaseAt(1.0 + spread(rng), 0.6 + spread(rng), -kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+    double brute = std::numeric_limits<double>::infinity();
+    std::pair<std::string, std::string> nearest;
+    for (const auto& [a, b] : world.CheckedPairs()) {
+      const double d = world.Distance(a, b);
+      if (d < brute) {
+        brute = d;
+        nearest = {a, b};
+      }
+    }
+    pruned_before = world.statistics().pruned;
+    const ClearanceRecord record = world.MinimumClearance();
+    EXPECT_NEAR(record.distance, brute, 1e-9) << "trial " << trial;
+    EXPECT_EQ(record.body_a, nearest.first) << "trial " << trial;
+    EXPECT_EQ(record.body_b, nearest.second) << "trial " << trial;
+  }
+  // The broad phase must have skipped far pairs in the last query.
+  EXPECT_GT(world.statistics().pruned, pruned_before);
+}
+
+TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
+                  Member("instrument", Kr6("drill.yaml"))};
+  CollisionWorld world(scene);
+  world.SetConfiguration(1, BaseAt(0.3, 0.9, -kPi / 2), JointVector::Zero());
+  (void)world.ClearancesBelow(10.0);  // Every pair computed and cached.
+  const long fcl_before = world.statistics().fcl_queries;
+  (void)world.ClearancesBelow(10.0);
+  EXPECT_EQ(world.statistics().fcl_queries, fcl_before);  // Nothing moved: all from the cache.
+  JointVector q = JointVector::Zero();
+  q[0] = 0.2;
+  world.SetConfiguration(1, BaseAt(0.3, 0.9, -kPi / 2), q);
+  const std::vector<ClearanceRecord> moved = world.ClearancesBelow(10.0);
+  // Guide self pairs (15) stay cached; the instrument's base_link stays put too.
+  EXPECT_GT(world.statistics().fcl_queries, fcl_before);
+  EXPECT_EQ(moved.size(), static_cast<std::size_t>(world.num_checked_pairs()));
+  // The cached answers are the true distances.
+  for (const ClearanceRecord& record : moved) {
+    EXPECT_NEAR(record.distance, world.Distance(record.body_a, record.body_b), 1e-12);
+  }
+}
+
+// --- The clearance term of the cost. -----------------------------------------------------------
+
+TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  scene.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.27 - 0.04))};
+  CollisionWorld world(scene);
+  const double margin = 0.05;
+  // Upper arm 3 cm above the block, the next-nearest body (the elbow) farther.
+  const double d = world.MinimumClearance().distance;
+  ASSERT_NEAR(d, 0.03, 1e-4);
+  double expected = 0.0;
+  for (const ClearanceRecord& record : world.ClearancesBelow(margin)) {
+    expected += std::pow((margin - record.distance) / margin, 2);
+  }
+  EXPECT_GE(expected, std::pow((margin - d) / margin, 2));
+  EXPECT_DOUBLE_EQ(ClearancePenalty(world, margin), expected);
+  EXPECT_EQ(ClearancePenalty(world, 0.02), 0.0);
+  EXPECT_EQ(ClearancePenalty(world, 0.0), 0.0);
+  // Deeper is worse, and placing through the convenience overload gives the same value.
+  const double far = ClearancePenalty(&world, {Isometry3::Identity()}, {JointVector::Zero()}, 0.1);
+  const double near =
+      ClearancePenalty(&world, {At(0, 0, -0.05)}, {JointVector::Zero()}, 0.1);
+  EXPECT_GT(near, far);
+  EXPECT_TRUE(std::isfinite(near));
+}
+
+// --- The vendor meshes. ------------------------------------------------------------------------
+
+TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  options.tool_file = roboplace::testing::DataPath("tools/guide_tube.yaml");
+  auto robot = std::make_shared<const Robot>(
+      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  Scene scene;
+  scene.robots = {Member("guide", robot)};
+  scene.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.24 - 0.05))};
+  CollisionWorld world(scene);
+  int meshes = 0;
+  for (const ChainLink& link : robot->links()) {
+    for (const PlacedShape& placed : link.collision) meshes += placed.shape.kind == ShapeKind::kMesh;
+  }
+  EXPECT_EQ(meshes, 7);
+  // The real upper arm hangs above the block as the primitive one does, a few cm clear.
+  const ClearanceRecord record = world.MinimumClearance();
+  EXPECT_EQ(record.body_a, "guide/link_2");
+  EXPECT_GT(record.distance, 0.0);
+  EXPECT_LT(record.distance, 0.15);
+  // Raised into the arm, the mesh pair reports contact.
+  scene.environment[0].shape.X_LS = At(0.3, 0, 0.33);
+  EXPECT_LE(CollisionWorld(scene).MinimumClearance().distance, 0.0);
+}
+
+}  // namespace
+}  // namespace roboplace::planner
