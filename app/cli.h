@@ -31,7 +31,7 @@ using CommandRunner = std::function<int(const Io&)>;
 void SetupCommands(CLI::App& app, CommandRunner* runner);
 
 void SetupRobotCommand(CLI::App& app, CommandRunner* runner);
-void SetupPlanCommands(CLI::App& app, CommandRunner* runner);  // plan, evaluate, check, report
+void SetupPlanCommands(CLI::App& app, CommandRunner* runner);  ///< plan, evaluate, check, report
 
 /// Runs the CLI on argv; prints errors as a chain of nested causes; returns the exit code.
 int RunCli(int argc, const char* const* argv, const Io& io);

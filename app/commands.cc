@@ -4,6 +4,7 @@ namespace roboplace::app {
 
 void SetupCommands(CLI::App& app, CommandRunner* runner) {
   SetupRobotCommand(app, runner);
+  SetupPlanCommands(app, runner);
 }
 
 }  // namespace roboplace::app

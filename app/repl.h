@@ -55,7 +55,8 @@ void SetupReplCommand(CLI::App& app, CommandRunner* runner);
 
 /// What a Tab press completes: the partial word before the cursor and what it may become.
 struct Completion {
-  std::string word;  ///< The partial word as typed (before unescaping), possibly empty.
+  std::string word;    ///< The partial word as typed (quotes, backslashes), possibly empty.
+  std::string prefix;  ///< The same word unescaped: every candidate starts with it.
   std::vector<std::string> candidates;  ///< Sorted, unique full words (unescaped).
   bool files = false;  ///< File names: folders end in '/' and take no trailing space.
 };
@@ -73,12 +74,15 @@ class ReplSession {
   /// return 0. `line_number` > 0 is named in error messages (scripts).
   int Execute(const std::string& line, int line_number = 0);
 
+  /// Loads a scene as `load` does (message or error printed); returns the exit code.
+  int Load(const std::string& path);
+
   /// Completion of the text before the cursor.
   Completion Complete(const std::string& text_before_cursor) const;
 
   /// True after `quit` or `exit`.
   bool quit_requested() const;
-  /// Short name for the prompt: the scene's name, "*" appended when the plan is stale.
+  /// Short name for the prompt: the scene's name ("" without a scene).
   std::string PromptLabel() const;
   /// Flag set by Ctrl-C; `plan` passes it to the planner as its cancel flag.
   std::atomic<bool>* cancel_flag();

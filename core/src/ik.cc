@@ -155,8 +155,7 @@ FreeAngles PreferredFreeAngles(const IkModel& model, const std::optional<JointVe
 void ClosedFormSolve(const Robot& robot, const IkModel& model, const Isometry3& X_BT,
                      const FreeAngles& free, std::array<JointVector, kNumBranches>* q,
                      CanonicalSolutions* canonical) {
-  const Isometry3 X_CE =
-      model.X_BC.inverse() * X_BT * robot.tool().X_FT.inverse() * model.X_FE;
+  const Isometry3 X_CE = model.X_BC.inverse() * X_BT * robot.tool().X_FT.inverse() * model.X_FE;
   if (model.kind == IkKind::kOpw) {
     internal::OpwSolve(model.opw, X_CE, free, canonical);
   } else {
@@ -275,7 +274,8 @@ void InverseKinematics(const Robot& robot, const Isometry3& X_BT, const IkOption
     std::array<internal::NumericSolution, kCapacity> found;
     const int n = internal::NumericSolve(robot, X_BT, options.seed ? &*options.seed : nullptr,
                                          found.data(), kCapacity);
-    for (int i = 0; i < n; ++i) AppendWithinLimits(robot, found[i].q, found[i].branch, options, result);
+    for (int i = 0; i < n; ++i)
+      AppendWithinLimits(robot, found[i].q, found[i].branch, options, result);
     return;
   }
 
@@ -317,7 +317,8 @@ IkModel DeriveIkModel(const Robot& robot) {
       model.note = note.str();
       return model;
     }
-    const std::string failure = std::string(ToString(model.kind)) + " model rejected: " + raw.failure;
+    const std::string failure =
+        std::string(ToString(model.kind)) + " model rejected: " + raw.failure;
     const double model_error = model.model_error;
     model = IkModel();
     model.model_error = model_error;

@@ -12,8 +12,8 @@ namespace {
 
 constexpr int kRandomSeeds = 64;
 constexpr int kMaxIterations = 100;
-constexpr double kConverged = 1e-13;   // |6D error|, m and rad
-constexpr double kDistinct = 1e-6;     // rad, largest joint difference of distinct solutions
+constexpr double kConverged = 1e-13;  // |6D error|, m and rad
+constexpr double kDistinct = 1e-6;    // rad, largest joint difference of distinct solutions
 
 // Deterministic generator (splitmix64): the fallback returns the same answer on every call.
 class SeedSequence {

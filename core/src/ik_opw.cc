@@ -189,7 +189,8 @@ bool DeriveOpw(const ZeroGeometry& zero, IkModel* model, std::string* why) {
   R_BC.col(1) = y;
   R_BC.col(2) = z;
   const auto in_c = [&](const Vector3& p_B) -> Vector3 { return R_BC.transpose() * (p_B - O); };
-  const Vector3 P2 = in_c(pt[1]), P3 = in_c(pt[2]), Wc = in_c(W), Fc = in_c(zero.X_BF.translation());
+  const Vector3 P2 = in_c(pt[1]), P3 = in_c(pt[2]), Wc = in_c(W),
+                Fc = in_c(zero.X_BF.translation());
   std::array<Vector3, kNumJoints> wc;
   for (int k = 0; k < kNumJoints; ++k) wc[k] = R_BC.transpose() * w[k];
 

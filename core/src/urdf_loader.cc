@@ -52,8 +52,8 @@ class RawXmlChecker {
     const TiXmlElement* robot = doc.RootElement();
     if (robot == nullptr) throw std::runtime_error(source_ + ": no XML element found");
     if (robot->ValueStr() != "robot") {
-      throw std::runtime_error(fmt::format("{}: root element is <{}>, expected <robot>", source_,
-                                           robot->ValueStr()));
+      throw std::runtime_error(
+          fmt::format("{}: root element is <{}>, expected <robot>", source_, robot->ValueStr()));
     }
     for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
       if (e->ValueStr() == "joint") CheckJoint(*e);
@@ -82,8 +82,8 @@ class RawXmlChecker {
       if (begin != end && *begin == '+') ++begin;
       double value = 0.0;
       const auto [ptr, ec] = std::from_chars(begin, end, value);
-      if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == end &&
-                                                   !std::isfinite(value))) {
+      if (ec == std::errc::result_out_of_range ||
+          (ec == std::errc() && ptr == end && !std::isfinite(value))) {
         throw std::runtime_error(fmt::format("{}: {} {}: not a finite number: '{}' (in \"{}\")",
                                              source_, where, attribute, token, text));
       }
@@ -184,9 +184,9 @@ urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& xml, const std
 
 Isometry3 ToIsometry(const urdf::Pose& pose) {
   Isometry3 X = Isometry3::Identity();
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
-                                  pose.rotation.z)
-                   .toRotationMatrix();
+  X.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .toRotationMatrix();
   X.translation() = Vector3(pose.position.x, pose.position.y, pose.position.z);
   return X;
 }
@@ -246,8 +246,8 @@ class Loader {
       revolute.push_back(joint->name);
     }
     if (revolute.size() != kNumJoints) {
-      Fail(fmt::format("{} has {} revolute joint{}{}; exactly 6 are needed", chain,
-                       revolute.size(), revolute.size() == 1 ? "" : "s",
+      Fail(fmt::format("{} has {} revolute joint{}{}; exactly 6 are needed", chain, revolute.size(),
+                       revolute.size() == 1 ? "" : "s",
                        revolute.empty() ? "" : " (" + JoinNames(revolute) + ")"));
     }
 
@@ -315,9 +315,10 @@ class Loader {
       Fail(fmt::format("no 'tool0' link and no link below '{}' that a joint moves", base));
     }
     if (leaves.size() > 1) {
-      Fail(fmt::format("no 'tool0' link and several leaf links below '{}' ({}); choose one as "
-                       "the tip link",
-                       base, JoinNames(leaves)));
+      Fail(
+          fmt::format("no 'tool0' link and several leaf links below '{}' ({}); choose one as "
+                      "the tip link",
+                      base, JoinNames(leaves)));
     }
     return leaves.front();
   }
@@ -348,8 +349,8 @@ class Loader {
     out.X_PJ = X_PJ;
     if (!IsFinite(X_PJ)) Fail(where + ": origin is not finite");
     const Vector3 axis(joint.axis.x, joint.axis.y, joint.axis.z);
-    if (!axis.allFinite()) Fail(fmt::format("{}: axis is not finite: ({} {} {})", where, axis.x(),
-                                            axis.y(), axis.z()));
+    if (!axis.allFinite())
+      Fail(fmt::format("{}: axis is not finite: ({} {} {})", where, axis.x(), axis.y(), axis.z()));
     if (axis.norm() < 1e-9) {
       Fail(fmt::format("{}: axis xyz is zero: ({} {} {})", where, axis.x(), axis.y(), axis.z()));
     }
@@ -369,8 +370,9 @@ class Loader {
     }
     // urdfdom fills missing lower/upper attributes with zeros.
     if (!joint.limits || (joint.limits->lower == 0.0 && joint.limits->upper == 0.0)) {
-      Fail(where + " is revolute but has no position limits (lower = upper = 0); give <limit "
-                   "lower=\"...\" upper=\"...\"> in radians");
+      Fail(where +
+           " is revolute but has no position limits (lower = upper = 0); give <limit "
+           "lower=\"...\" upper=\"...\"> in radians");
     }
     out.limits.lower = joint.limits->lower;
     out.limits.upper = joint.limits->upper;
@@ -470,8 +472,8 @@ class Loader {
   std::shared_ptr<const TriangleMesh> LoadMesh(const urdf::Mesh& mesh, const std::string& where) {
     const fs::path path = ResolveMesh(mesh.filename, where);
     const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-    const std::string key = fmt::format("{}|{}|{}|{}", path.string(), scale.x(), scale.y(),
-                                        scale.z());
+    const std::string key =
+        fmt::format("{}|{}|{}|{}", path.string(), scale.x(), scale.y(), scale.z());
     if (auto it = meshes_.find(key); it != meshes_.end()) return it->second;
     std::shared_ptr<const TriangleMesh> loaded;
     try {
@@ -529,9 +531,10 @@ class Loader {
       }
     }
     if (roots.empty()) {
-      Fail(fmt::format("{}: collision mesh not found: {} (no package path given and "
-                       "ROS_PACKAGE_PATH is unset; add a folder holding '{}')",
-                       where, uri, package));
+      Fail(
+          fmt::format("{}: collision mesh not found: {} (no package path given and "
+                      "ROS_PACKAGE_PATH is unset; add a folder holding '{}')",
+                      where, uri, package));
     }
     if (searched.empty()) {
       Fail(fmt::format("{}: collision mesh not found: {} (package '{}' is in none of: {})", where,

@@ -26,6 +26,8 @@ constexpr double kMinSeparation = 1e-3;
 /// Largest joint change between consecutive poses of one insertion on one branch; more is a
 /// jump (a wrist flip through a singularity, or a 2 pi unwinding), not a continuous motion.
 constexpr double kMaxJointStep = DegToRad(60.0);
+/// Joint positions this far (rad) outside a limit count as inside (round-off of the IK).
+constexpr double kLimitTolerance = 1e-12;
 /// Upper bound of the clearance penalty used in Q.
 constexpr double kClearanceCap = 1e3;
 /// Violation charged for a pose where the branch has no solution although the wrist centre lies
@@ -37,14 +39,23 @@ constexpr double kPerViolation = 100.0;
 
 // Picks the copy q + 2 pi n of one joint inside [lo, hi] nearest `reference`; returns the
 // distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
-double SelectTurn(double q, double lo, double hi, double reference, double* out) {
-  const double n0 = std::round((reference - q) / kTwoPi);
+// Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
+// mid-range, found directly.
+inline double SelectTurn(double q, double lo, double hi, bool wide, double reference,
+                         double mid, double* out) {
+  if (!wide) {
+    const double v = q + kTwoPi * std::nearbyint((mid - q) / kTwoPi);
+    *out = v;
+    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    return excess <= kLimitTolerance ? 0.0 : excess;
+  }
+  const double n0 = std::nearbyint((reference - q) / kTwoPi);
   double best = 0.0, best_gap = std::numeric_limits<double>::infinity();
   double best_outside = 0.0, best_excess = std::numeric_limits<double>::infinity();
   for (int dn = -2; dn <= 2; ++dn) {
     const double v = q + (n0 + dn) * kTwoPi;
     const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
-    if (excess <= 1e-9) {
+    if (excess <= kLimitTolerance) {
       const double gap = std::abs(v - reference);
       if (gap < best_gap) best_gap = gap, best = v;
     } else if (excess < best_excess) {
@@ -67,6 +78,9 @@ struct CostModel::RobotModel {
   Matrix3 R_BW = Matrix3::Identity();
   double z = 0.0;
   JointVector lower, upper, mid, half_range;
+  /// The limits shrunk by the verification's joint margin: a pose is usable inside these only.
+  JointVector usable_lower, usable_upper;
+  std::array<bool, kNumJoints> wide{};  ///< Usable range of at least 2 pi: several turns fit.
   Vector3 p_TJ5 = Vector3::Zero();
   Vector3 shell_center = Vector3::Zero();  ///< In B.
   double shell_min = 0.0, shell_max = 0.0;  ///< m, reach of the wrist centre from the centre.
@@ -138,6 +152,13 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     m.upper = m.robot->upper_limits();
     m.mid = 0.5 * (m.lower + m.upper);
     m.half_range = 0.5 * (m.upper - m.lower);
+    for (int j = 0; j < kNumJoints; ++j) {
+      // The margin never empties a range: a joint narrower than twice the margin keeps its mid.
+      const double margin = std::min(scene.verification.joint_margin, m.half_range[j]);
+      m.usable_lower[j] = m.lower[j] + margin;
+      m.usable_upper[j] = m.upper[j] - margin;
+      m.wide[j] = m.usable_upper[j] - m.usable_lower[j] >= kTwoPi - 1e-12;
+    }
     m.automatic = sr.posture.automatic;
     m.fixed_branch = sr.posture.branch.index();
     m.guide = sr.role == RobotRole::kGuide;
@@ -200,7 +221,8 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
 
   const double pairs = 0.5 * n * (n - 1);
   const Weights& w = scene.weights;
-  const double feasible_max = w.k1 * n * kConditionCap + w.k2 * n * 1.5 +
+  const double feasible_max =
+      w.k1 * n * std::min(kConditionCap, scene.verification.max_condition_number) + w.k2 * n * 1.5 +
                               w.k3 * pairs / kMinSeparation +
                               (clearance_ ? w.k_clearance * kClearanceCap : 0.0);
   infeasible_offset_ = std::max(1e3, 2.0 * feasible_max);
@@ -216,8 +238,10 @@ int CostModel::num_poses() const {
 
 const Vector3& CostModel::p_TJ5(int r) const { return robots_[r].p_TJ5; }
 
-std::unique_ptr<CostModel::Workspace> CostModel::MakeWorkspace() const {
-  auto ws = std::make_unique<Workspace>();
+void CostModel::WorkspaceDeleter::operator()(Workspace* workspace) const { delete workspace; }
+
+CostModel::WorkspacePtr CostModel::MakeWorkspace() const {
+  WorkspacePtr ws(new Workspace());
   size_t max_points = 1;
   for (const SlotModel& slot : slots_) max_points = std::max(max_points, slot.s.size());
   ws->ik.resize(max_points);
@@ -264,7 +288,7 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
   const Scene& scene = *scene_;
   const Weights& w = scene.weights;
   const int n = static_cast<int>(robots_.size());
-  const bool need_c = w.k1 > 0.0 || record;
+  const double max_condition = scene.verification.max_condition_number;
   CostBreakdown& out = ws->breakdown;
   for (int r = 0; r < n; ++r) {
     ws->X_WB[r].linear() = robots_[r].R_BW.transpose();
@@ -326,7 +350,8 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
         JointVector& q = ws->q[j][b];
         double excess = 0.0;
         for (int i = 0; i < kNumJoints; ++i) {
-          excess += SelectTurn(raw[i], m.lower[i], m.upper[i], previous[i], &q[i]);
+          excess += SelectTurn(raw[i], m.usable_lower[i], m.usable_upper[i], m.wide[i],
+                               previous[i], m.mid[i], &q[i]);
         }
         if (excess > 0.0) ok = false, v += excess;
         if (have_previous) {
@@ -368,24 +393,37 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
       const int b = order[o];
       const double bound = w.k1 * 1.0 + w.k2 * phi_mean[b];
       if (best >= 0 && bound > best_score) continue;
-      double c_sum = 0.0;
+      double c_sum = 0.0, singular_violation = 0.0;
       for (int j = 0; j < points; ++j) {
         const int partner = b ^ 1;  // same shoulder and elbow, other wrist
         if (m.flip_invariant && ws->c[j][partner] >= 0.0) {
           ws->c[j][b] = ws->c[j][partner];
           ws->p_BJ5[j][b] = ws->p_BJ5[j][partner];
-        } else if (need_c || (w.k3 > 0.0 && j == 0)) {
-          ForwardKinematics(robot, ws->q[j][b], &ws->state);
-          ws->c[j][b] = need_c ? std::min(PoseConditionNumber(ws->state, m.L), kConditionCap) : 1.0;
-          ws->p_BJ5[j][b] = ws->state.p_BJ[4];
         } else {
-          ws->c[j][b] = 1.0;
+          ForwardKinematics(robot, ws->q[j][b], &ws->state);
+          ws->c[j][b] = std::min(PoseConditionNumber(ws->state, m.L), kConditionCap);
+          ws->p_BJ5[j][b] = ws->state.p_BJ[4];
+        }
+        if (ws->c[j][b] > max_condition) {
+          singular_violation += std::log(ws->c[j][b] / max_condition);
         }
         c_sum += ws->c[j][b];
+      }
+      if (singular_violation > 0.0) {
+        // Too close to a singularity for the execution check: not usable.
+        valid[b] = false;
+        branch_violation[b] = kMissingBranchViolation + singular_violation;
+        continue;
       }
       const double score = w.k1 * c_sum / points + w.k2 * phi_mean[b];
       if (best < 0 || score < best_score || (score == best_score && b < best)) {
         best_score = score, best = b;
+      }
+    }
+    if (best < 0) {
+      least_violation = std::numeric_limits<double>::infinity();
+      for (int b = 0; b < kBranches; ++b) {
+        least_violation = std::min(least_violation, branch_violation[b]);
       }
     }
 
@@ -516,11 +554,12 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
     }
     const JointVector& q = ws.q[j][best];
     for (int i = 0; i < kNumJoints; ++i) {
-      if (q[i] < m.lower[i] - 1e-9 || q[i] > m.upper[i] + 1e-9) {
+      if (q[i] < m.usable_lower[i] - 1e-9 || q[i] > m.usable_upper[i] + 1e-9) {
         return fmt::format("{}: joint '{}' would need {:.1f} deg at {}, outside its limits "
-                           "[{:.1f}, {:.1f}] deg ({}{})",
+                           "[{:.1f}, {:.1f}] deg less the {:.1f} deg margin ({}{})",
                            who, robot.joint(i).name, RadToDeg(q[i]), where(j),
-                           RadToDeg(m.lower[i]), RadToDeg(m.upper[i]), posture, branch);
+                           RadToDeg(m.lower[i]), RadToDeg(m.upper[i]),
+                           RadToDeg(m.usable_lower[i] - m.lower[i]), posture, branch);
       }
     }
     if (j > 0) {
@@ -536,13 +575,22 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
     }
     previous = q;
   }
+  for (int j = 0; j < points; ++j) {
+    const double c = ws.c[j][best];
+    if (c > scene_->verification.max_condition_number) {
+      return fmt::format("{}: condition number {:.1f} at {} exceeds the limit {:.1f}, too close "
+                         "to a singularity ({}{})",
+                         who, c, where(j), scene_->verification.max_condition_number, posture,
+                         branch);
+    }
+  }
   return fmt::format("{}: no usable IK branch", who);
 }
 
 CostBreakdown CostModel::Evaluate(const Placement& placement,
                                   std::vector<TrajectoryRecord>* trajectories) const {
   const std::vector<double> x = Pack(placement);
-  std::unique_ptr<Workspace> ws = MakeWorkspace();
+  WorkspacePtr ws = MakeWorkspace();
   EvaluateInto(x.data(), ws.get(), true);
   CostBreakdown breakdown = ws->breakdown;
   const Scene& scene = *scene_;

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/verify.h"
 
 namespace roboplace::planner {
@@ -322,7 +323,9 @@ void FillMissing(int expected, const std::set<int>& ids, MergeSummary* summary) 
 class SweepWorker {
  public:
   explicit SweepWorker(const Scene& scene) : scene_(scene), world_(scene_) {}
-  SweepRow Run(const SweepPoint& point) { return RunSweepPoint(scene_, point, &world_); }
+  SweepRow Run(const SweepPoint& point, const std::atomic<bool>* cancel) {
+    return RunSweepPoint(scene_, point, &world_, cancel);
+  }
 
  private:
   Scene scene_;
@@ -452,8 +455,90 @@ bool SameResult(const SweepRow& a, const SweepRow& b) {
   return true;
 }
 
-SweepRow RunSweepPoint(const Scene& scene, const SweepPoint& point, CollisionWorld* world) {
-  throw std::logic_error("RunSweepPoint: the optimizer is not available yet");
+Scene SceneForWeights(const Scene& scene, double k1, double k2, double k3) {
+  Scene copy = scene;
+  copy.weights.k1 = k1;
+  copy.weights.k2 = k2;
+  copy.weights.k3 = k3;
+  copy.options.threads = 1;
+  copy.verification.robustness_samples = 0;
+  return copy;
+}
+
+PlanResult PlanAndVerifyQuietly(const Scene& scene, CollisionWorld* world,
+                                const std::atomic<bool>* cancel) {
+  PlannerSettings settings;
+  settings.cancel = cancel;
+  PlanResult plan = Plan(scene, settings);
+  if (plan.status == PlanStatus::kFeasible && !(cancel != nullptr && cancel->load())) {
+    if (world != nullptr) {
+      plan.verification = VerifyPlan(scene, plan, world);
+    } else {
+      plan.verification = VerifyPlan(scene, plan);
+    }
+  }
+  return plan;
+}
+
+SweepRow SweepRowFromPlan(const Scene& scene, const PlanResult& plan) {
+  SweepRow row;
+  row.Q = plan.cost.Q;
+  row.c = plan.cost.c;
+  row.phi = plan.cost.phi;
+  row.e = plan.cost.e;
+  row.feasible = plan.status == PlanStatus::kFeasible;
+  row.reason = row.feasible ? "" : plan.reason;
+  const std::size_t robots = scene.robots.size();
+  row.c.resize(robots, kNaN);
+  row.phi.resize(robots, kNaN);
+  const int rolls = SweepLayoutOf(scene).rolls;
+  for (std::size_t r = 0; r < robots; ++r) {
+    const bool placed = r < plan.placement.base_xy.size();
+    row.x.push_back(placed ? plan.placement.base_xy[r].x() : kNaN);
+    row.y.push_back(placed ? plan.placement.base_xy[r].y() : kNaN);
+    std::vector<double> roll(rolls, kNaN);
+    for (int t = 0; t < rolls && r < plan.placement.roll.size(); ++t) {
+      roll[t] = RadToDeg(plan.placement.RollAt(static_cast<int>(r), t));
+    }
+    row.roll_deg.push_back(std::move(roll));
+  }
+  row.min_j5_distance = kNaN;
+  row.min_clearance = kNaN;
+  row.execution_rate = 0.0;
+  if (plan.verification) {
+    const VerificationResult& v = *plan.verification;
+    row.execution_rate = v.execution_rate;
+    row.min_clearance = v.min_clearance.distance;
+    for (const TrajectoryCheck& check : v.trajectories) {
+      if (std::isnan(row.min_j5_distance) || check.j5_distance < row.min_j5_distance) {
+        row.min_j5_distance = check.j5_distance;
+      }
+      if (row.reason.empty() && !check.ok) row.reason = check.name + ": " + check.failure;
+    }
+  } else {
+    for (const TrajectoryRecord& record : plan.trajectories) {
+      if (!record.reachable) continue;
+      if (std::isnan(row.min_j5_distance) || record.j5_distance < row.min_j5_distance) {
+        row.min_j5_distance = record.j5_distance;
+      }
+    }
+  }
+  return row;
+}
+
+SweepRow RunSweepPoint(const Scene& scene, const SweepPoint& point, CollisionWorld* world,
+                       const std::atomic<bool>* cancel) {
+  const auto start = std::chrono::steady_clock::now();
+  const Scene weighted = SceneForWeights(scene, point.k1(), point.k2(), point.k3());
+  const PlanResult plan = PlanAndVerifyQuietly(weighted, world, cancel);
+  SweepRow row = SweepRowFromPlan(weighted, plan);
+  if (cancel != nullptr && cancel->load()) row.reason = "cancelled";
+  row.id = point.id;
+  row.k1 = point.k1();
+  row.k2 = point.k2();
+  row.k3 = point.k3();
+  row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
 }
 
 // ---- Parallel runs ---------------------------------------------------------------------------
@@ -510,7 +595,9 @@ std::vector<SweepRow> RunSweep(const Scene& scene, const std::vector<SweepPoint>
       count, workers,
       [&](int item, int worker) {
         if (!scratch[worker]) scratch[worker] = std::make_unique<SweepWorker>(scene);
-        SweepRow row = scratch[worker]->Run(points[item]);
+        SweepRow row = scratch[worker]->Run(points[item], options.cancel);
+        // A point cut short by a cancel is not a result: it is left for a resumed run.
+        if (options.cancel != nullptr && options.cancel->load()) return;
         const std::lock_guard<std::mutex> lock(progress_mutex);
         rows[item] = std::move(row);
         ++done;

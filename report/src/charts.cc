@@ -86,25 +86,27 @@ std::string ConvergenceSection(const PlanContext& ctx) {
   }
   stairs.push_back(frame.Map(x_end, points.back().second));
   b.BeginClippedGroup(frame.clip_id());
-  b.Polyline(stairs, {.stroke = "#0072B2", .stroke_width = 1.8, .fill = "none"});
+  b.Polyline(stairs, svg::Style().Stroke("#0072B2").StrokeWidth(1.8).Fill("none"));
   b.EndGroup();
   const svg::Point end = frame.Map(x_end, points.back().second);
-  b.Circle(end, 3.5, {.fill = "#0072B2"});
+  b.Circle(end, 3.5, svg::Style().Fill("#0072B2"));
   b.Text({end.x - 6, end.y - 8}, "Q = " + Fixed(points.back().second, 4),
-         {.size = 11, .anchor = "end", .bold = true, .css_class = "lbl"});
+         svg::TextStyle().Size(11).Anchor("end").Bold().Class("lbl"));
   h += "<figure>" + b.Finish("Convergence: best Q against cost evaluations") +
        "<figcaption>Best objective found so far against the number of cost evaluations (" +
        HtmlEscape(solver.name.empty() ? "solver" : solver.name) +
        fmt::format(", {} start(s), {} evaluations in total", solver.starts, solver.evaluations) +
        (log ? "; logarithmic scale because Q spans more than a factor of 30, e.g. from "
-              "infeasible starts" : "") +
+              "infeasible starts"
+            : "") +
        ").</figcaption></figure></section>";
   return h;
 }
 
 std::string ClearanceSection(const PlanContext& ctx) {
   const planner::Scene& scene = ctx.scene;
-  std::string h = "<section id=\"clearance\" class=\"page\"><h2>Clearance along each insertion</h2>";
+  std::string h =
+      "<section id=\"clearance\" class=\"page\"><h2>Clearance along each insertion</h2>";
   if (!ctx.plan.verification) {
     return h + NotComputed("verification was not run, so there is no clearance profile.") +
            "</section>";
@@ -130,16 +132,19 @@ std::string ClearanceSection(const PlanContext& ctx) {
     if (check && std::isfinite(check->min_clearance.distance)) {
       title += " · min " + Mm(check->min_clearance.distance);
     }
-    b.Text({4, 13}, title, {.size = 11.5, .bold = true});
+    b.Text({4, 13}, title, svg::TextStyle().Size(11.5).Bold());
     if (check) {
       b.Text({252, 13}, check->ok ? "✓ pass" : "✗ fail",
-             {.size = 11, .anchor = "end", .fill = check->ok ? kPassColour : kFailColour,
-              .bold = true});
+             svg::TextStyle()
+                 .Size(11)
+                 .Anchor("end")
+                 .Fill(check->ok ? kPassColour : kFailColour)
+                 .Bold());
     }
     if (profile.empty()) {
-      b.Rect(46, 22, 200, 118, {.css_class = "frame"});
+      b.Rect(46, 22, 200, 118, svg::Style().Class("frame"));
       b.Text({146, 84}, check ? "no samples recorded" : "not verified",
-             {.size = 11, .anchor = "middle", .fill = "#666"});
+             svg::TextStyle().Size(11).Anchor("middle").Fill("#666"));
     } else {
       double lo = margin_mm, hi = margin_mm;
       for (const auto& p : profile) {
@@ -153,10 +158,11 @@ std::string ClearanceSection(const PlanContext& ctx) {
                       {y0, y1, false, "clearance (mm)"}, ctx.ids->Next("clip"));
       b.BeginClippedGroup(frame.clip_id());
       if (lo < 0.0) {
-        b.Line(frame.Map(0.0, 0.0), frame.Map(length_mm, 0.0), {.stroke = "#333", .stroke_width = 1});
+        b.Line(frame.Map(0.0, 0.0), frame.Map(length_mm, 0.0),
+               svg::Style().Stroke("#333").StrokeWidth(1));
       }
       b.Line(frame.Map(0.0, margin_mm), frame.Map(std::max(length_mm, 1e-3), margin_mm),
-             {.stroke = kMarginColour, .stroke_width = 1.2, .dash = "5 3"});
+             svg::Style().Stroke(kMarginColour).StrokeWidth(1.2).Dash("5 3"));
       // Keep the minimum of each half-pixel column when there are many samples.
       std::vector<svg::Point> line;
       double column = -1.0;
@@ -170,21 +176,22 @@ std::string ClearanceSection(const PlanContext& ctx) {
         line.push_back(q);
         column = c;
       }
-      b.Polyline(line, {.stroke = "#0072B2", .stroke_width = 1.6, .fill = "none"});
+      b.Polyline(line, svg::Style().Stroke("#0072B2").StrokeWidth(1.6).Fill("none"));
       if (check && !check->ok) {
         const double at = check->failure_s * length_mm;
         b.Line(frame.Map(at, y0), frame.Map(at, y1),
-               {.stroke = kFailColour, .stroke_width = 1.5});
+               svg::Style().Stroke(kFailColour).StrokeWidth(1.5));
       }
       b.EndGroup();
-      const auto lowest = std::min_element(profile.begin(), profile.end(),
-                                           [](const auto& a, const auto& c) { return a.second < c.second; });
-      b.Circle(frame.Map(lowest->first, lowest->second), 3, {.fill = "#111"});
+      const auto lowest =
+          std::min_element(profile.begin(), profile.end(),
+                           [](const auto& a, const auto& c) { return a.second < c.second; });
+      b.Circle(frame.Map(lowest->first, lowest->second), 3, svg::Style().Fill("#111"));
     }
     std::string caption;
     if (check) {
-      caption = HtmlEscape(check->min_clearance.body_a) + " – " +
-                HtmlEscape(check->min_clearance.body_b);
+      caption =
+          HtmlEscape(check->min_clearance.body_a) + " – " + HtmlEscape(check->min_clearance.body_b);
       if (!check->ok) caption += "; fails: " + HtmlEscape(check->failure);
     }
     h += "<figure>" + b.Finish("Clearance along " + t.name) + "<figcaption>" + caption +
@@ -222,7 +229,7 @@ std::string DexteritySection(const PlanContext& ctx) {
           "\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" "
           "patternTransform=\"rotate(45)\"><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" "
           "class=\"hatch\"/></pattern></defs>");
-    b.Rect(c0.x, c0.y, c1.x - c0.x, c1.y - c0.y, {.fill = "url(#" + hatch + ")"});
+    b.Rect(c0.x, c0.y, c1.x - c0.x, c1.y - c0.y, svg::Style().Fill("url(#" + hatch + ")"));
     if (map.nx > 0 && map.ny > 0) {
       std::vector<std::uint8_t> rgba(static_cast<size_t>(map.nx) * map.ny * 4, 0);
       for (int row = 0; row < map.ny; ++row) {
@@ -244,23 +251,27 @@ std::string DexteritySection(const PlanContext& ctx) {
     // The patient, the other robots' bases and the planned base of this robot.
     const Vector3 p_WP = ctx.scene.X_WP.translation();
     const svg::Point pp = vp.Map(p_WP.x(), p_WP.y());
-    b.Line({pp.x - 6, pp.y}, {pp.x + 6, pp.y}, {.stroke = "#000", .stroke_width = 1.5});
-    b.Line({pp.x, pp.y - 6}, {pp.x, pp.y + 6}, {.stroke = "#000", .stroke_width = 1.5});
-    b.Text({pp.x + 8, pp.y - 5}, "P", {.size = 11, .bold = true, .css_class = "lbl"});
+    b.Line({pp.x - 6, pp.y}, {pp.x + 6, pp.y}, svg::Style().Stroke("#000").StrokeWidth(1.5));
+    b.Line({pp.x, pp.y - 6}, {pp.x, pp.y + 6}, svg::Style().Stroke("#000").StrokeWidth(1.5));
+    b.Text({pp.x + 8, pp.y - 5}, "P", svg::TextStyle().Size(11).Bold().Class("lbl"));
     for (int r = 0; r < ctx.num_robots(); ++r) {
       if (r == map.robot) continue;
       const Vector2& xy = ctx.plan.placement.base_xy[r];
       const svg::Point q = vp.Map(xy.x(), xy.y());
-      b.Rect(q.x - 5, q.y - 5, 10, 10, {.fill = RobotColour(r), .stroke = "#fff", .stroke_width = 1.5});
+      b.Rect(q.x - 5, q.y - 5, 10, 10,
+             svg::Style().Fill(RobotColour(r)).Stroke("#fff").StrokeWidth(1.5));
       b.Text({q.x + 9, q.y + 4}, ctx.scene.robots[r].name + " (held)",
-             {.size = 10.5, .css_class = "lbl"});
+             svg::TextStyle().Size(10.5).Class("lbl"));
     }
     const svg::Point chosen = vp.Map(map.chosen.x(), map.chosen.y());
-    b.Circle(chosen, 8, {.fill = "none", .stroke = "#fff", .stroke_width = 4});
-    b.Circle(chosen, 8, {.fill = "none", .stroke = "#000", .stroke_width = 1.6});
-    b.Line({chosen.x - 12, chosen.y}, {chosen.x + 12, chosen.y}, {.stroke = "#000", .stroke_width = 1.2});
-    b.Line({chosen.x, chosen.y - 12}, {chosen.x, chosen.y + 12}, {.stroke = "#000", .stroke_width = 1.2});
-    b.Text({chosen.x + 11, chosen.y - 10}, "planned", {.size = 10.5, .bold = true, .css_class = "lbl"});
+    b.Circle(chosen, 8, svg::Style().Fill("none").Stroke("#fff").StrokeWidth(4));
+    b.Circle(chosen, 8, svg::Style().Fill("none").Stroke("#000").StrokeWidth(1.6));
+    b.Line({chosen.x - 12, chosen.y}, {chosen.x + 12, chosen.y},
+           svg::Style().Stroke("#000").StrokeWidth(1.2));
+    b.Line({chosen.x, chosen.y - 12}, {chosen.x, chosen.y + 12},
+           svg::Style().Stroke("#000").StrokeWidth(1.2));
+    b.Text({chosen.x + 11, chosen.y - 10}, "planned",
+           svg::TextStyle().Size(10.5).Bold().Class("lbl"));
 
     // Colour bar: low values (bright) at the top.
     const double bx = 462, by = vp.top(), bw = 14, bh = vp.height();
@@ -272,20 +283,21 @@ std::string DexteritySection(const PlanContext& ctx) {
     }
     b.Raw("<defs><linearGradient id=\"" + gradient + "\" x1=\"0\" y1=\"0\" x2=\"0\" y2=\"1\">" +
           stops + "</linearGradient></defs>");
-    b.Rect(bx, by, bw, bh, {.stroke = "#777", .fill = "url(#" + gradient + ")"});
+    b.Rect(bx, by, bw, bh, svg::Style().Stroke("#777").Fill("url(#" + gradient + ")"));
     if (any) {
       const std::vector<double> ticks = log ? LogTicks(v_lo, v_hi) : NiceTicks(v_lo, v_hi, 6);
       const double spacing = ticks.size() > 1 ? ticks[1] - ticks[0] : std::max(1e-9, v_hi - v_lo);
       auto tick_at = [&](double v, const std::string& text) {
         const double y = by + bh * normalized(v);
-        b.Line({bx + bw, y}, {bx + bw + 4, y}, {.stroke = "#555", .stroke_width = 1});
-        b.Text({bx + bw + 6, y + 3.5}, text, {.size = 9.5, .css_class = "tick"});
+        b.Line({bx + bw, y}, {bx + bw + 4, y}, svg::Style().Stroke("#555").StrokeWidth(1));
+        b.Text({bx + bw + 6, y + 3.5}, text, svg::TextStyle().Size(9.5).Class("tick"));
       };
       for (const double t : ticks) tick_at(t, TickLabel(t, log ? t : spacing));
       if (ticks.empty()) tick_at(v_lo, Fixed(v_lo, 3));
     }
-    b.Text({bx + bw / 2, by - 8}, "low", {.size = 10, .anchor = "middle", .css_class = "tick"});
-    b.Text({bx + bw / 2, by + bh + 14}, "high", {.size = 10, .anchor = "middle", .css_class = "tick"});
+    b.Text({bx + bw / 2, by - 8}, "low", svg::TextStyle().Size(10).Anchor("middle").Class("tick"));
+    b.Text({bx + bw / 2, by + bh + 14}, "high",
+           svg::TextStyle().Size(10).Anchor("middle").Class("tick"));
 
     // Value at the planned base (nearest cell).
     std::string at_chosen = "—";
@@ -300,8 +312,8 @@ std::string DexteritySection(const PlanContext& ctx) {
         map.robot >= 0 && map.robot < ctx.num_robots() ? ctx.scene.robots[map.robot].name : "?";
     h += "<figure>" + b.Finish("Dexterity map: " + map.title + " over the base of " + robot) +
          "<figcaption><b>" + HtmlEscape(map.title) + "</b> over the base position of " +
-         HtmlEscape(robot) + fmt::format(" ({} × {} cells of ", map.nx, map.ny) +
-         Mm(map.dx, 0) + " × " + Mm(map.dy, 0) + "). Brighter = lower value" +
+         HtmlEscape(robot) + fmt::format(" ({} × {} cells of ", map.nx, map.ny) + Mm(map.dx, 0) +
+         " × " + Mm(map.dy, 0) + "). Brighter = lower value" +
          (log ? " (logarithmic colour scale)" : "") + "; hatched = no feasible solution. Range " +
          (any ? Fixed(v_lo, 3) + " … " + Fixed(v_hi, 3) : std::string("— (no feasible cell)")) +
          "; at the planned base " + at_chosen + ".</figcaption></figure>";
@@ -319,20 +331,25 @@ std::string RobustnessSection(const PlanContext& ctx) {
   }
   const planner::RobustnessResult& rob = *v->robustness;
   const int passing = static_cast<int>(std::lround(rob.executable_fraction * rob.samples));
-  h += "<p>With the patient moved by up to ±" + Fixed(rob.translation * 1000.0, 1) +
-       " mm and ±" + Fixed(rob.rotation * 180.0 / 3.14159265358979323846, 1) +
-       "° about each axis, <b>" + fmt::format("{} of {}", passing, rob.samples) +
-       "</b> sampled patient poses (" + Percent(rob.executable_fraction) +
+  h += "<p>With the patient moved by up to ±" + Fixed(rob.translation * 1000.0, 1) + " mm and ±" +
+       Fixed(rob.rotation * 180.0 / 3.14159265358979323846, 1) + "° about each axis, <b>" +
+       fmt::format("{} of {}", passing, rob.samples) + "</b> sampled patient poses (" +
+       Percent(rob.executable_fraction) +
        ") keep every trajectory executable; the worst minimum clearance is " +
        Mm(rob.worst_min_clearance) + ".</p>";
   svg::Builder b(640, 40);
-  const double w = 600.0 * std::clamp(std::isfinite(rob.executable_fraction) ? rob.executable_fraction : 0.0, 0.0, 1.0);
-  b.Rect(0, 6, 600, 22, {.fill = "#f4c7a8"});
-  b.Rect(0, 6, w, 22, {.fill = kPassColour});
-  b.Rect(0, 6, 600, 22, {.fill = "none", .stroke = "#555"});
+  const double w =
+      600.0 *
+      std::clamp(std::isfinite(rob.executable_fraction) ? rob.executable_fraction : 0.0, 0.0, 1.0);
+  b.Rect(0, 6, 600, 22, svg::Style().Fill("#f4c7a8"));
+  b.Rect(0, 6, w, 22, svg::Style().Fill(kPassColour));
+  b.Rect(0, 6, 600, 22, svg::Style().Fill("none").Stroke("#555"));
   b.Text({w > 120 ? w - 6 : w + 6, 21}, Percent(rob.executable_fraction) + " executable",
-         {.size = 11.5, .anchor = w > 120 ? "end" : "start", .fill = w > 120 ? "#fff" : "#000",
-          .bold = true});
+         svg::TextStyle()
+             .Size(11.5)
+             .Anchor(w > 120 ? "end" : "start")
+             .Fill(w > 120 ? "#fff" : "#000")
+             .Bold());
   h += b.Finish("Fraction of perturbed patient poses that remain executable", "bar");
   h += "<table class=\"kv\"><tr><th>samples</th><td>" + std::to_string(rob.samples) +
        "</td></tr><tr><th>translation range</th><td>±" + Mm(rob.translation) +

@@ -16,9 +16,18 @@ constexpr int kCircleSamples = 32;
 // Unit vectors of the view's screen axes in W (for sphere silhouettes).
 void ScreenAxes(View view, Vector3* e_u, Vector3* e_v) {
   switch (view) {
-    case View::kTop: *e_u = Vector3::UnitX(); *e_v = Vector3::UnitY(); break;
-    case View::kSide: *e_u = Vector3::UnitX(); *e_v = Vector3::UnitZ(); break;
-    case View::kFront: *e_u = Vector3::UnitY(); *e_v = Vector3::UnitZ(); break;
+    case View::kTop:
+      *e_u = Vector3::UnitX();
+      *e_v = Vector3::UnitY();
+      break;
+    case View::kSide:
+      *e_u = Vector3::UnitX();
+      *e_v = Vector3::UnitZ();
+      break;
+    case View::kFront:
+      *e_u = Vector3::UnitY();
+      *e_v = Vector3::UnitZ();
+      break;
   }
 }
 
@@ -33,7 +42,7 @@ std::vector<Vector2> Hull(const std::vector<Vector2>& points) {
 
 void AddSilhouetteCircle(View view, const Vector3& centre, double radius,
                          std::vector<Vector2>* points) {
-  Vector3 e_u, e_v;
+  Vector3 e_u = Vector3::UnitX(), e_v = Vector3::UnitY();
   ScreenAxes(view, &e_u, &e_v);
   for (int k = 0; k < kCircleSamples; ++k) {
     const double t = 2.0 * kPi * k / kCircleSamples;
@@ -59,9 +68,12 @@ void AddBodies(const std::vector<PlacedShape>& shapes, const Isometry3& X_WL, Vi
 
 const char* ViewName(View view) {
   switch (view) {
-    case View::kTop: return "top view (looking down)";
-    case View::kSide: return "side view (from −y)";
-    case View::kFront: return "front view (from +x)";
+    case View::kTop:
+      return "top view (looking down)";
+    case View::kSide:
+      return "side view (from −y)";
+    case View::kFront:
+      return "front view (from +x)";
   }
   return "";
 }
@@ -71,18 +83,24 @@ const char* ViewAxisV(View view) { return view == View::kTop ? "y" : "z"; }
 
 Vector2 Project(View view, const Vector3& p) {
   switch (view) {
-    case View::kTop: return {p.x(), p.y()};
-    case View::kSide: return {p.x(), p.z()};
-    case View::kFront: return {p.y(), p.z()};
+    case View::kTop:
+      return {p.x(), p.y()};
+    case View::kSide:
+      return {p.x(), p.z()};
+    case View::kFront:
+      return {p.y(), p.z()};
   }
   return {p.x(), p.y()};
 }
 
 double Depth(View view, const Vector3& p) {
   switch (view) {
-    case View::kTop: return p.z();
-    case View::kSide: return -p.y();
-    case View::kFront: return p.x();
+    case View::kTop:
+      return p.z();
+    case View::kSide:
+      return -p.y();
+    case View::kFront:
+      return p.x();
   }
   return 0.0;
 }
@@ -141,7 +159,8 @@ RobotFigure PoseFigure(const Robot& robot, const std::string& robot_name, const 
   AddBodies(robot.tool().geometry, X_WB * state.X_BF, view, tool_class, robot_name + "/tool",
             &figure.bodies);
   figure.skeleton.push_back(Project(view, X_WB.translation()));
-  for (int k = 0; k < kNumJoints; ++k) figure.skeleton.push_back(Project(view, X_WB * state.p_BJ[k]));
+  for (int k = 0; k < kNumJoints; ++k)
+    figure.skeleton.push_back(Project(view, X_WB * state.p_BJ[k]));
   figure.skeleton.push_back(Project(view, X_WB * state.X_BF.translation()));
   figure.skeleton.push_back(Project(view, X_WB * state.X_BT.translation()));
   figure.j5 = Project(view, X_WB * state.p_BJ[4]);

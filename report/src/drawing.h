@@ -46,9 +46,9 @@ struct Body {
 
 /// A robot in one configuration, projected.
 struct RobotFigure {
-  std::vector<Body> bodies;          ///< Link and tool shapes.
-  std::vector<Vector2> skeleton;     ///< Base, joint origins J1..J6, flange, TCP.
-  Vector2 j5 = Vector2::Zero();      ///< Origin of joint 5.
+  std::vector<Body> bodies;       ///< Link and tool shapes.
+  std::vector<Vector2> skeleton;  ///< Base, joint origins J1..J6, flange, TCP.
+  Vector2 j5 = Vector2::Zero();   ///< Origin of joint 5.
   Vector2 tcp = Vector2::Zero();
 };
 

@@ -15,8 +15,10 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
   const double raw = (hi - lo) / target;
   const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
   const double residual = raw / magnitude;
-  const double step = magnitude * (residual < 1.5 ? 1.0 : residual < 3.0 ? 2.0
-                                                     : residual < 7.0 ? 5.0 : 10.0);
+  const double step = magnitude * (residual < 1.5   ? 1.0
+                                   : residual < 3.0 ? 2.0
+                                   : residual < 7.0 ? 5.0
+                                                    : 10.0);
   const double eps = step * 1e-9;
   for (long long i = static_cast<long long>(std::ceil((lo - eps) / step));
        i * step <= hi + eps && ticks.size() < 100; ++i) {
@@ -47,7 +49,7 @@ std::string TickLabel(double value, double spacing) {
   if (a != 0.0 && (a >= 1e5 || a < 1e-3)) {
     std::string text = fmt::format("{:.0e}", value);  // "1e+06"
     const size_t e = text.find("e+0");
-    if (e != std::string::npos) text.replace(e, 3, "e");
+    if (e != std::string::npos) text.erase(e + 1, 2);
     return text;
   }
   int decimals = 0;
@@ -77,34 +79,34 @@ PlotFrame::PlotFrame(svg::Builder* builder, double left, double top, double widt
   };
   sanitize(x_);
   sanitize(y_);
-  b_->Rect(left_, top_, width_, height_, {.css_class = "plotbg"});
+  b_->Rect(left_, top_, width_, height_, svg::Style().Class("plotbg"));
   b_->ClipRect(clip_id_, left_, top_, width_, height_);
   const std::vector<double> xt =
       x_.log ? LogTicks(x_.min, x_.max) : NiceTicks(x_.min, x_.max, std::max(2, int(width_ / 70)));
-  const std::vector<double> yt = y_.log ? LogTicks(y_.min, y_.max)
-                                        : NiceTicks(y_.min, y_.max, std::max(2, int(height_ / 40)));
+  const std::vector<double> yt =
+      y_.log ? LogTicks(y_.min, y_.max) : NiceTicks(y_.min, y_.max, std::max(2, int(height_ / 40)));
   const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   const double ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   for (const double t : xt) {
     const double px = Map(t, y_.min).x;
-    b_->Line({px, top_}, {px, top_ + height_}, {.css_class = "grid"});
+    b_->Line({px, top_}, {px, top_ + height_}, svg::Style().Class("grid"));
     b_->Text({px, top_ + height_ + 13}, TickLabel(t, x_.log ? t : xs),
-             {.size = 10, .anchor = "middle", .css_class = "tick"});
+             svg::TextStyle().Size(10).Anchor("middle").Class("tick"));
   }
   for (const double t : yt) {
     const double py = Map(x_.min, t).y;
-    b_->Line({left_, py}, {left_ + width_, py}, {.css_class = "grid"});
+    b_->Line({left_, py}, {left_ + width_, py}, svg::Style().Class("grid"));
     b_->Text({left_ - 4, py + 3.5}, TickLabel(t, y_.log ? t : ys),
-             {.size = 10, .anchor = "end", .css_class = "tick"});
+             svg::TextStyle().Size(10).Anchor("end").Class("tick"));
   }
-  b_->Rect(left_, top_, width_, height_, {.css_class = "frame"});
+  b_->Rect(left_, top_, width_, height_, svg::Style().Class("frame"));
   if (!x_.label.empty()) {
     b_->Text({left_ + width_ / 2, top_ + height_ + 28}, x_.label,
-             {.size = 11, .anchor = "middle", .css_class = "axl"});
+             svg::TextStyle().Size(11).Anchor("middle").Class("axl"));
   }
   if (!y_.label.empty()) {
     const svg::Point at{left_ - 36, top_ + height_ / 2};
-    b_->Text(at, y_.label, {.size = 11, .anchor = "middle", .css_class = "axl", .rotate = -90});
+    b_->Text(at, y_.label, svg::TextStyle().Size(11).Anchor("middle").Class("axl").Rotate(-90));
   }
 }
 
@@ -123,10 +125,10 @@ svg::Point PlotFrame::Map(double x, double y) const {
 
 std::array<std::uint8_t, 3> Viridis(double t) {
   // matplotlib's viridis at t = 0, 0.1, ..., 1.
-  static constexpr std::uint8_t kAnchors[11][3] = {
-      {68, 1, 84},    {72, 36, 117},  {65, 68, 135},  {53, 95, 141},   {42, 120, 142},
-      {33, 145, 140}, {34, 168, 132}, {68, 191, 112}, {122, 209, 81}, {189, 223, 38},
-      {253, 231, 37}};
+  static constexpr std::uint8_t kAnchors[11][3] = {{68, 1, 84},    {72, 36, 117},  {65, 68, 135},
+                                                   {53, 95, 141},  {42, 120, 142}, {33, 145, 140},
+                                                   {34, 168, 132}, {68, 191, 112}, {122, 209, 81},
+                                                   {189, 223, 38}, {253, 231, 37}};
   if (!std::isfinite(t)) t = 0.0;
   t = std::clamp(t, 0.0, 1.0) * 10.0;
   const int i = std::min(9, static_cast<int>(std::floor(t)));

@@ -32,8 +32,8 @@ class PlotFrame {
  public:
   /// The plot area is (left, top, width, height) in the builder's units; the axes are drawn
   /// immediately (grid underneath whatever is drawn next). `clip_id` must be unique in the page.
-  PlotFrame(svg::Builder* builder, double left, double top, double width, double height,
-            AxisSpec x, AxisSpec y, std::string clip_id);
+  PlotFrame(svg::Builder* builder, double left, double top, double width, double height, AxisSpec x,
+            AxisSpec y, std::string clip_id);
   svg::Point Map(double x, double y) const;
   double left() const { return left_; }
   double top() const { return top_; }

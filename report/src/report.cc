@@ -27,8 +27,7 @@ using planner::TrajectoryRecord;
 std::string E(std::string_view text) { return HtmlEscape(text); }
 
 const char* RoleLabel(RobotRole role) {
-  return role == RobotRole::kGuide ? "guide (holds at the entry)"
-                                   : "insert (entry → target)";
+  return role == RobotRole::kGuide ? "guide (holds at the entry)" : "insert (entry → target)";
 }
 
 std::string Swatch(int r) {
@@ -48,7 +47,8 @@ struct JointMargin {
 JointMargin SmallestJointMargin(const Robot& robot, const JointVector& q) {
   JointMargin best{std::numeric_limits<double>::infinity(), -1};
   for (int k = 0; k < kNumJoints; ++k) {
-    const double m = std::min(q[k] - robot.joint(k).limits.lower, robot.joint(k).limits.upper - q[k]);
+    const double m =
+        std::min(q[k] - robot.joint(k).limits.lower, robot.joint(k).limits.upper - q[k]);
     if (m < best.margin) best = {m, k};
   }
   return best;
@@ -92,10 +92,10 @@ std::string TermsBarSvg(const std::vector<Term>& terms, double total) {
     const double v = std::max(0.0, std::isfinite(t.value) ? t.value : 0.0);
     const double w = 640.0 * v / sum;
     if (w <= 0.0) continue;
-    b.Rect(x, 2, w, 26, {.fill = t.colour, .extra = "stroke=\"#fff\""});
+    b.Rect(x, 2, w, 26, svg::Style().Fill(t.colour).Extra("stroke=\"#fff\""));
     if (w > 70) {
-      b.Text({x + w / 2, 19}, t.name + " " + Percent(v / sum), {.size = 11, .anchor = "middle",
-                                                                 .fill = "#000"});
+      b.Text({x + w / 2, 19}, t.name + " " + Percent(v / sum),
+             svg::TextStyle().Size(11).Anchor("middle").Fill("#000"));
     }
     x += w;
   }
@@ -185,12 +185,11 @@ std::string SummarySection(const PlanContext& ctx) {
   if (v) {
     int passing = 0;
     for (const TrajectoryCheck& c : v->trajectories) passing += c.ok ? 1 : 0;
-    h += Kpi(Percent(v->execution_rate), fmt::format("execution rate ({} of {} trajectories)",
-                                                     passing, v->trajectories.size()),
+    h += Kpi(Percent(v->execution_rate),
+             fmt::format("execution rate ({} of {} trajectories)", passing, v->trajectories.size()),
              v->all_pass() ? "ok" : "bad");
-    h += Kpi(Mm(v->min_clearance.distance),
-             "minimum clearance: " + E(v->min_clearance.body_a) + " – " +
-                 E(v->min_clearance.body_b));
+    h += Kpi(Mm(v->min_clearance.distance), "minimum clearance: " + E(v->min_clearance.body_a) +
+                                                " – " + E(v->min_clearance.body_b));
   } else {
     h += Kpi("—", "execution rate (not verified)");
     h += Kpi("—", "minimum clearance (not verified)");
@@ -233,7 +232,8 @@ std::string SummarySection(const PlanContext& ctx) {
                              {"k2·Σφ", w.k2 * phi_sum, "#56B4E9"},
                              {"k3·e", w.k3 * plan.cost.e, "#CC79A7"}};
   const bool clearance_on = w.k_clearance != 0.0 || plan.cost.clearance != 0.0;
-  if (clearance_on) terms.push_back({"k4·clearance", w.k_clearance * plan.cost.clearance, "#F0E442"});
+  if (clearance_on)
+    terms.push_back({"k4·clearance", w.k_clearance * plan.cost.clearance, "#F0E442"});
   double term_sum = 0.0;
   for (const Term& t : terms) term_sum += t.value;
   const double residual = plan.cost.Q - term_sum;
@@ -257,7 +257,8 @@ std::string SummarySection(const PlanContext& ctx) {
   term_row(terms[1], "φ: joint-limit avoidance", per_robot(plan.cost.phi, 4), Fixed(phi_sum, 4),
            "k2 = " + Fixed(w.k2, 3));
   std::string e_text = Fixed(plan.cost.e, 3) + " 1/m";
-  if (plan.cost.e > 0.0 && std::isfinite(plan.cost.e)) e_text += " (≈ " + Mm(1.0 / plan.cost.e, 0) + ")";
+  if (plan.cost.e > 0.0 && std::isfinite(plan.cost.e))
+    e_text += " (≈ " + Mm(1.0 / plan.cost.e, 0) + ")";
   term_row(terms[2], "e: mean inverse J5 distance", ctx.num_robots() < 2 ? "—" : e_text,
            Fixed(plan.cost.e, 3), "k3 = " + Fixed(w.k3, 3));
   size_t next = 3;
@@ -281,9 +282,9 @@ std::string SummarySection(const PlanContext& ctx) {
     const Vector3 p = ctx.X_WB[r].translation();
     h += "<tr><td>" + Swatch(r) + ctx.RobotLabel(r) + "</td><td>" + RoleLabel(robot.role) +
          "</td><td class=\"n\">" + Fixed(p.x(), 3) + ", " + Fixed(p.y(), 3) +
-         "</td><td class=\"n\">" + Fixed(p.z(), 3) + "</td><td class=\"n\">" +
-         Deg(robot.base_yaw) + "</td><td class=\"n\">" + RollText(ctx, r, -1) +
-         "</td><td class=\"n\">" + Fixed(robot.characteristic_length, 3) + "</td><td>" +
+         "</td><td class=\"n\">" + Fixed(p.z(), 3) + "</td><td class=\"n\">" + Deg(robot.base_yaw) +
+         "</td><td class=\"n\">" + RollText(ctx, r, -1) + "</td><td class=\"n\">" +
+         Fixed(robot.characteristic_length, 3) + "</td><td>" +
          (robot.posture.automatic ? std::string("auto") : E(ToString(robot.posture.branch))) +
          "</td><td>" + (robot.robot ? E(robot.robot->tool().name) : "—") + "</td></tr>";
   }
@@ -306,14 +307,14 @@ std::string JointBarsSvg(const Robot& robot, const JointVector& q, double margin
     const double span = lim.upper - lim.lower;
     if (!(span > 0.0)) continue;
     const double y = k * kRow + 0.5;
-    b.Rect(0, y, kWidth, kRow - 1.5, {.css_class = "jt"});
+    b.Rect(0, y, kWidth, kRow - 1.5, svg::Style().Class("jt"));
     const double m = std::clamp(margin / span, 0.0, 0.5) * kWidth;
     if (m > 0.0) {
-      b.Rect(0, y, m, kRow - 1.5, {.css_class = "jm"});
-      b.Rect(kWidth - m, y, m, kRow - 1.5, {.css_class = "jm"});
+      b.Rect(0, y, m, kRow - 1.5, svg::Style().Class("jm"));
+      b.Rect(kWidth - m, y, m, kRow - 1.5, svg::Style().Class("jm"));
     }
     const double x = std::clamp((q[k] - lim.lower) / span, 0.0, 1.0) * kWidth;
-    b.Rect(x - 1.5, y - 0.5, 3, kRow - 0.5, {.fill = RobotColour(r)});
+    b.Rect(x - 1.5, y - 0.5, 3, kRow - 0.5, svg::Style().Fill(RobotColour(r)));
     if (k > 0) tip += ", ";
     tip += robot.joint(k).name + " " + Deg(q[k]) + " in [" + Deg(lim.lower, 0) + ", " +
            Deg(lim.upper, 0) + "]";
@@ -360,11 +361,13 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
   }
   h += "</table>";
   if (!ctx.plan.verification) {
-    h += NotComputed("verification (full-link clearance along each insertion); the tables show "
-                     "the optimizer's poses only.");
+    h += NotComputed(
+        "verification (full-link clearance along each insertion); the tables show "
+        "the optimizer's poses only.");
   }
   h += "<p class=\"note\">Each trajectory below is drawn to one common scale in two views of the "
-       "world frame: " + std::string(ViewName(View::kSide)) + " and " + ViewName(View::kFront) +
+       "world frame: " +
+       std::string(ViewName(View::kSide)) + " and " + ViewName(View::kFront) +
        ". Filled outlines are the collision shapes of links and tools at the entry; dashed "
        "outlines are the inserting robot at the target. Thin lines join the joint origins; rings "
        "mark joint 5, dotted lines the J5 distance.</p>";
@@ -376,7 +379,7 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
     const TrajectoryCheck* check = ctx.Check(i);
     const TrajectoryRecord* record = ctx.Record(i);
     const double length = (t.p_PG - t.p_PE).norm();
-    h += "<article class=\"traj\" id=\"traj-" + std::to_string(i) + "\"><h3>" + E(t.name) + " ";
+    h += "<article class=\"trajcard\" id=\"traj-" + std::to_string(i) + "\"><h3>" + E(t.name) + " ";
     if (check) {
       h += StatusBadge(check->ok);
     } else if (record && !record->reachable) {
@@ -387,32 +390,32 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
     h += "</h3>";
     const Vector3 e_mm = t.p_PE * 1000.0, g_mm = t.p_PG * 1000.0;
     h += "<p class=\"meta\">entry (" + Fixed(e_mm.x(), 1) + ", " + Fixed(e_mm.y(), 1) + ", " +
-         Fixed(e_mm.z(), 1) + ") mm → target (" + Fixed(g_mm.x(), 1) + ", " +
-         Fixed(g_mm.y(), 1) + ", " + Fixed(g_mm.z(), 1) + ") mm in P · depth " + Mm(length);
+         Fixed(e_mm.z(), 1) + ") mm → target (" + Fixed(g_mm.x(), 1) + ", " + Fixed(g_mm.y(), 1) +
+         ", " + Fixed(g_mm.z(), 1) + ") mm in P · depth " + Mm(length);
     for (int r = 0; r < ctx.num_robots(); ++r) {
       h += " · " + Swatch(r) + ctx.RobotLabel(r) + " roll " + RollText(ctx, r, i);
     }
     h += "</p>";
     if (check && !check->ok) {
       h += "<p class=\"alert\"><b>" + E(check->failure) + "</b> at " +
-           Mm(check->failure_s * length) + " along the insertion (s = " +
-           Fixed(check->failure_s, 3) + ")" +
+           Mm(check->failure_s * length) +
+           " along the insertion (s = " + Fixed(check->failure_s, 3) + ")" +
            (check->detail.empty() ? "" : ": " + E(check->detail)) + "</p>";
     } else if (!check && record && !record->reachable) {
       h += "<p class=\"alert\"><b>unreachable</b>: " + E(record->failure) + "</p>";
     }
     h += "<div class=\"views\"><figure>" + TrajectoryViewSvg(ctx, i, View::kSide, side) +
          "<figcaption>" + ViewName(View::kSide) + "</figcaption></figure><figure>" +
-         TrajectoryViewSvg(ctx, i, View::kFront, front) + "<figcaption>" +
-         ViewName(View::kFront) + "</figcaption></figure></div>";
+         TrajectoryViewSvg(ctx, i, View::kFront, front) + "<figcaption>" + ViewName(View::kFront) +
+         "</figcaption></figure></div>";
 
     // Trajectory-level figures.
     h += "<table class=\"kv\">";
     if (check) {
-      h += "<tr><th>minimum clearance</th><td>" + Mm(check->min_clearance.distance) +
-           " between " + E(check->min_clearance.body_a) + " and " +
-           E(check->min_clearance.body_b) + " at " + Mm(check->min_clearance.s * length) +
-           " (margin " + Mm(scene.verification.clearance_margin) + ")</td></tr>";
+      h += "<tr><th>minimum clearance</th><td>" + Mm(check->min_clearance.distance) + " between " +
+           E(check->min_clearance.body_a) + " and " + E(check->min_clearance.body_b) + " at " +
+           Mm(check->min_clearance.s * length) + " (margin " +
+           Mm(scene.verification.clearance_margin) + ")</td></tr>";
       h += "<tr><th>J5 distance</th><td>" +
            (ctx.num_robots() >= 2 ? Mm(check->j5_distance) + " (smallest along the insertion)"
                                   : std::string("— (one robot)")) +
@@ -422,8 +425,8 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
            Fixed(check->worst_condition_number > 0.0 ? 1.0 / check->worst_condition_number : 0.0,
                  3) +
            "; limit " + Fixed(scene.verification.max_condition_number, 0) + ")</td></tr>";
-      h += "<tr><th>smallest joint margin</th><td>" + Deg(check->min_joint_margin) +
-           " (required " + Deg(scene.verification.joint_margin) + ")</td></tr>";
+      h += "<tr><th>smallest joint margin</th><td>" + Deg(check->min_joint_margin) + " (required " +
+           Deg(scene.verification.joint_margin) + ")</td></tr>";
     } else {
       h += "<tr><th>verification</th><td>not computed</td></tr>";
       if (record && ctx.num_robots() >= 2) {
@@ -476,11 +479,11 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
 
 std::string TraceabilitySection(const PlanContext& ctx) {
   const planner::Scene& scene = ctx.scene;
-  std::string h = "<section id=\"traceability\" class=\"page\"><h2>Traceability</h2><table "
-                  "class=\"kv\">";
-  h += "<tr><th>program</th><td>roboplace " + E(ctx.input.version.empty() ? "(unknown version)"
-                                                                         : ctx.input.version) +
-       "</td></tr>";
+  std::string h =
+      "<section id=\"traceability\" class=\"page\"><h2>Traceability</h2><table "
+      "class=\"kv\">";
+  h += "<tr><th>program</th><td>roboplace " +
+       E(ctx.input.version.empty() ? "(unknown version)" : ctx.input.version) + "</td></tr>";
   h += "<tr><th>command</th><td class=\"mono\">" +
        E(ctx.input.generated_by.empty() ? "—" : ctx.input.generated_by) + "</td></tr>";
   h += "<tr><th>scene</th><td>" + E(scene.name) + "<br><span class=\"mono\">" +
@@ -517,7 +520,8 @@ std::string TraceabilitySection(const PlanContext& ctx) {
 namespace {
 
 std::string PageCss(int num_robots) {
-  std::string css = R"(:root{--ink:#1b1b1b;--muted:#595959;--line:#d4d4d4;--pass:#007a5a;--fail:#b84a00}
+  std::string css =
+      R"(:root{--ink:#1b1b1b;--muted:#595959;--line:#d4d4d4;--pass:#007a5a;--fail:#b84a00}
 *{box-sizing:border-box}
 body{margin:0;background:#fff;color:var(--ink);font:14px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,"Helvetica Neue",Arial,"Noto Sans","Liberation Sans",sans-serif}
 main{max-width:1080px;margin:0 auto;padding:12px 20px 40px}
@@ -558,14 +562,14 @@ svg .lbl{fill:#222}
 .env{fill:#dedede;stroke:#8a8a8a;stroke-width:.8}
 .bounds{fill:none;stroke:#444;stroke-width:1;stroke-dasharray:6 4}
 .floorgrid{stroke:#ececec;stroke-width:1}
-.traj{stroke:#111;stroke-width:1.6}
+.tline{stroke:#111;stroke-width:1.6}
 .axisline{stroke:#111;stroke-width:.8;stroke-dasharray:3 3}
 .skel{fill:none;stroke:#222;stroke-width:1;stroke-opacity:.75}
 .j5{fill:#fff;stroke:#111;stroke-width:1.4}
 .j5d{stroke:#111;stroke-width:1;stroke-dasharray:1.5 2.5}
 .jt{fill:#eee}.jm{fill:#f4c7a8}
 .hatch{stroke:#b5b5b5;stroke-width:1}
-article.traj{border-top:1px solid var(--line);padding-top:4px;margin-top:18px}
+article.trajcard{border-top:1px solid var(--line);padding-top:4px;margin-top:18px}
 )";
   for (int r = 0; r < std::max(1, num_robots); ++r) {
     const char* c = RobotColour(r);
@@ -583,7 +587,7 @@ main{max-width:none;padding:0}
 nav{display:none}
 section.page{break-before:page}
 h2,h3{break-after:avoid}
-article.traj,figure,table,.kpis{break-inside:avoid}
+article.trajcard,figure,table,.kpis{break-inside:avoid}
 a{color:inherit;text-decoration:none}
 })";
   return css;
@@ -608,9 +612,9 @@ std::string RenderPlanReport(const ReportInput& input) {
     const Heatmap& m = input.dexterity[k];
     if (m.nx < 0 || m.ny < 0 ||
         m.values.size() != static_cast<size_t>(m.nx) * static_cast<size_t>(m.ny)) {
-      throw std::invalid_argument(fmt::format(
-          "RenderPlanReport: dexterity[{}] '{}': {} values for a {} x {} grid", k, m.title,
-          m.values.size(), m.nx, m.ny));
+      throw std::invalid_argument(
+          fmt::format("RenderPlanReport: dexterity[{}] '{}': {} values for a {} x {} grid", k,
+                      m.title, m.values.size(), m.nx, m.ny));
     }
   }
 
@@ -625,8 +629,9 @@ std::string RenderPlanReport(const ReportInput& input) {
   std::string html;
   html.reserve(1 << 20);
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  html += "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; style-src "
-          "'unsafe-inline'; img-src data:\">\n";
+  html +=
+      "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; style-src "
+      "'unsafe-inline'; img-src data:\">\n";
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += "<meta name=\"generator\" content=\"roboplace " + HtmlEscape(input.version) + "\">\n";
   html += "<title>Plan report: " + HtmlEscape(name) + "</title>\n<style>\n" +
@@ -637,13 +642,15 @@ std::string RenderPlanReport(const ReportInput& input) {
           "</h1>";
   html += fmt::format("<p>{} robot(s), {} trajectory(ies)", scene.robots.size(),
                       scene.trajectories.size());
-  if (!scene.source.empty()) html += " · <span class=\"mono\">" + HtmlEscape(scene.source) + "</span>";
+  if (!scene.source.empty())
+    html += " · <span class=\"mono\">" + HtmlEscape(scene.source) + "</span>";
   html += " · roboplace " + HtmlEscape(input.version.empty() ? "?" : input.version) + "</p>";
-  html += "<nav><a href=\"#summary\">Summary</a><a href=\"#top-view\">Top view</a>"
-          "<a href=\"#trajectories\">Trajectories</a><a href=\"#convergence\">Convergence</a>"
-          "<a href=\"#clearance\">Clearance</a><a href=\"#dexterity\">Dexterity</a>"
-          "<a href=\"#robustness\">Robustness</a><a href=\"#traceability\">Traceability</a>"
-          "</nav></header>\n";
+  html +=
+      "<nav><a href=\"#summary\">Summary</a><a href=\"#top-view\">Top view</a>"
+      "<a href=\"#trajectories\">Trajectories</a><a href=\"#convergence\">Convergence</a>"
+      "<a href=\"#clearance\">Clearance</a><a href=\"#dexterity\">Dexterity</a>"
+      "<a href=\"#robustness\">Robustness</a><a href=\"#traceability\">Traceability</a>"
+      "</nav></header>\n";
   html += SummarySection(ctx) + "\n";
   html += TopViewSection(ctx) + "\n";
   html += TrajectoriesSection(ctx) + "\n";

@@ -24,11 +24,21 @@ std::string Escape(std::string_view text) {
   out.reserve(text.size());
   for (const char ch : text) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
       default:
         // C0 controls are not allowed in HTML text (and NUL is dropped silently by parsers).
         if ((static_cast<unsigned char>(ch) < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') ||
@@ -117,8 +127,8 @@ void Builder::Polygon(std::span<const Point> points, const Style& style) {
 
 void Builder::Circle(Point centre, double radius, const Style& style) {
   if (!Finite({centre.x, centre.y, radius}) || radius < 0.0) return;
-  body_ += "<circle cx=\"" + N(centre.x) + "\" cy=\"" + N(centre.y) + "\" r=\"" + N(radius) +
-           "\"" + StyleAttributes(style) + "/>";
+  body_ += "<circle cx=\"" + N(centre.x) + "\" cy=\"" + N(centre.y) + "\" r=\"" + N(radius) + "\"" +
+           StyleAttributes(style) + "/>";
 }
 
 void Builder::Rect(double x, double y, double w, double h, const Style& style) {
@@ -208,7 +218,10 @@ PathData& PathData::MoveTo(Point p) {
     return *this;
   }
   if (!d_.empty()) d_ += ' ';
-  d_ += "M" + Num(p.x, digits_) + " " + Num(p.y, digits_);
+  d_ += 'M';
+  d_ += Num(p.x, digits_);
+  d_ += ' ';
+  d_ += Num(p.y, digits_);
   pen_down_ = true;
   return *this;
 }
@@ -219,7 +232,10 @@ PathData& PathData::LineTo(Point p) {
     return *this;
   }
   if (!pen_down_) return MoveTo(p);
-  d_ += "L" + Num(p.x, digits_) + " " + Num(p.y, digits_);
+  d_ += 'L';
+  d_ += Num(p.x, digits_);
+  d_ += ' ';
+  d_ += Num(p.y, digits_);
   return *this;
 }
 
@@ -270,14 +286,12 @@ Viewport::Viewport(double x_min, double x_max, double y_min, double y_max, doubl
 }
 
 std::vector<Point> ConvexHull(std::vector<Point> points) {
-  points.erase(std::remove_if(points.begin(), points.end(),
-                              [](const Point& p) {
-                                return !std::isfinite(p.x) || !std::isfinite(p.y);
-                              }),
-               points.end());
-  std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
+  points.erase(
+      std::remove_if(points.begin(), points.end(),
+                     [](const Point& p) { return !std::isfinite(p.x) || !std::isfinite(p.y); }),
+      points.end());
+  std::sort(points.begin(), points.end(),
+            [](const Point& a, const Point& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   points.erase(std::unique(points.begin(), points.end(),
                            [](const Point& a, const Point& b) { return a.x == b.x && a.y == b.y; }),
                points.end());

@@ -30,23 +30,25 @@ void DrawBodies(svg::Builder* b, const svg::Viewport& vp, std::vector<Body> bodi
                    [](const Body& a, const Body& c) { return a.depth < c.depth; });
   for (const Body& body : bodies) {
     const std::vector<svg::Point> pts = MapAll(vp, body.outline);
-    b->Polygon(pts, {.css_class = body.css_class});
+    b->Polygon(pts, svg::Style().Class(body.css_class));
   }
 }
 
 // Light grid lines every "nice" step with labels along the bottom and left edges.
-void DrawFloorGrid(svg::Builder* b, const svg::Viewport& vp, const char* u_name,
-                   const char* v_name, bool labels) {
+void DrawFloorGrid(svg::Builder* b, const svg::Viewport& vp, const char* u_name, const char* v_name,
+                   bool labels) {
   const double span = std::max(vp.x_max() - vp.x_min(), vp.y_max() - vp.y_min());
   const std::vector<double> probe = NiceTicks(0.0, span, 6);
   const double step = probe.size() > 1 ? probe[1] - probe[0] : 0.5;
-  const std::vector<double> xs = NiceTicks(vp.x_min(), vp.x_max(), 1 + int((vp.x_max() - vp.x_min()) / step));
-  const std::vector<double> ys = NiceTicks(vp.y_min(), vp.y_max(), 1 + int((vp.y_max() - vp.y_min()) / step));
+  const std::vector<double> xs =
+      NiceTicks(vp.x_min(), vp.x_max(), 1 + int((vp.x_max() - vp.x_min()) / step));
+  const std::vector<double> ys =
+      NiceTicks(vp.y_min(), vp.y_max(), 1 + int((vp.y_max() - vp.y_min()) / step));
   for (const double x : xs) {
-    b->Line(vp.Map(x, vp.y_min()), vp.Map(x, vp.y_max()), {.css_class = "floorgrid"});
+    b->Line(vp.Map(x, vp.y_min()), vp.Map(x, vp.y_max()), svg::Style().Class("floorgrid"));
   }
   for (const double y : ys) {
-    b->Line(vp.Map(vp.x_min(), y), vp.Map(vp.x_max(), y), {.css_class = "floorgrid"});
+    b->Line(vp.Map(vp.x_min(), y), vp.Map(vp.x_max(), y), svg::Style().Class("floorgrid"));
   }
   if (!labels) return;
   const double xsp = xs.size() > 1 ? xs[1] - xs[0] : step;
@@ -54,14 +56,16 @@ void DrawFloorGrid(svg::Builder* b, const svg::Viewport& vp, const char* u_name,
   for (size_t k = 0; k < xs.size(); ++k) {
     const svg::Point p = vp.Map(xs[k], vp.y_min());
     if (p.x < vp.left() + 14 || p.x > vp.left() + vp.width() - 14) continue;
-    b->Text({p.x, p.y - 3}, TickLabel(xs[k], xsp) + (k + 2 == xs.size() ? std::string(" ") + u_name : ""),
-            {.size = 9.5, .anchor = "middle", .css_class = "tick"});
+    b->Text({p.x, p.y - 3},
+            TickLabel(xs[k], xsp) + (k + 2 == xs.size() ? std::string(" ") + u_name : ""),
+            svg::TextStyle().Size(9.5).Anchor("middle").Class("tick"));
   }
   for (size_t k = 0; k < ys.size(); ++k) {
     const svg::Point p = vp.Map(vp.x_min(), ys[k]);
     if (p.y < vp.top() + 10 || p.y > vp.top() + vp.height() - 14) continue;
-    b->Text({p.x + 3, p.y - 2}, TickLabel(ys[k], ysp) + (k + 2 == ys.size() ? std::string(" ") + v_name : ""),
-            {.size = 9.5, .css_class = "tick"});
+    b->Text({p.x + 3, p.y - 2},
+            TickLabel(ys[k], ysp) + (k + 2 == ys.size() ? std::string(" ") + v_name : ""),
+            svg::TextStyle().Size(9.5).Class("tick"));
   }
 }
 
@@ -74,27 +78,29 @@ void DrawScaleBar(svg::Builder* b, const svg::Viewport& vp) {
     if (m * magnitude <= target) length = m * magnitude;
   }
   const double px = length * vp.scale_x();
-  const double x1 = vp.left() + vp.width() - 12, x0 = x1 - px, y = vp.top() + vp.height() - 12;
-  b->Rect(x0 - 4, y - 16, px + 8, 22, {.fill = "#fff", .fill_opacity = 0.8});
-  b->Line({x0, y}, {x1, y}, {.stroke = "#111", .stroke_width = 2});
-  b->Line({x0, y - 4}, {x0, y + 3}, {.stroke = "#111", .stroke_width = 1});
-  b->Line({x1, y - 4}, {x1, y + 3}, {.stroke = "#111", .stroke_width = 1});
-  const std::string text = length >= 1.0 ? Fixed(length, 0) + " m" : Fixed(length * 1000.0, 0) + " mm";
-  b->Text({(x0 + x1) / 2, y - 5}, text, {.size = 10, .anchor = "middle"});
+  const double x1 = vp.left() + vp.width() - 12, x0 = x1 - px, y = vp.top() + 24;
+  b->Rect(x0 - 4, y - 16, px + 8, 22, svg::Style().Fill("#fff").FillOpacity(0.8));
+  b->Line({x0, y}, {x1, y}, svg::Style().Stroke("#111").StrokeWidth(2));
+  b->Line({x0, y - 4}, {x0, y + 3}, svg::Style().Stroke("#111").StrokeWidth(1));
+  b->Line({x1, y - 4}, {x1, y + 3}, svg::Style().Stroke("#111").StrokeWidth(1));
+  const std::string text =
+      length >= 1.0 ? Fixed(length, 0) + " m" : Fixed(length * 1000.0, 0) + " mm";
+  b->Text({(x0 + x1) / 2, y - 5}, text, svg::TextStyle().Size(10).Anchor("middle"));
 }
 
 // Arrow from a to b (screen), with a small head, and a label past its tip.
 void DrawArrow(svg::Builder* b, svg::Point a, svg::Point c, const std::string& label,
                const std::string& colour) {
-  b->Line(a, c, {.stroke = colour, .stroke_width = 1.6});
+  b->Line(a, c, svg::Style().Stroke(colour).StrokeWidth(1.6));
   const double dx = c.x - a.x, dy = c.y - a.y, n = std::hypot(dx, dy);
   if (!(n > 1e-9)) return;
   const double ux = dx / n, uy = dy / n;
-  const std::vector<svg::Point> head = {
-      c, {c.x - 7 * ux + 3.5 * uy, c.y - 7 * uy - 3.5 * ux}, {c.x - 7 * ux - 3.5 * uy, c.y - 7 * uy + 3.5 * ux}};
-  b->Polygon(head, {.fill = colour});
+  const std::vector<svg::Point> head = {c,
+                                        {c.x - 7 * ux + 3.5 * uy, c.y - 7 * uy - 3.5 * ux},
+                                        {c.x - 7 * ux - 3.5 * uy, c.y - 7 * uy + 3.5 * ux}};
+  b->Polygon(head, svg::Style().Fill(colour));
   b->Text({c.x + 8 * ux, c.y + 8 * uy + 3.5}, label,
-          {.size = 10.5, .anchor = "middle", .bold = true, .css_class = "lbl"});
+          svg::TextStyle().Size(10.5).Anchor("middle").Bold().Class("lbl"));
 }
 
 void DrawPatientAxes(svg::Builder* b, const svg::Viewport& vp, const planner::Scene& scene,
@@ -113,7 +119,8 @@ void DrawPatientAxes(svg::Builder* b, const svg::Viewport& vp, const planner::Sc
 double PatientHeight(const PlanContext& ctx) {
   if (ctx.scene.trajectories.empty()) return ctx.scene.X_WP.translation().z();
   double z = 0.0;
-  for (size_t i = 0; i < ctx.scene.trajectories.size(); ++i) z += ctx.EntryW(static_cast<int>(i)).z();
+  for (size_t i = 0; i < ctx.scene.trajectories.size(); ++i)
+    z += ctx.EntryW(static_cast<int>(i)).z();
   return z / ctx.scene.trajectories.size();
 }
 
@@ -141,7 +148,8 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   std::vector<double> reach(ctx.num_robots(), 0.0);
   for (int r = 0; r < ctx.num_robots(); ++r) {
     const Vector3 p = ctx.X_WB[r].translation();
-    if (scene.robots[r].robot) reach[r] = ReachRadiusAtHeight(*scene.robots[r].robot, ctx.X_WB[r], z_patient);
+    if (scene.robots[r].robot)
+      reach[r] = ReachRadiusAtHeight(*scene.robots[r].robot, ctx.X_WB[r], z_patient);
     ext.Add(Vector2(p.x() - reach[r], p.y() - reach[r]));
     ext.Add(Vector2(p.x() + reach[r], p.y() + reach[r]));
     ext.Add(Vector2(p.x(), p.y()));
@@ -156,29 +164,30 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   }
   ext.Pad(0.1);
 
-  svg::Builder b(640, 560);
-  const svg::Viewport vp(ext.u_min, ext.u_max, ext.v_min, ext.v_max, 4, 4, 632, 552, true);
-  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), {.fill = "#fcfcfc", .stroke = "#999"});
+  svg::Builder b(620, 560);
+  const svg::Viewport vp(ext.u_min, ext.u_max, ext.v_min, ext.v_max, 4, 4, 612, 552, true);
+  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), svg::Style().Fill("#fcfcfc").Stroke("#999"));
   DrawFloorGrid(&b, vp, "x (m)", "y (m)", true);
 
   // Allowed base region.
   const svg::Point b0 = vp.Map(scene.bounds.x_min, scene.bounds.y_max);
   const svg::Point b1 = vp.Map(scene.bounds.x_max, scene.bounds.y_min);
-  b.Rect(b0.x, b0.y, b1.x - b0.x, b1.y - b0.y, {.css_class = "bounds"});
+  b.Rect(b0.x, b0.y, b1.x - b0.x, b1.y - b0.y, svg::Style().Class("bounds"));
 
   // Workspace regions used for the initial guesses.
   for (size_t r = 0; r < ctx.input.workspace_regions.size(); ++r) {
     for (const auto& polygon : ctx.input.workspace_regions[r]) {
       std::vector<Vector2> pts(polygon.begin(), polygon.end());
       const std::vector<svg::Point> mapped = MapAll(vp, pts);
-      b.Polygon(mapped, {.css_class = fmt::format("r{} ws", r)});
+      b.Polygon(mapped, svg::Style().Class(fmt::format("r{} ws", r)));
     }
   }
   // Reach at the patient's height.
   for (int r = 0; r < ctx.num_robots(); ++r) {
     if (reach[r] <= 0.0) continue;
     const Vector3 p = ctx.X_WB[r].translation();
-    b.Circle(vp.Map(p.x(), p.y()), reach[r] * vp.scale_x(), {.css_class = fmt::format("r{} reach", r)});
+    b.Circle(vp.Map(p.x(), p.y()), reach[r] * vp.scale_x(),
+             svg::Style().Class(fmt::format("r{} reach", r)));
   }
 
   // Environment, base footprints and the arms at the showcase trajectory.
@@ -188,11 +197,12 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     const std::string cls = fmt::format("r{} lk", r);
     if (showcase >= 0) {
       const PoseRecord* pose = ctx.EntryPose(showcase, r);
-      const RobotFigure f =
-          PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], pose->q, View::kTop, cls, fmt::format("r{} tl", r));
+      const RobotFigure f = PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], pose->q, View::kTop,
+                                       cls, fmt::format("r{} tl", r));
       bodies.insert(bodies.end(), f.bodies.begin(), f.bodies.end());
     } else {
-      const std::vector<Body> base = BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], View::kTop, cls);
+      const std::vector<Body> base =
+          BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], View::kTop, cls);
       bodies.insert(bodies.end(), base.begin(), base.end());
     }
   }
@@ -200,15 +210,16 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   // Environment names at their centres.
   for (const planner::EnvironmentObject& object : scene.environment) {
     const Vector3 c = object.shape.X_LS.translation();
-    b.Text(vp.Map(c.x(), c.y()), object.name, {.size = 10, .anchor = "middle", .css_class = "lbl"});
+    b.Text(vp.Map(c.x(), c.y()), object.name,
+           svg::TextStyle().Size(10).Anchor("middle").Class("lbl"));
   }
 
   // Trajectories (projected) and the patient frame.
   for (size_t i = 0; i < scene.trajectories.size(); ++i) {
     const int t = static_cast<int>(i);
-    b.Line(MapV(vp, Project(View::kTop, ctx.EntryW(t))), MapV(vp, Project(View::kTop, ctx.TargetW(t))),
-           {.css_class = "traj"});
-    b.Circle(MapV(vp, Project(View::kTop, ctx.EntryW(t))), 1.6, {.fill = "#111"});
+    b.Line(MapV(vp, Project(View::kTop, ctx.EntryW(t))),
+           MapV(vp, Project(View::kTop, ctx.TargetW(t))), svg::Style().Class("tline"));
+    b.Circle(MapV(vp, Project(View::kTop, ctx.EntryW(t))), 1.6, svg::Style().Fill("#111"));
   }
   DrawPatientAxes(&b, vp, scene, View::kTop, 0.15);
 
@@ -218,12 +229,13 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     const Vector3 x_axis = ctx.X_WB[r].linear().col(0);
     const svg::Point c = vp.Map(p.x(), p.y());
     const svg::Point h = vp.Map(p.x() + 0.18 * x_axis.x(), p.y() + 0.18 * x_axis.y());
-    b.Line(c, h, {.stroke = RobotColour(r), .stroke_width = 2.5});
-    b.Circle(c, 6, {.fill = "#fff", .stroke = RobotColour(r), .stroke_width = 2.5});
-    b.Circle(c, 2, {.fill = RobotColour(r)});
+    b.Line(c, h, svg::Style().Stroke(RobotColour(r)).StrokeWidth(2.5));
+    b.Circle(c, 6, svg::Style().Fill("#fff").Stroke(RobotColour(r)).StrokeWidth(2.5));
+    b.Circle(c, 2, svg::Style().Fill(RobotColour(r)));
     const double dy = (p.y() >= scene.X_WP.translation().y()) ? -12 : 20;
-    b.Text({c.x, c.y + dy}, scene.robots[r].name + " (" + Fixed(p.x(), 2) + ", " + Fixed(p.y(), 2) + ")",
-           {.size = 11, .anchor = "middle", .bold = true, .css_class = "lbl"});
+    b.Text({c.x, c.y + dy},
+           scene.robots[r].name + " (" + Fixed(p.x(), 2) + ", " + Fixed(p.y(), 2) + ")",
+           svg::TextStyle().Size(11).Anchor("middle").Bold().Class("lbl"));
   }
   DrawScaleBar(&b, vp);
   return b.Finish("Top view of the room to scale: " + scene.name);
@@ -239,11 +251,12 @@ std::string ZoomSvg(const PlanContext& ctx) {
   ext.Add(Project(View::kTop, scene.X_WP.translation()));
   ext.Pad(0.035);
   const double cu = 0.5 * (ext.u_min + ext.u_max), cv = 0.5 * (ext.v_min + ext.v_max);
-  const double half = std::max({0.08, 0.5 * (ext.u_max - ext.u_min), 0.5 * (ext.v_max - ext.v_min)});
+  const double half =
+      std::max({0.08, 0.5 * (ext.u_max - ext.u_min), 0.5 * (ext.v_max - ext.v_min)});
   svg::Builder b(400, 400);
   const svg::Viewport vp(cu - half, cu + half, cv - half, cv + half, 4, 4, 392, 392, true);
   const std::string clip = ctx.ids->Next("clip");
-  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), {.fill = "#fcfcfc", .stroke = "#999"});
+  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), svg::Style().Fill("#fcfcfc").Stroke("#999"));
   b.ClipRect(clip, vp.left(), vp.top(), vp.width(), vp.height());
   b.BeginClippedGroup(clip);
   DrawFloorGrid(&b, vp, "x", "y", false);
@@ -252,7 +265,8 @@ std::string ZoomSvg(const PlanContext& ctx) {
 
   // Centroid of the entries: names are pushed away from it.
   Vector2 centroid = Vector2::Zero();
-  for (size_t i = 0; i < scene.trajectories.size(); ++i) centroid += Project(View::kTop, ctx.EntryW(int(i)));
+  for (size_t i = 0; i < scene.trajectories.size(); ++i)
+    centroid += Project(View::kTop, ctx.EntryW(int(i)));
   if (!scene.trajectories.empty()) centroid /= static_cast<double>(scene.trajectories.size());
 
   const double tick = 0.1 * half;  // roll indicator length, m
@@ -260,23 +274,25 @@ std::string ZoomSvg(const PlanContext& ctx) {
     const int i = static_cast<int>(k);
     const Vector3 e = ctx.EntryW(i), g = ctx.TargetW(i), d = ctx.AxisW(i);
     const svg::Point pe = MapV(vp, Project(View::kTop, e)), pg = MapV(vp, Project(View::kTop, g));
-    b.Line(pe, pg, {.css_class = "traj"});
+    b.Line(pe, pg, svg::Style().Class("tline"));
     // Tool x axis of every robot at this entry (the roll).
     for (int r = 0; r < ctx.num_robots(); ++r) {
       const Isometry3 X_WT =
           planner::ToolPose(e, d, ctx.X_WB[r].translation(), ctx.plan.placement.RollAt(r, i));
       const Vector3 tip = e + tick * X_WT.linear().col(0);
       const svg::Point pt = MapV(vp, Project(View::kTop, tip));
-      b.Line(pe, pt, {.stroke = RobotColour(r), .stroke_width = 2.2});
-      b.Circle(pt, 2.2, {.fill = RobotColour(r)});
+      b.Line(pe, pt, svg::Style().Stroke(RobotColour(r)).StrokeWidth(2.2));
+      b.Circle(pt, 2.2, svg::Style().Fill(RobotColour(r)));
     }
-    b.Circle(pe, 3, {.fill = "#fff", .stroke = "#111", .stroke_width = 1.4});
-    b.Line({pg.x - 3, pg.y - 3}, {pg.x + 3, pg.y + 3}, {.stroke = "#111", .stroke_width = 1.4});
-    b.Line({pg.x - 3, pg.y + 3}, {pg.x + 3, pg.y - 3}, {.stroke = "#111", .stroke_width = 1.4});
+    b.Circle(pe, 3, svg::Style().Fill("#fff").Stroke("#111").StrokeWidth(1.4));
+    b.Line({pg.x - 3, pg.y - 3}, {pg.x + 3, pg.y + 3},
+           svg::Style().Stroke("#111").StrokeWidth(1.4));
+    b.Line({pg.x - 3, pg.y + 3}, {pg.x + 3, pg.y - 3},
+           svg::Style().Stroke("#111").StrokeWidth(1.4));
     Vector2 away = Project(View::kTop, e) - centroid;
     away = away.norm() > 1e-9 ? Vector2(away.normalized()) : Vector2(0.0, 1.0);
     b.Text({pe.x + 14 * away.x(), pe.y - 14 * away.y() + 4}, scene.trajectories[k].name,
-           {.size = 11, .anchor = "middle", .bold = true, .css_class = "lbl"});
+           svg::TextStyle().Size(11).Anchor("middle").Bold().Class("lbl"));
   }
   b.EndGroup();
   DrawScaleBar(&b, vp);
@@ -315,8 +331,15 @@ std::string TopViewSection(const PlanContext& ctx) {
 
 Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
   const planner::Scene& scene = ctx.scene;
+  // The robots, the trajectories and the environment near the patient; the rest is clipped
+  // (the floor plan shows all of it).
   Bounds2 ext;
-  for (const Body& body : EnvironmentBodies(scene, view)) ext.Add(body.outline);
+  for (const Body& body : EnvironmentBodies(scene, view)) {
+    Bounds2 b;
+    b.Add(body.outline);
+    const Vector2 centre(0.5 * (b.u_min + b.u_max), 0.5 * (b.v_min + b.v_max));
+    if ((centre - Project(view, scene.X_WP.translation())).norm() < 0.4) ext.Add(body.outline);
+  }
   for (int r = 0; r < ctx.num_robots(); ++r) ext.Add(Project(view, ctx.X_WB[r].translation()));
   for (size_t k = 0; k < scene.trajectories.size(); ++k) {
     const int i = static_cast<int>(k);
@@ -326,8 +349,8 @@ Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
       if (!scene.robots[r].robot) continue;
       for (const PoseRecord* pose : {ctx.EntryPose(i, r), ctx.TargetPose(i, r)}) {
         if (pose == nullptr || !pose->reachable) continue;
-        const RobotFigure f =
-            PoseFigure(*scene.robots[r].robot, scene.robots[r].name, ctx.X_WB[r], pose->q, view, "", "");
+        const RobotFigure f = PoseFigure(*scene.robots[r].robot, scene.robots[r].name, ctx.X_WB[r],
+                                         pose->q, view, "", "");
         for (const Body& body : f.bodies) ext.Add(body.outline);
         ext.Add(f.skeleton);
       }
@@ -339,10 +362,14 @@ Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
 
 std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bounds2& extent) {
   const planner::Scene& scene = ctx.scene;
-  svg::Builder b(520, 370);
-  const svg::Viewport vp(extent.u_min, extent.u_max, extent.v_min, extent.v_max, 2, 2, 516, 366,
+  svg::Builder b(512, 380);
+  const svg::Viewport vp(extent.u_min, extent.u_max, extent.v_min, extent.v_max, 2, 2, 508, 376,
                          true);
-  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), {.fill = "#fcfcfc", .stroke = "#999"});
+  b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), svg::Style().Fill("#fcfcfc").Stroke("#999"));
+  // The environment may extend far beyond the robots (a long table): clip it.
+  const std::string clip = ctx.ids->Next("clip");
+  b.ClipRect(clip, vp.left(), vp.top(), vp.width(), vp.height());
+  b.BeginClippedGroup(clip);
   DrawFloorGrid(&b, vp, ViewAxisU(view), ViewAxisV(view), true);
 
   std::vector<Body> bodies = EnvironmentBodies(scene, view);
@@ -377,34 +404,37 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
 
   // The trajectory, with its axis extended outwards.
   const Vector3 e = ctx.EntryW(i), g = ctx.TargetW(i), d = ctx.AxisW(i);
-  b.Line(MapV(vp, Project(view, e - 0.3 * d)), MapV(vp, Project(view, e)), {.css_class = "axisline"});
-  b.Line(MapV(vp, Project(view, e)), MapV(vp, Project(view, g)), {.css_class = "traj"});
+  b.Line(MapV(vp, Project(view, e - 0.3 * d)), MapV(vp, Project(view, e)),
+         svg::Style().Class("axisline"));
+  b.Line(MapV(vp, Project(view, e)), MapV(vp, Project(view, g)), svg::Style().Class("tline"));
 
   for (int r = 0; r < ctx.num_robots(); ++r) {
     if (!has_entry[r]) continue;
     const std::vector<svg::Point> skeleton = MapAll(vp, entry[r].skeleton);
-    b.Polyline(skeleton, {.css_class = "skel"});
+    b.Polyline(skeleton, svg::Style().Class("skel"));
   }
   // J5 distances between robot pairs.
   for (int r = 0; r < ctx.num_robots(); ++r) {
     for (int s = r + 1; s < ctx.num_robots(); ++s) {
       if (!has_entry[r] || !has_entry[s]) continue;
       const svg::Point a = MapV(vp, entry[r].j5), c = MapV(vp, entry[s].j5);
-      b.Line(a, c, {.css_class = "j5d"});
+      b.Line(a, c, svg::Style().Class("j5d"));
       b.Text({0.5 * (a.x + c.x), 0.5 * (a.y + c.y) - 5}, Mm((j5[r] - j5[s]).norm(), 0),
-             {.size = 10, .anchor = "middle", .css_class = "lbl"});
+             svg::TextStyle().Size(10).Anchor("middle").Class("lbl"));
     }
   }
   for (int r = 0; r < ctx.num_robots(); ++r) {
-    if (has_entry[r]) b.Circle(MapV(vp, entry[r].j5), 3.2, {.css_class = "j5"});
+    if (has_entry[r]) b.Circle(MapV(vp, entry[r].j5), 3.2, svg::Style().Class("j5"));
   }
-  b.Circle(MapV(vp, Project(view, e)), 2.5, {.fill = "#fff", .stroke = "#111", .stroke_width = 1.2});
+  b.Circle(MapV(vp, Project(view, e)), 2.5,
+           svg::Style().Fill("#fff").Stroke("#111").StrokeWidth(1.2));
   // Robot names under their bases.
   for (int r = 0; r < ctx.num_robots(); ++r) {
     const svg::Point p = MapV(vp, Project(view, ctx.X_WB[r].translation()));
     b.Text({p.x, p.y + 14}, scene.robots[r].name,
-           {.size = 11, .anchor = "middle", .fill = RobotColour(r), .bold = true, .css_class = "lblc"});
+           svg::TextStyle().Size(11).Anchor("middle").Fill(RobotColour(r)).Bold().Class("lblc"));
   }
+  b.EndGroup();
   DrawScaleBar(&b, vp);
   return b.Finish(std::string(ViewName(view)) + " of the robots at " + scene.trajectories[i].name);
 }

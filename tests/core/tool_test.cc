@@ -17,8 +17,8 @@ namespace roboplace {
 namespace {
 
 using ::testing::AllOf;
-using ::testing::HasSubstr;
 using testing::DataPath;
+using ::testing::HasSubstr;
 using testing::MakeTempDir;
 using testing::WriteFile;
 
@@ -189,7 +189,8 @@ TEST(ToolYamlErrors, MalformedValuesAreNamed) {
   EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }), HasSubstr(path + ": empty tool file"));
 }
 
-// --- geometry.h -----------------------------------------------------------------------------------
+// --- geometry.h
+// -----------------------------------------------------------------------------------
 
 // The farthest of many sampled surface points; BoundingRadius must match it from above.
 double SampledRadius(const PlacedShape& placed, std::mt19937& rng) {

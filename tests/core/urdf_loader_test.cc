@@ -26,8 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::AllOf;
-using ::testing::HasSubstr;
 using testing::DataPath;
+using ::testing::HasSubstr;
 using testing::MakeTempDir;
 using testing::RandomJoints;
 using testing::VendorUrdfDir;
@@ -74,9 +74,9 @@ bool NearPose(const Isometry3& a, const Isometry3& b, double tolerance) {
 
 Isometry3 FromUrdf(const urdf::Pose& pose) {
   Isometry3 X = Isometry3::Identity();
-  X.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y,
-                                  pose.rotation.z)
-                   .toRotationMatrix();
+  X.linear() =
+      Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
+          .toRotationMatrix();
   X.translation() << pose.position.x, pose.position.y, pose.position.z;
   return X;
 }
@@ -297,9 +297,9 @@ TEST(UrdfLoader, ListsEveryChainLinkAndEveryLinkWithGeometry) {
   std::map<std::string, int> frame_of;
   for (const ChainLink& link : robot.links()) frame_of[link.name] = link.frame;
   const std::map<std::string, int> expected = {
-      {"base_link", 0}, {"link_1", 1}, {"link_2", 2}, {"link_3", 3},
-      {"link_4", 4},    {"link_5", 5}, {"link_6", 6}, {"flange", 6},
-      {"tool0", 6}};  // `base` has no geometry and is off the chain.
+      {"base_link", 0}, {"link_1", 1}, {"link_2", 2}, {"link_3", 3}, {"link_4", 4},
+      {"link_5", 5},    {"link_6", 6}, {"flange", 6}, {"tool0", 6}};  // `base` has no geometry and
+                                                                      // is off the chain.
   EXPECT_EQ(frame_of, expected);
 }
 
@@ -478,12 +478,15 @@ std::string TetrahedronStl() {
 TEST(UrdfLoader, FoldsFixedJointsIntoTheNextJointAndTheTip) {
   std::vector<JointSpec> joints = SixJoints();
   // A fixed joint between joints 2 and 3, and a tool frame after the flange.
-  joints.insert(joints.begin() + 2, {"elbow_offset", "fixed", R"(<origin xyz="0.3 0 0" rpy="0 0 0.5"/>)"});
-  joints.push_back({"flange-tcp", "fixed", R"(<origin xyz="0 0 0.05" rpy="0 1.5707963267948966 0"/>)"});
+  joints.insert(joints.begin() + 2,
+                {"elbow_offset", "fixed", R"(<origin xyz="0.3 0 0" rpy="0 0 0.5"/>)"});
+  joints.push_back(
+      {"flange-tcp", "fixed", R"(<origin xyz="0 0 0.05" rpy="0 1.5707963267948966 0"/>)"});
   const std::string path = WriteUrdf(ChainUrdf(joints));
   const Robot robot = LoadRobotFromUrdf(path);
   EXPECT_EQ(robot.joint(2).name, "joint_3");
-  const Isometry3 expected_X_PJ = MakePose({0.3, 0, 0}, {0, 0, 0.5}) * MakePose({0, 0, 0.1}, {0, 0, 0});
+  const Isometry3 expected_X_PJ =
+      MakePose({0.3, 0, 0}, {0, 0, 0.5}) * MakePose({0, 0, 0.1}, {0, 0, 0});
   EXPECT_TRUE(NearPose(robot.joint(2).X_PJ, expected_X_PJ, 1e-14));
   // joint_6-tool0 (0.1 along z, the JointSpec default) then flange-tcp.
   const Isometry3 expected_X_L6F =
@@ -558,7 +561,8 @@ TEST(UrdfLoader, ReadsPrimitiveShapesAndMeshesByEveryKindOfPath) {
             fs::path(dir + "/pkgs/my_pkg/meshes/tetra.stl"));
   // The scale is applied.
   double extent = 0.0;
-  for (const Vector3& v : shapes["link_2"][0].shape.mesh->vertices) extent = std::max(extent, v.norm());
+  for (const Vector3& v : shapes["link_2"][0].shape.mesh->vertices)
+    extent = std::max(extent, v.norm());
   EXPECT_NEAR(extent, 0.2, 1e-8);  // Meshes are read in single precision.
 
   // Kinematics only skips meshes altogether but keeps primitives.
@@ -729,8 +733,10 @@ TEST(UrdfLoaderErrors, UnreadableMeshNamesTheFileAndTheLink) {
   const std::string path = dir + "/arm.urdf";
   WriteFile(path, ChainUrdf(SixJoints(), "", bodies));
   EXPECT_THAT(ErrorOf([&] { LoadRobotFromUrdf(path); }),
-              HasSubstr(path + ": link 'link_1': collision[0]: cannot load collision mesh "
-                               "'broken.stl': " + dir + "/broken.stl"));
+              HasSubstr(path +
+                        ": link 'link_1': collision[0]: cannot load collision mesh "
+                        "'broken.stl': " +
+                        dir + "/broken.stl"));
 }
 
 TEST(UrdfLoaderErrors, MeshEscapingItsPackageIsRefused) {

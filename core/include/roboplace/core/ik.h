@@ -64,7 +64,7 @@ struct IkSolution {
 };
 
 struct IkOptions {
-  bool all_turns = true;   ///< Also return q_k +- 2 pi copies inside wide limits.
+  bool all_turns = true;          ///< Also return q_k +- 2 pi copies inside wide limits.
   double limit_tolerance = 1e-9;  ///< rad; solutions this far outside limits are still accepted.
   /// Joint angles that fill the angles a singularity leaves free (q1 at the shoulder, q4 at an OPW
   /// wrist, q6 at a UR wrist); the numeric fallback also starts from it. Default: those angles 0.
@@ -81,7 +81,7 @@ struct IkResult {
   /// (wrist point on axis 1, or on the cylinder of radius b or d4 about it) or elbow (arm
   /// fully stretched or folded) singularity.
   bool singular = false;
-  bool numeric = false;   ///< Produced by the numeric fallback.
+  bool numeric = false;  ///< Produced by the numeric fallback.
 };
 
 /// All solutions for the TCP pose X_BT (in the robot base frame). `result` is cleared first.

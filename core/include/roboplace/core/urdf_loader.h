@@ -1,7 +1,8 @@
 // Loading a Robot from a URDF file with urdfdom.
 //
 // The serial chain runs from `base_link` (default: the URDF's root link) to `tip_link` (default:
-// `tool0` if present, else the single leaf). It must hold exactly six revolute (or continuous)
+// `tool0` if present, else the single leaf that a joint moves; leaves fixed to the base, like
+// ROS-Industrial's `base`, do not count). It must hold exactly six revolute (or continuous)
 // joints; fixed joints are folded into the next joint's origin. Collision geometry of every link
 // rigidly attached to the chain is read: box, cylinder, sphere and meshes (through assimp), with
 // `package://NAME/...` resolved against each `package_paths` entry and ROS_PACKAGE_PATH, and

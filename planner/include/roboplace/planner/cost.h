@@ -67,6 +67,10 @@ class CostModel {
  public:
   /// Per-thread scratch of Evaluate(); opaque.
   class Workspace;
+  struct WorkspaceDeleter {
+    void operator()(Workspace* workspace) const;
+  };
+  using WorkspacePtr = std::unique_ptr<Workspace, WorkspaceDeleter>;
 
   /// Builds the model; `scene` must outlive it. `clearance` may be null (term off).
   explicit CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> clearance = nullptr);
@@ -82,7 +86,7 @@ class CostModel {
   /// Lower bound of every infeasible Q and upper bound of every feasible Q.
   double infeasible_offset() const { return infeasible_offset_; }
 
-  std::unique_ptr<Workspace> MakeWorkspace() const;
+  WorkspacePtr MakeWorkspace() const;
 
   /// Q at the variables x (size num_variables(); layout of placement.h's Pack()).
   double Evaluate(const double* x, Workspace* workspace) const;

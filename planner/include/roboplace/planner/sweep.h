@@ -123,11 +123,25 @@ struct SweepRow {
 bool SameResult(const SweepRow& a, const SweepRow& b);
 
 /// Plans and verifies one point: the scene with the point's weights, threads = 1, robustness
-/// samples 0. `world` is a collision world of this scene, reused across calls by one thread
-/// (null: one is built). Throws what Plan and VerifyPlan throw (bad scene or options).
-SweepRow RunSweepPoint(const Scene& scene, const SweepPoint& point, CollisionWorld* world);
+/// samples 0; a feasible plan is verified, an infeasible one is not. `world` is a collision
+/// world of this scene, reused across calls by one thread (null: one is built). `cancel` is
+/// passed to the optimizer (a cancelled row has reason "cancelled" and must not be kept).
+/// Throws what Plan and VerifyPlan throw (bad scene or options).
+SweepRow RunSweepPoint(const Scene& scene, const SweepPoint& point, CollisionWorld* world,
+                       const std::atomic<bool>* cancel = nullptr);
 
-/// The SweepRow fields of a plan (without id, weights and seconds).
+/// The scene a sweep or study plans for given weights: weights k1..k3 replaced, threads = 1,
+/// verification robustness samples 0 (the rest, k_clearance included, as in the scene).
+Scene SceneForWeights(const Scene& scene, double k1, double k2, double k3);
+
+/// Plans `scene` (as given: callers set weights and threads) and verifies a feasible plan with
+/// `world` (a collision world of the scene, or null). The verification is stored in
+/// plan.verification; the plan's status is left as the optimizer set it.
+PlanResult PlanAndVerifyQuietly(const Scene& scene, CollisionWorld* world,
+                                const std::atomic<bool>* cancel = nullptr);
+
+/// The SweepRow fields of a plan (without id, weights and seconds); reason: the plan's reason
+/// when infeasible, else "TRAJECTORY: FAILURE" of the first failing verified trajectory.
 SweepRow SweepRowFromPlan(const Scene& scene, const PlanResult& plan);
 
 struct SweepOptions {

@@ -36,17 +36,17 @@ using Vector2 = planner::Vector2;
 /// (x0 + ix dx, y0 + iy dy) in W (metres) and its value is values[iy * nx + ix]; a NaN value
 /// marks a base position with no feasible solution (drawn hatched).
 struct Heatmap {
-  std::string title;  ///< What the value is, e.g. "Q with the other robots held".
-  int robot = 0;      ///< Index of the robot whose base moves.
-  double x0 = 0.0, y0 = 0.0;  ///< Centre of cell (0, 0), m in W.
-  double dx = 0.0, dy = 0.0;  ///< Cell pitch, m (> 0).
-  int nx = 0, ny = 0;         ///< Cells along x and y.
-  std::vector<double> values;  ///< nx * ny, row-major (rows along y), NaN = infeasible.
+  std::string title;                 ///< What the value is, e.g. "Q with the other robots held".
+  int robot = 0;                     ///< Index of the robot whose base moves.
+  double x0 = 0.0, y0 = 0.0;         ///< Centre of cell (0, 0), m in W.
+  double dx = 0.0, dy = 0.0;         ///< Cell pitch, m (> 0).
+  int nx = 0, ny = 0;                ///< Cells along x and y.
+  std::vector<double> values;        ///< nx * ny, row-major (rows along y), NaN = infeasible.
   Vector2 chosen = Vector2::Zero();  ///< The planned base of `robot`, m in W.
 };
 
 struct ReportInput {
-  const planner::Scene* scene = nullptr;   ///< Required.
+  const planner::Scene* scene = nullptr;      ///< Required.
   const planner::PlanResult* plan = nullptr;  ///< Required.
   /// Floor regions used for the initial guesses: [robot][polygon][vertex], m in W. Optional.
   std::vector<std::vector<std::vector<Vector2>>> workspace_regions;

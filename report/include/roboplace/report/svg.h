@@ -9,8 +9,8 @@
 //
 // Usage:
 //   svg::Builder b(400, 300);                     // viewBox 0 0 400 300, 400 x 300 CSS px
-//   b.Line({10, 10}, {390, 10}, {.stroke = "#000", .stroke_width = 1});
-//   b.Text({200, 150}, "Q = 1.23", {.size = 12, .anchor = "middle"});
+//   b.Line({10, 10}, {390, 10}, svg::Style().Stroke("#000").StrokeWidth(1));
+//   b.Text({200, 150}, "Q = 1.23", svg::TextStyle().Size(12).Anchor("middle"));
 //   std::string markup = b.Finish("Convergence of Q");   // <svg ...>...</svg>
 //
 // Viewport maps data coordinates (y up, e.g. metres in the world) onto a rectangle of the
@@ -21,6 +21,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace roboplace::report::svg {
@@ -40,24 +41,88 @@ std::string Escape(std::string_view text);
 
 /// Presentation of a shape. Unset fields are not written (the CSS class or SVG default applies).
 struct Style {
-  std::string css_class;                ///< class="..." (space separated names).
-  std::string stroke;                   ///< Colour, "none", or "" to omit.
-  std::optional<double> stroke_width;   ///< User units.
-  std::string fill;                     ///< Colour, "none", "url(#id)", or "" to omit.
-  std::optional<double> fill_opacity;   ///< 0..1.
+  std::string css_class;                 ///< class="..." (space separated names).
+  std::string stroke;                    ///< Colour, "none", or "" to omit.
+  std::optional<double> stroke_width;    ///< User units.
+  std::string fill;                      ///< Colour, "none", "url(#id)", or "" to omit.
+  std::optional<double> fill_opacity;    ///< 0..1.
   std::optional<double> stroke_opacity;  ///< 0..1.
-  std::string dash;                     ///< stroke-dasharray, e.g. "4 2".
-  std::string extra;                    ///< Further trusted attributes, written verbatim.
+  std::string dash;                      ///< stroke-dasharray, e.g. "4 2".
+  std::string extra;                     ///< Further trusted attributes, written verbatim.
+
+  // Chainable setters: svg::Style().Class("grid").Stroke("#000").StrokeWidth(1).
+  Style& Class(std::string v) {
+    css_class = std::move(v);
+    return *this;
+  }
+  Style& Stroke(std::string v) {
+    stroke = std::move(v);
+    return *this;
+  }
+  Style& StrokeWidth(double v) {
+    stroke_width = v;
+    return *this;
+  }
+  Style& Fill(std::string v) {
+    fill = std::move(v);
+    return *this;
+  }
+  Style& FillOpacity(double v) {
+    fill_opacity = v;
+    return *this;
+  }
+  Style& StrokeOpacity(double v) {
+    stroke_opacity = v;
+    return *this;
+  }
+  Style& Dash(std::string v) {
+    dash = std::move(v);
+    return *this;
+  }
+  Style& Extra(std::string v) {
+    extra = std::move(v);
+    return *this;
+  }
 };
 
 struct TextStyle {
-  double size = 12.0;             ///< font-size in user units.
-  std::string anchor;             ///< "start" (default, omitted), "middle" or "end".
-  std::string fill;               ///< "" = inherit (CSS).
+  double size = 12.0;  ///< font-size in user units.
+  std::string anchor;  ///< "start" (default, omitted), "middle" or "end".
+  std::string fill;    ///< "" = inherit (CSS).
   bool bold = false;
   std::string css_class;
-  std::string baseline;           ///< dominant-baseline, e.g. "middle", "hanging"; "" = omit.
-  double rotate = 0.0;            ///< Degrees, about the anchor point.
+  std::string baseline;  ///< dominant-baseline, e.g. "middle", "hanging"; "" = omit.
+  double rotate = 0.0;   ///< Degrees, about the anchor point.
+
+  // Chainable setters: svg::TextStyle().Size(10).Anchor("middle").Bold().
+  TextStyle& Size(double v) {
+    size = v;
+    return *this;
+  }
+  TextStyle& Anchor(std::string v) {
+    anchor = std::move(v);
+    return *this;
+  }
+  TextStyle& Fill(std::string v) {
+    fill = std::move(v);
+    return *this;
+  }
+  TextStyle& Bold(bool v = true) {
+    bold = v;
+    return *this;
+  }
+  TextStyle& Class(std::string v) {
+    css_class = std::move(v);
+    return *this;
+  }
+  TextStyle& Baseline(std::string v) {
+    baseline = std::move(v);
+    return *this;
+  }
+  TextStyle& Rotate(double v) {
+    rotate = v;
+    return *this;
+  }
 };
 
 /// Builds one <svg> element. Elements are appended in drawing order (later on top).

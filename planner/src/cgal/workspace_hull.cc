@@ -1,0 +1,206 @@
+// CGAL lives in this file only (slow to compile, -frounding-math): the 3D convex hull of the
+// sampled wrist centres. The slicing and intersection that follow are half-plane clipping of
+// convex polygons in plain double arithmetic, which is all the floor regions need. This file
+// calls only roboplace::core and inline planner code, so the CGAL library depends on nothing
+// in roboplace::planner.
+#include "roboplace/planner/workspace_hull.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "roboplace/core/kinematics.h"
+
+namespace roboplace::planner {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point3 = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point3>;
+
+double Cross(const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Keeps the part of the convex polygon where a . p <= c.
+void ClipHalfPlane(const Vector2& a, double c, std::vector<Vector2>* polygon,
+                   std::vector<Vector2>* scratch) {
+  scratch->clear();
+  const size_t n = polygon->size();
+  for (size_t i = 0; i < n; ++i) {
+    const Vector2& p = (*polygon)[i];
+    const Vector2& q = (*polygon)[(i + 1) % n];
+    const double fp = a.dot(p) - c, fq = a.dot(q) - c;
+    if (fp <= 0.0) scratch->push_back(p);
+    if ((fp < 0.0 && fq > 0.0) || (fp > 0.0 && fq < 0.0)) {
+      const double t = fp / (fp - fq);
+      scratch->push_back(p + t * (q - p));
+    }
+  }
+  polygon->swap(*scratch);
+}
+
+}  // namespace
+
+bool WristHull::Contains(const Vector3& p_B, double tolerance) const {
+  for (size_t f = 0; f < normals.size(); ++f) {
+    if (normals[f].dot(p_B) > offsets[f] + tolerance) return false;
+  }
+  return !normals.empty();
+}
+
+WristHull ComputeWristHull(const Robot& robot, const WorkspaceHullOptions& options) {
+  std::mt19937 rng(options.seed);
+  KinematicState state;
+  std::vector<Point3> points;
+  points.reserve(options.samples);
+  // The joint-5 origin depends on q1..q4 only; q5 and q6 are sampled anyway (cheap, generic).
+  for (int k = 0; k < options.samples; ++k) {
+    JointVector q;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const JointLimits& limits = robot.joint(j).limits;
+      q[j] = std::uniform_real_distribution<double>(limits.lower, limits.upper)(rng);
+    }
+    ForwardKinematics(robot, q, &state);
+    const Vector3& p = state.p_BJ[4];
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  Mesh mesh;
+  CGAL::convex_hull_3(points.begin(), points.end(), mesh);
+  WristHull hull;
+  hull.samples = options.samples;
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    const Point3& p = mesh.point(v);
+    hull.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (Mesh::Face_index f : mesh.faces()) {
+    std::array<Vector3, 3> corner;
+    int k = 0;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      if (k < 3) {
+        const Point3& p = mesh.point(v);
+        corner[k] = Vector3(p.x(), p.y(), p.z());
+      }
+      ++k;
+    }
+    if (k < 3) continue;
+    Vector3 normal = (corner[1] - corner[0]).cross(corner[2] - corner[0]);
+    const double length = normal.norm();
+    if (!(length > 1e-15)) continue;  // sliver face: its neighbours bound the hull
+    normal /= length;
+    hull.normals.push_back(normal);
+    hull.offsets.push_back(normal.dot(corner[0]));
+  }
+  return hull;
+}
+
+double FloorRegion::Area() const {
+  double twice = 0.0;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    twice += Cross(polygon[i], polygon[(i + 1) % polygon.size()]);
+  }
+  return 0.5 * std::abs(twice);
+}
+
+Vector2 FloorRegion::Centroid() const {
+  if (polygon.empty()) return Vector2::Zero();
+  double twice = 0.0;
+  Vector2 sum = Vector2::Zero();
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Vector2& p = polygon[i];
+    const Vector2& q = polygon[(i + 1) % polygon.size()];
+    const double w = Cross(p, q);
+    twice += w;
+    sum += w * (p + q);
+  }
+  if (std::abs(twice) < 1e-18) {
+    Vector2 mean = Vector2::Zero();
+    for (const Vector2& p : polygon) mean += p;
+    return mean / static_cast<double>(polygon.size());
+  }
+  return sum / (3.0 * twice);
+}
+
+bool FloorRegion::Contains(const Vector2& p) const {
+  if (empty()) return false;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Vector2& a = polygon[i];
+    const Vector2& b = polygon[(i + 1) % polygon.size()];
+    if (Cross(b - a, p - a) < -1e-12) return false;
+  }
+  return true;
+}
+
+Vector2 FloorRegion::Sample(std::mt19937_64& rng) const {
+  if (empty()) return Centroid();
+  Vector2 lo = polygon[0], hi = polygon[0];
+  for (const Vector2& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const Vector2 p(ux(rng), uy(rng));
+    if (Contains(p)) return p;
+  }
+  return Centroid();
+}
+
+std::vector<FloorRegion> ComputeFloorRegions(const Scene& scene,
+                                             const WorkspaceHullOptions& options) {
+  std::vector<WristHull> hulls;
+  for (const SceneRobot& robot : scene.robots) {
+    hulls.push_back(ComputeWristHull(*robot.robot, options));
+  }
+  return ComputeFloorRegions(scene, hulls);
+}
+
+std::vector<FloorRegion> ComputeFloorRegions(const Scene& scene,
+                                             const std::vector<WristHull>& hulls) {
+  std::vector<FloorRegion> regions;
+  std::vector<Vector2> scratch;
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const SceneRobot& robot = scene.robots[r];
+    const WristHull& hull = hulls[r];
+    FloorRegion region;
+    region.robot = static_cast<int>(r);
+    const Bounds& b = scene.RobotBounds(static_cast<int>(r));
+    region.polygon = {Vector2(b.x_min, b.y_min), Vector2(b.x_max, b.y_min),
+                      Vector2(b.x_max, b.y_max), Vector2(b.x_min, b.y_max)};
+
+    // The wrist centre of a pose: the TCP point moved along the tool axis by the axial offset
+    // of the joint-5 origin in T (its lateral offset, zero for tools along the flange axis,
+    // would make it roll-dependent and is left out).
+    KinematicState state;
+    JointVector mid = 0.5 * (robot.robot->lower_limits() + robot.robot->upper_limits());
+    ForwardKinematics(*robot.robot, mid, &state);
+    const double axial = (state.X_BT.inverse() * state.p_BJ[4]).z();
+    std::vector<Vector3> wrists;
+    for (const Trajectory& t : scene.trajectories) {
+      const Vector3 p_WE = scene.X_WP * t.p_PE, p_WG = scene.X_WP * t.p_PG;
+      const Vector3 d = (p_WG - p_WE).normalized();
+      wrists.push_back(p_WE + axial * d);
+      // The hull is convex: entry and target enclose every point of the insertion between.
+      if (robot.role == RobotRole::kInsert) wrists.push_back(p_WG + axial * d);
+    }
+    const Matrix3 R_WB = AxisAngleRotation(Vector3::UnitZ(), robot.base_yaw);
+    for (size_t f = 0; f < hull.normals.size() && !region.empty(); ++f) {
+      // w - p_WB in R H  <=>  m . (w - p_WB) <= offset with m = R n; p_WB = (x, y, z_b).
+      const Vector3 m = R_WB * hull.normals[f];
+      const Vector2 a(-m.x(), -m.y());
+      for (const Vector3& w : wrists) {
+        const double c = hull.offsets[f] - m.dot(w) + m.z() * robot.base_z;
+        if (a.norm() < 1e-12) {
+          if (c < 0.0) region.polygon.clear();
+          continue;
+        }
+        ClipHalfPlane(a, c, &region.polygon, &scratch);
+        if (region.empty()) break;
+      }
+    }
+    if (region.empty()) region.polygon.clear();
+    regions.push_back(std::move(region));
+  }
+  return regions;
+}
+
+}  // namespace roboplace::planner

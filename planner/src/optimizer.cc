@@ -1,0 +1,347 @@
+#include "roboplace/planner/optimizer.h"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "ceres_cost.h"
+#include "roboplace/planner/workspace_hull.h"
+
+namespace roboplace::planner {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// splitmix64: a seed per start from (seed, index), independent of threads and order.
+uint64_t StartSeed(unsigned seed, int index) {
+  uint64_t z = (static_cast<uint64_t>(seed) << 32) + static_cast<uint64_t>(index) +
+               0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// Box of the variables: each robot's floor region, rolls unbounded.
+void VariableBounds(const Scene& scene, std::vector<double>* lower, std::vector<double>* upper) {
+  const int n = NumVariables(scene);
+  lower->assign(n, -HUGE_VAL);
+  upper->assign(n, HUGE_VAL);
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const Bounds& b = scene.RobotBounds(static_cast<int>(r));
+    (*lower)[2 * r] = b.x_min, (*upper)[2 * r] = b.x_max;
+    (*lower)[2 * r + 1] = b.y_min, (*upper)[2 * r + 1] = b.y_max;
+  }
+}
+
+// The search record of one local run: every evaluation counted, the best point kept.
+struct SearchState {
+  const CostModel* model = nullptr;
+  CostModel::Workspace* workspace = nullptr;
+  const std::atomic<bool>* cancel = nullptr;
+  int evaluations = 0;
+  double best_Q = kInfinity;
+  std::vector<double> best_x;
+  std::vector<std::pair<int, double>> history;  ///< (evaluation in this search, best Q)
+  bool cancelled = false;
+  nlopt_opt opt = nullptr;
+
+  double Evaluate(const double* x) {
+    const double Q = model->Evaluate(x, workspace);
+    ++evaluations;
+    if (Q < best_Q) {
+      best_Q = Q;
+      best_x.assign(x, x + model->num_variables());
+      history.emplace_back(evaluations, Q);
+    }
+    return Q;
+  }
+  bool ShouldStop() {
+    if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) cancelled = true;
+    return cancelled;
+  }
+};
+
+double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
+  auto* state = static_cast<SearchState*>(data);
+  const double Q = state->Evaluate(x);
+  // NLopt has no stop callback; the objective asks it to stop.
+  if (state->ShouldStop()) nlopt_force_stop(state->opt);
+  return Q;
+}
+
+// Nelder-Mead (NLopt LN_NELDERMEAD) from x0 inside the bounds; the best point is in *state.
+void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<double>& x0,
+                   int max_evaluations, double step_scale) {
+  if (max_evaluations < 1) return;
+  const int n = static_cast<int>(x0.size());
+  std::vector<double> lower, upper;
+  VariableBounds(scene, &lower, &upper);
+  std::vector<double> x = x0;
+  std::vector<double> steps(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = std::clamp(x[i], lower[i], upper[i]);
+    // 5 cm on the floor, 0.3 rad of roll: the scale of a useful first simplex (NLopt shrinks a
+    // step that would leave the bounds).
+    steps[i] = (i < 2 * static_cast<int>(scene.robots.size()) ? 0.05 : 0.3) * step_scale;
+  }
+  nlopt_opt opt = nlopt_create(NLOPT_LN_NELDERMEAD, n);
+  state->opt = opt;
+  nlopt_set_lower_bounds(opt, lower.data());
+  nlopt_set_upper_bounds(opt, upper.data());
+  nlopt_set_min_objective(opt, NloptObjective, state);
+  nlopt_set_initial_step(opt, steps.data());
+  nlopt_set_xtol_abs1(opt, 1e-5);
+  nlopt_set_ftol_rel(opt, 1e-9);
+  nlopt_set_maxeval(opt, max_evaluations);
+  double value = 0.0;
+  nlopt_optimize(opt, x.data(), &value);
+  nlopt_destroy(opt);
+  state->opt = nullptr;
+}
+
+// One start: its result and its search record.
+struct StartResult {
+  std::vector<double> x;
+  double Q = kInfinity;
+  int evaluations = 0;
+  std::vector<std::pair<int, double>> history;
+  bool cancelled = false;
+};
+
+std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
+  for (size_t i = 2 * scene.robots.size(); i < x.size(); ++i) x[i] = WrapToPi(x[i]);
+  return x;
+}
+
+}  // namespace
+
+std::vector<double> LocalSearch(const CostModel& model, SolverKind solver,
+                                const std::vector<double>& x0, int max_evaluations, double* Q,
+                                int* evaluations) {
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  SearchState state;
+  state.model = &model;
+  state.workspace = workspace.get();
+  state.Evaluate(x0.data());
+  if (solver == SolverKind::kCeres) {
+    RunCeres(model, workspace.get(), x0, max_evaluations, &state.best_x, &state.best_Q,
+             &state.evaluations);
+  } else {
+    RunNelderMead(model.scene(), &state, x0, max_evaluations - 1, 1.0);
+  }
+  if (Q != nullptr) *Q = state.best_Q;
+  if (evaluations != nullptr) *evaluations = state.evaluations;
+  return state.best_x;
+}
+
+PlanResult Plan(const Scene& scene, const ProgressCallback& progress) {
+  return Plan(scene, PlannerSettings{}, progress);
+}
+
+PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
+                const ProgressCallback& progress) {
+  try {
+    ValidateScene(scene);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  const auto started = std::chrono::steady_clock::now();
+  const PlanOptions& options = scene.options;
+  const CostModel model(scene, settings.clearance);
+  const int n_robots = static_cast<int>(scene.robots.size());
+  const int n_vars = model.num_variables();
+  const int rolls_per_robot = (n_vars - 2 * n_robots) / n_robots;
+
+  std::mutex progress_mutex;
+  PlanProgress status;
+  status.starts = options.starts;
+  status.best_Q = kInfinity;
+  auto report = [&](const std::string& stage) {
+    if (!progress) return;
+    status.stage = stage;
+    progress(status);
+  };
+
+  // Floor regions for the starts.
+  std::vector<FloorRegion> regions;
+  if (settings.start_strategy == StartStrategy::kWorkspaceRegions) {
+    report("regions");
+    regions = ComputeFloorRegions(scene);
+  }
+
+  // Start k: candidate points drawn from its own generator; the best of them (one evaluation
+  // each) begins the local search. Start 0 uses the scene's `start` keys when every robot has one.
+  bool scene_start = true;
+  for (const SceneRobot& robot : scene.robots) scene_start = scene_start && robot.start.has_value();
+  auto draw = [&](std::mt19937_64& rng) {
+    std::vector<double> x(n_vars);
+    for (int r = 0; r < n_robots; ++r) {
+      Vector2 xy;
+      if (!regions.empty() && !regions[r].empty()) {
+        xy = regions[r].Sample(rng);
+      } else {
+        const Bounds& b = scene.RobotBounds(r);
+        xy.x() = std::uniform_real_distribution<double>(b.x_min, b.x_max)(rng);
+        xy.y() = std::uniform_real_distribution<double>(b.y_min, b.y_max)(rng);
+      }
+      x[2 * r] = xy.x(), x[2 * r + 1] = xy.y();
+      const double roll = std::uniform_real_distribution<double>(-kPi, kPi)(rng);
+      for (int k = 0; k < rolls_per_robot; ++k) x[2 * n_robots + r * rolls_per_robot + k] = roll;
+    }
+    return x;
+  };
+
+  const int draws = settings.start_strategy == StartStrategy::kWorkspaceRegions
+                        ? std::max(1, settings.draws_per_start)
+                        : 1;
+  std::vector<StartResult> results(options.starts);
+  auto run_start = [&](int k, CostModel::Workspace* workspace) {
+    std::mt19937_64 rng(StartSeed(options.seed, k));
+    SearchState state;
+    state.model = &model;
+    state.workspace = workspace;
+    state.cancel = settings.cancel;
+    std::vector<double> x0;
+    if (k == 0 && scene_start) {
+      x0.assign(n_vars, 0.0);
+      for (int r = 0; r < n_robots; ++r) {
+        x0[2 * r] = scene.robots[r].start->x(), x0[2 * r + 1] = scene.robots[r].start->y();
+      }
+      state.Evaluate(x0.data());
+    } else {
+      for (int d = 0; d < draws; ++d) {
+        const std::vector<double> candidate = draw(rng);
+        state.Evaluate(candidate.data());
+      }
+      x0 = state.best_x;
+    }
+    const int budget = options.max_evaluations - state.evaluations;
+    if (options.solver == SolverKind::kCeres) {
+      RunCeres(model, workspace, x0, budget, &state.best_x, &state.best_Q, &state.evaluations,
+               &state.history, settings.cancel);
+    } else if (!state.ShouldStop()) {
+      RunNelderMead(scene, &state, x0, budget, 1.0);
+    }
+    StartResult& result = results[k];
+    result.x = state.best_x;
+    result.Q = state.best_Q;
+    result.evaluations = state.evaluations;
+    result.history = std::move(state.history);
+    result.cancelled = state.cancelled;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++status.starts_done;
+    status.evaluations += result.evaluations;
+    if (result.Q < status.best_Q) {
+      status.best_Q = result.Q;
+      status.feasible = result.Q < model.infeasible_offset();
+    }
+    report("starts");
+  };
+
+  report("starts");
+  const int threads = std::max(1, std::min(options.threads, options.starts));
+  if (threads == 1) {
+    CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+    for (int k = 0; k < options.starts; ++k) run_start(k, workspace.get());
+  } else {
+    std::atomic<int> next{0};
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    std::vector<std::thread> workers;
+    for (int t = 0; t < threads; ++t) {
+      workers.emplace_back([&] {
+        CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+        while (true) {
+          const int k = next.fetch_add(1);
+          if (k >= options.starts) break;
+          try {
+            run_start(k, workspace.get());
+          } catch (...) {
+            std::lock_guard<std::mutex> lock(failure_mutex);
+            if (!failure) failure = std::current_exception();
+            next = options.starts;
+          }
+        }
+      });
+    }
+    for (std::thread& worker : workers) worker.join();
+    if (failure) std::rethrow_exception(failure);
+  }
+
+  // Reduce in start order: the best Q, ties to the lower index; the history as if sequential.
+  PlanResult plan;
+  int best = 0;
+  int evaluations = 0;
+  double best_Q = kInfinity;
+  bool cancelled = false;
+  for (int k = 0; k < options.starts; ++k) {
+    const StartResult& result = results[k];
+    for (const auto& [evaluation, Q] : result.history) {
+      if (Q < best_Q) {
+        best_Q = Q;
+        plan.solver.history.emplace_back(evaluations + evaluation, Q);
+      }
+    }
+    evaluations += result.evaluations;
+    cancelled = cancelled || result.cancelled;
+    if (result.Q < results[best].Q) best = k;
+  }
+  std::vector<double> x = results[best].x;
+  double Q = results[best].Q;
+
+  // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
+  if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
+    report("polish");
+    CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+    SearchState state;
+    state.model = &model;
+    state.workspace = workspace.get();
+    state.cancel = settings.cancel;
+    state.best_x = x;
+    state.best_Q = Q;
+    RunNelderMead(scene, &state, x, options.max_evaluations, 0.2);
+    std::vector<double> polished = state.best_x;
+    double polished_Q = state.best_Q;
+    int ceres_evaluations = 0;
+    RunCeres(model, workspace.get(), polished, options.max_evaluations, &polished, &polished_Q,
+             &ceres_evaluations);
+    const int used = state.evaluations + ceres_evaluations;
+    if (polished_Q < Q) {
+      x = polished;
+      Q = polished_Q;
+      plan.solver.history.emplace_back(evaluations + used, Q);
+    }
+    evaluations += used;
+    cancelled = cancelled || state.cancelled;
+  }
+
+  x = WrapRolls(scene, x);
+  plan.placement = Unpack(scene, x.data());
+  plan.cost = model.Evaluate(plan.placement, &plan.trajectories);
+  plan.status = plan.cost.feasible ? PlanStatus::kFeasible : PlanStatus::kInfeasible;
+  plan.reason = plan.cost.feasible ? "" : plan.cost.infeasible_reason;
+  if (cancelled) {
+    plan.status = PlanStatus::kInfeasible;
+    plan.reason = "cancelled";
+  }
+  plan.solver.name = ToString(options.solver);
+  plan.solver.starts = options.starts;
+  plan.solver.evaluations = evaluations;
+  plan.solver.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  status.evaluations = evaluations;
+  status.best_Q = plan.cost.Q;
+  status.feasible = plan.cost.feasible;
+  report("done");
+  return plan;
+}
+
+}  // namespace roboplace::planner
