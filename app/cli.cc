@@ -3,6 +3,8 @@
 #include <exception>
 #include <iostream>
 
+#include "repl.h"
+
 namespace roboplace::app {
 
 void PrintErrorChain(std::ostream& err, const std::exception& e) {
@@ -52,10 +54,7 @@ int RunCli(int argc, const char* const* argv, const Io& io) {
     *io.err << "Run with --help for more information.\n";
     return kExitBadInput;
   }
-  if (!runner) {
-    *io.out << app.help();
-    return kExitOk;
-  }
+  if (!runner) return RunRepl(ReplOptions{}, io);  // No subcommand: the interactive planner.
   try {
     return runner(io);
   } catch (const std::exception& e) {

@@ -1,10 +1,12 @@
 #include "cli.h"
+#include "repl.h"
 
 namespace roboplace::app {
 
 void SetupCommands(CLI::App& app, CommandRunner* runner) {
   SetupRobotCommand(app, runner);
   SetupPlanCommands(app, runner);
+  SetupReplCommand(app, runner);
 }
 
 }  // namespace roboplace::app

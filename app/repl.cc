@@ -72,8 +72,16 @@ struct PlanState {
   std::string command;
 };
 
+// Fixed-point text that never shows "-0.00" for a value that rounds to zero.
+std::string Fixed(double value, int digits) {
+  std::string text = fmt::format("{:.{}f}", value, digits);
+  if (text[0] == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
+}
+
 std::string Vec3(const Vector3& v, int digits = 4) {
-  return fmt::format("[{:.{}f}, {:.{}f}, {:.{}f}]", v.x(), digits, v.y(), digits, v.z(), digits);
+  return "[" + Fixed(v.x(), digits) + ", " + Fixed(v.y(), digits) + ", " + Fixed(v.z(), digits) +
+         "]";
 }
 
 std::string Join(const std::vector<std::string>& words, const std::string& separator = " ") {
@@ -241,6 +249,8 @@ class ReplSession::Impl {
   std::vector<std::string> ChildNames(const CLI::App* parent, bool with_aliases) const;
   std::string CommandPath(const CLI::App* command) const;
   int Dispatch(const std::vector<std::string>& words);
+  std::string SuggestOption(const CLI::App* command, const std::vector<std::string>& words,
+                            size_t first) const;
   void PrintError(const std::exception& e, int line_number, int depth = 0);
 
   const SceneState& RequireScene(const std::string& what) const;
@@ -303,6 +313,7 @@ CLI::App* ReplSession::Impl::Add(CLI::App* parent, const std::string& name,
 
 void ReplSession::Impl::BuildCommands() {
   app_.require_subcommand(1, 1);
+  app_.allow_extras();  // Inherited by the commands added below.
   CLI::App* root = &app_;
 
   CLI::App* load = Add(root, "load", "Load a scene file (undo restores the previous scene)",
@@ -1057,6 +1068,23 @@ void ReplSession::Impl::PrintError(const std::exception& e, int line_number, int
   }
 }
 
+std::string ReplSession::Impl::SuggestOption(const CLI::App* command,
+                                             const std::vector<std::string>& words,
+                                             size_t first) const {
+  std::vector<std::string> option_names;
+  for (const CLI::Option* option : command->get_options()) {
+    for (const std::string& name : option->get_lnames()) option_names.push_back("--" + name);
+  }
+  for (size_t k = first; k < words.size(); ++k) {
+    const std::string& word = words[k];
+    if (word.rfind("--", 0) != 0) continue;
+    const std::string name = word.substr(0, word.find('='));
+    if (std::find(option_names.begin(), option_names.end(), name) != option_names.end()) continue;
+    return DidYouMean(name, option_names);
+  }
+  return "";
+}
+
 int ReplSession::Impl::Dispatch(const std::vector<std::string>& words) {
   // Walk the command words ourselves first: an unknown one gets "did you mean", and we know
   // which command a parse error or --help belongs to.
@@ -1100,6 +1128,14 @@ int ReplSession::Impl::Dispatch(const std::vector<std::string>& words) {
   args_ = CommandArgs{};
   try {
     app_.parse(reversed);
+    // Unexpected words are collected (allow_extras) rather than thrown, to name them in order.
+    const std::vector<std::string> extras = app_.remaining(true);
+    if (!extras.empty()) {
+      throw BadInput(fmt::format("{}: unexpected {} '{}'{} (help {} shows the usage)",
+                                 CommandPath(command), extras.size() > 1 ? "words" : "word",
+                                 Join(extras), SuggestOption(command, words, used),
+                                 CommandPath(command)));
+    }
   } catch (const CLI::CallForHelp&) {
     const CLI::App* parent = command->get_parent();
     out() << command->help(parent == &app_ || parent == nullptr ? "" : CommandPath(parent));
@@ -1108,20 +1144,8 @@ int ReplSession::Impl::Dispatch(const std::vector<std::string>& words) {
     out() << command->help("", CLI::AppFormatMode::All);
     return kExitOk;
   } catch (const CLI::ParseError& e) {
-    std::string message = CommandPath(command) + ": " + e.what();
-    std::vector<std::string> option_names;
-    for (const CLI::Option* option : command->get_options()) {
-      for (const std::string& name : option->get_lnames()) option_names.push_back("--" + name);
-    }
-    for (size_t k = used; k < words.size(); ++k) {
-      const std::string& word = words[k];
-      if (word.rfind("--", 0) != 0) continue;
-      const std::string name = word.substr(0, word.find('='));
-      if (std::find(option_names.begin(), option_names.end(), name) != option_names.end()) continue;
-      message += DidYouMean(name, option_names);
-      break;
-    }
-    throw BadInput(message + " (help " + CommandPath(command) + " shows the usage)");
+    throw BadInput(CommandPath(command) + ": " + e.what() + SuggestOption(command, words, used) +
+                   " (help " + CommandPath(command) + " shows the usage)");
   }
   return handlers_.at(command)();
 }

@@ -15,8 +15,8 @@ namespace roboplace {
 
 using internal::Angles;
 using internal::CanonicalSolutions;
-using internal::FreeAngles;
 using internal::kNumBranches;
+using internal::SolveSettings;
 using internal::Wrap;
 
 const char* ToString(IkKind kind) {
@@ -141,25 +141,29 @@ JointVector ToJoints(const IkModel& model, const Angles& theta) {
   return q;
 }
 
-FreeAngles PreferredFreeAngles(const IkModel& model, const std::optional<JointVector>& seed) {
+// Free angles from the seed (or 0) and singularity tolerances widened by the model error.
+SolveSettings SolveSettingsFor(const IkModel& model, const std::optional<JointVector>& seed) {
   const JointVector q = seed ? *seed : JointVector::Zero();
-  FreeAngles free;
-  free.theta1 = model.signs[0] * q[0] + model.offsets[0];
-  free.theta4 = model.signs[3] * q[3] + model.offsets[3];
-  free.theta6 = model.signs[5] * q[5] + model.offsets[5];
-  return free;
+  SolveSettings settings;
+  settings.theta1 = model.signs[0] * q[0] + model.offsets[0];
+  settings.theta4 = model.signs[3] * q[3] + model.offsets[3];
+  settings.theta6 = model.signs[5] * q[5] + model.offsets[5];
+  settings.degenerate += 10.0 * model.model_error;
+  settings.singular += 10.0 * model.model_error;
+  settings.singular_elbow += std::sqrt(10.0 * model.model_error);
+  return settings;
 }
 
 // Base solutions of the closed form in URDF angles, wrapped to (-pi, pi], slot = branch index,
 // polished on the true chain when the model asks for it. No limits applied.
 void ClosedFormSolve(const Robot& robot, const IkModel& model, const Isometry3& X_BT,
-                     const FreeAngles& free, std::array<JointVector, kNumBranches>* q,
+                     const SolveSettings& settings, std::array<JointVector, kNumBranches>* q,
                      CanonicalSolutions* canonical) {
   const Isometry3 X_CE = model.X_BC.inverse() * X_BT * robot.tool().X_FT.inverse() * model.X_FE;
   if (model.kind == IkKind::kOpw) {
-    internal::OpwSolve(model.opw, X_CE, free, canonical);
+    internal::OpwSolve(model.opw, X_CE, settings, canonical);
   } else {
-    internal::UrSolve(model.ur, X_CE, free, canonical);
+    internal::UrSolve(model.ur, X_CE, settings, canonical);
   }
   for (int slot = 0; slot < kNumBranches; ++slot) {
     if (!canonical->valid[slot]) continue;
@@ -226,7 +230,7 @@ Verification Verify(const Robot& robot, const IkModel& model, int configurations
     }
     ForwardKinematics(robot, q_true, &state);
     const Isometry3 X_BT = state.X_BT;
-    ClosedFormSolve(robot, model, X_BT, PreferredFreeAngles(model, q_true), &q, &canonical);
+    ClosedFormSolve(robot, model, X_BT, SolveSettingsFor(model, q_true), &q, &canonical);
     double closest = kPi;
     for (int slot = 0; slot < kNumBranches; ++slot) {
       if (!canonical.valid[slot]) continue;
@@ -281,7 +285,7 @@ void InverseKinematics(const Robot& robot, const Isometry3& X_BT, const IkOption
 
   std::array<JointVector, kNumBranches> q;
   CanonicalSolutions canonical;
-  ClosedFormSolve(robot, model, X_BT, PreferredFreeAngles(model, options.seed), &q, &canonical);
+  ClosedFormSolve(robot, model, X_BT, SolveSettingsFor(model, options.seed), &q, &canonical);
   for (int slot = 0; slot < kNumBranches; ++slot) {
     if (!canonical.valid[slot]) continue;
     if (AppendWithinLimits(robot, q[slot], IkBranch::FromIndex(slot), options, result)) {

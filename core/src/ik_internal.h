@@ -34,23 +34,28 @@ struct CanonicalSolutions {
   std::array<bool, kNumBranches> singular;
 };
 
-/// Preferred values of the angles that a singular pose leaves free (canonical angles).
-struct FreeAngles {
-  double theta1 = 0.0;  ///< Shoulder singularity (OPW and UR).
-  double theta4 = 0.0;  ///< OPW wrist singularity.
-  double theta6 = 0.0;  ///< UR wrist singularity.
+/// How a closed form treats singular poses: preferred values of the angles a singularity leaves
+/// free (canonical angles) and the tolerances, widened by the model error of a URDF that is the
+/// ideal geometry only to round-off (see SolveSettingsFor in ik.cc).
+struct SolveSettings {
+  double theta1 = 0.0;                   ///< Shoulder singularity (OPW and UR).
+  double theta4 = 0.0;                   ///< OPW wrist singularity.
+  double theta6 = 0.0;                   ///< UR wrist singularity.
+  double degenerate = kDegenerate;       ///< m or rad: free angle chosen below this.
+  double singular = kSingularTolerance;  ///< m (shoulder) or rad (wrist): flagged below this.
+  double singular_elbow = 1e-7;  ///< |sin| of the elbow angle; 1e-8 is round-off at full stretch.
 };
 
 /// OPW forward kinematics: X_CE at canonical angles.
 Isometry3 OpwForward(const OpwParameters& p, const Angles& theta);
 /// Every OPW branch for the flange pose X_CE.
-void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const FreeAngles& free,
+void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const SolveSettings& settings,
               CanonicalSolutions* out);
 
 /// UR (standard DH, alpha = (pi/2, 0, 0, pi/2, -pi/2, 0)) forward kinematics: X_CE.
 Isometry3 UrForward(const UrParameters& p, const Angles& theta);
 /// Every UR branch for the flange pose X_CE.
-void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& free,
+void UrSolve(const UrParameters& p, const Isometry3& X_CE, const SolveSettings& settings,
              CanonicalSolutions* out);
 
 /// The joint axes at q = 0, in B: unit directions and one point of each.

@@ -55,7 +55,7 @@ Isometry3 OpwForward(const OpwParameters& p, const Angles& t) {
   return X;
 }
 
-void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const FreeAngles& free,
+void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const SolveSettings& settings,
               CanonicalSolutions* out) {
   out->valid.fill(false);
   out->singular.fill(false);
@@ -70,11 +70,14 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const FreeAngles& f
     rho2 = 0.0;
   }
   const double rho0 = std::sqrt(rho2);
-  const bool shoulder_singular = rho0 < kSingularTolerance;
+  // Distance of the wrist centre from the singular cylinder of radius |b| about axis 1, computed
+  // without the round-off amplification of the square root.
+  const double r_plus_b = std::sqrt(r2) + std::abs(p.b);
+  const bool shoulder_singular = r_plus_b <= 0.0 || rho2 / r_plus_b < settings.singular;
   double theta1[2];
-  if (r2 < kDegenerate * kDegenerate && std::abs(p.b) < kDegenerate) {
-    theta1[0] = free.theta1;  // wrist centre on axis 1: joint 1 is free
-    theta1[1] = free.theta1 + kPi;
+  if (r2 < settings.degenerate * settings.degenerate && std::abs(p.b) < settings.degenerate) {
+    theta1[0] = settings.theta1;  // wrist centre on axis 1: joint 1 is free
+    theta1[1] = settings.theta1 + kPi;
   } else {
     const double phi = std::atan2(c.y(), c.x());
     theta1[0] = phi - std::atan2(p.b, rho0);
@@ -98,7 +101,7 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const FreeAngles& f
       D = -1.0;
     }
     const double sin_elbow = std::sqrt(std::max(0.0, 1.0 - D * D));
-    const bool elbow_singular = sin_elbow < kSingularTolerance;
+    const bool elbow_singular = sin_elbow < settings.singular_elbow;
     const double reach_angle = std::atan2(dx, dz);
     const double c1 = std::cos(theta1[shoulder]), s1 = std::sin(theta1[shoulder]);
     // N = Rz(t1)^T R, row by row.
@@ -120,18 +123,18 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const FreeAngles& f
       const double s5 = std::sqrt(m02 * m02 + m12 * m12), c5 = m22;
       const double t5 = std::atan2(s5, c5);
       double t4, c4, s4;
-      if (s5 > kDegenerate) {
+      if (s5 > settings.degenerate) {
         t4 = std::atan2(m12, m02);
         c4 = m02 / s5;
         s4 = m12 / s5;
       } else {
-        t4 = free.theta4;  // wrist singularity: only t4 +- t6 is defined
+        t4 = settings.theta4;  // wrist singularity: only t4 +- t6 is defined
         c4 = std::cos(t4);
         s4 = std::sin(t4);
       }
       // t6 from the rotation left after t4 and t5: exact even when t5 is nearly zero.
       const double t6 = std::atan2(-s4 * m00 + c4 * m10, c5 * (c4 * m00 + s4 * m10) - s5 * m20);
-      const bool singular = shoulder_singular || elbow_singular || s5 < kSingularTolerance;
+      const bool singular = shoulder_singular || elbow_singular || s5 < settings.singular;
       const int slot = shoulder * 4 + elbow * 2;
       out->theta[slot] = {theta1[shoulder], t2, t3, t4, t5, t6};
       out->theta[slot + 1] = {theta1[shoulder], t2, t3, t4 + kPi, -t5, t6 + kPi};

@@ -50,7 +50,7 @@ Isometry3 UrForward(const UrParameters& p, const Angles& t) {
   return X;
 }
 
-void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& free,
+void UrSolve(const UrParameters& p, const Isometry3& X_CE, const SolveSettings& settings,
              CanonicalSolutions* out) {
   out->valid.fill(false);
   out->singular.fill(false);
@@ -66,11 +66,13 @@ void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& fre
     if (lateral2 < -1e-13) return;
     lateral2 = 0.0;
   }
-  const bool shoulder_singular = std::sqrt(lateral2) < kSingularTolerance;
+  // Distance of P5 from the singular cylinder of radius |d4| about axis 1.
+  const double r_plus_d4 = std::sqrt(r2) + std::abs(d4);
+  const bool shoulder_singular = r_plus_d4 <= 0.0 || lateral2 / r_plus_d4 < settings.singular;
   double theta1[2];
-  if (r2 < kDegenerate * kDegenerate && std::abs(d4) < kDegenerate) {
-    theta1[0] = free.theta1;
-    theta1[1] = free.theta1 + kPi;
+  if (r2 < settings.degenerate * settings.degenerate && std::abs(d4) < settings.degenerate) {
+    theta1[0] = settings.theta1;
+    theta1[1] = settings.theta1 + kPi;
   } else {
     const double alpha = std::atan2(P5.y(), P5.x());
     const double beta = std::atan2(d4, std::sqrt(lateral2));
@@ -78,6 +80,7 @@ void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& fre
     theta1[1] = alpha + beta;
   }
   const double inv_2a2a3 = 1.0 / (2.0 * a2 * a3);
+  const double reach_min = std::abs(std::abs(a2) - std::abs(a3)), reach_max = -a2 - a3;
 
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double t1 = theta1[shoulder];
@@ -89,23 +92,44 @@ void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& fre
     const double s5_abs = std::sqrt(z6x * z6x + z6.z() * z6.z());
     const double t5_abs = std::atan2(s5_abs, c5);
     const double x6z = x6.dot(z1), y6z = y6.dot(z1);
+    // The origin of DH frame 3 is Q - d5 z4, relative to the shoulder (0, 0, d1).
+    const Vector3 Q = P5 - d4 * z1;
+    const double qx = Q.dot(x1), qz = Q.z() - d1;
     for (int flip = 0; flip < 2; ++flip) {
       const double sign5 = flip == 0 ? 1.0 : -1.0;
       double t6;
-      if (s5_abs > kDegenerate) {
+      Vector3 z4;
+      if (s5_abs > settings.degenerate) {
         t6 = std::atan2(-sign5 * y6z, sign5 * x6z);
+        z4 = -(std::sin(t6) * x6 + std::cos(t6) * y6);  // z4 = -y5
       } else {
-        // Wrist singularity: axes 4 and 6 are parallel and joint 6 is free; the flip branch keeps
-        // its usual relation to the other (t6 + pi).
-        t6 = free.theta6 + (flip == 0 ? 0.0 : kPi);
+        // Wrist singularity: axes 4 and 6 are parallel and joint 6 is free. Take the preferred
+        // t6 (flip: + pi, as off the singularity) if the elbow then reaches, else the middle of
+        // the nearest range of t234 = angle of z4 in which it does.
+        t6 = settings.theta6 + (flip == 0 ? 0.0 : kPi);
+        z4 = -(std::sin(t6) * x6 + std::cos(t6) * y6);
+        const double q_norm = std::hypot(qx, qz);
+        const double reach2 = (qx - d5 * z4.dot(x1)) * (qx - d5 * z4.dot(x1)) +
+                              (qz - d5 * z4.z()) * (qz - d5 * z4.z());
+        if (reach2 < reach_min * reach_min || reach2 > reach_max * reach_max) {
+          // |Q - d5 z4|^2 = |Q|^2 + d5^2 - 2 d5 |Q| cos(t234 - angle of Q).
+          const double den = 2.0 * d5 * q_norm;
+          if (!(den > 0.0)) continue;
+          const double c_hi = (q_norm * q_norm + d5 * d5 - reach_min * reach_min) / den;
+          const double c_lo = (q_norm * q_norm + d5 * d5 - reach_max * reach_max) / den;
+          if (c_lo > 1.0 || c_hi < -1.0 || c_lo > c_hi) continue;
+          const double delta_lo = std::acos(std::min(1.0, c_hi));
+          const double delta_hi = std::acos(std::max(-1.0, c_lo));
+          const double q_angle = std::atan2(qx, -qz);
+          const double preferred = Wrap(std::atan2(z4.dot(x1), -z4.z()) - q_angle);
+          const double t234 = q_angle + (preferred < 0.0 ? -0.5 : 0.5) * (delta_lo + delta_hi);
+          z4 = std::sin(t234) * x1 - std::cos(t234) * Vector3::UnitZ();
+          t6 = std::atan2(-z4.dot(x6), -z4.dot(y6));
+        }
       }
-      const double c6 = std::cos(t6), s6 = std::sin(t6);
-      const Vector3 y5 = s6 * x6 + c6 * y6;
-      const Vector3 z4 = -y5;
       const double t234 = std::atan2(z4.dot(x1), -z4.z());
-      // Planar 2R for the origin of DH frame 3, relative to the shoulder (0, 0, d1).
-      const Vector3 O3 = P5 - d5 * z4 - d4 * z1;
-      const double u = O3.dot(x1), v = O3.z() - d1;
+      // Planar 2R for the origin of DH frame 3.
+      const double u = qx - d5 * z4.dot(x1), v = qz - d5 * z4.z();
       double D = (u * u + v * v - a2 * a2 - a3 * a3) * inv_2a2a3;  // cos(t3)
       if (D > 1.0) {
         if (D > 1.0 + 1e-10) continue;
@@ -116,7 +140,7 @@ void UrSolve(const UrParameters& p, const Isometry3& X_CE, const FreeAngles& fre
       }
       const double s3_abs = std::sqrt(std::max(0.0, 1.0 - D * D));
       const bool singular =
-          shoulder_singular || s5_abs < kSingularTolerance || s3_abs < kSingularTolerance;
+          shoulder_singular || s5_abs < settings.singular || s3_abs < settings.singular_elbow;
       const double plane_angle = std::atan2(v, u);
       for (int elbow = 0; elbow < 2; ++elbow) {
         // Elbow up: sin(t3) > 0 in front, < 0 at the back (see ik.h).

@@ -8,14 +8,14 @@ robots:
     urdf: ../robots/kuka_kr6r900sixx.urdf
     tool: ../tools/guide_tube.yaml
     role: guide
-    base: {z: 0.6, yaw_deg: 90}        # cart on the -y side, facing the head
+    base: {z: 0.7, yaw_deg: 90}        # cart on the -y side, facing the head
     bounds: {x: [-0.9, 0.6], y: [-1.2, -0.45]}
     posture: auto
   - name: instrument
     urdf: ../robots/kuka_kr6r900sixx.urdf
     tool: ../tools/drill.yaml
     role: insert
-    base: {z: 0.6, yaw_deg: -90}       # cart on the +y side, facing the head
+    base: {z: 0.8, yaw_deg: -90}       # cart on the +y side, facing the head
     bounds: {x: [-0.9, 0.6], y: [0.45, 1.2]}
     posture: auto
 patient:

@@ -82,8 +82,29 @@ struct CostModel::RobotModel {
   JointVector usable_lower, usable_upper;
   std::array<bool, kNumJoints> wide{};  ///< Usable range of at least 2 pi: several turns fit.
   Vector3 p_TJ5 = Vector3::Zero();
-  Vector3 shell_center = Vector3::Zero();  ///< In B.
-  double shell_min = 0.0, shell_max = 0.0;  ///< m, reach of the wrist centre from the centre.
+  // Reach shell of the wrist centre (joint-5 origin) about the shoulder (joint-2 origin), which
+  // turns with joint 1 about its axis (point axis_point, direction axis) at radius shoulder_radius
+  // and height shoulder_height along it.
+  Vector3 axis_point = Vector3::Zero(), axis = Vector3::UnitZ();
+  double shoulder_radius = 0.0, shoulder_height = 0.0;
+  double shell_min = 0.0, shell_max = 0.0;  ///< m, sampled |p_J5 - p_J2|.
+
+  /// Distance of the wrist point p_BW from the shoulder, the shoulder turned towards it (front)
+  /// or away from it (back), whichever is closer to the shell; and how far outside the shell.
+  double ShellDistance(const Vector3& p_BW, double* from_shoulder) const {
+    const Vector3 v = p_BW - axis_point;
+    const double h = v.dot(axis);
+    const double rho = (v - h * axis).norm();
+    const double dz = h - shoulder_height;
+    const double front = std::hypot(rho - shoulder_radius, dz);
+    const double back = std::hypot(rho + shoulder_radius, dz);
+    auto outside = [&](double d) {
+      return std::max(0.0, d - shell_max) + std::max(0.0, shell_min - d);
+    };
+    const bool use_front = outside(front) <= outside(back);
+    *from_shoulder = use_front ? front : back;
+    return outside(*from_shoulder);
+  }
   bool flip_invariant = false;  ///< Wrist flip leaves c and p_J5 unchanged (spherical wrist).
   bool automatic = true;
   int fixed_branch = 0;
@@ -166,10 +187,14 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     KinematicState state, flipped;
     ForwardKinematics(*m.robot, m.mid, &state);
     m.p_TJ5 = state.X_BT.inverse() * state.p_BJ[4];
-    // Reach shell of the wrist centre about the shoulder (joint 1's axis at joint 2's height).
-    const Vector3 w1 = state.w_BJ[0].normalized();
     ForwardKinematics(*m.robot, JointVector::Zero(), &state);
-    m.shell_center = state.p_BJ[0] + w1 * w1.dot(state.p_BJ[1] - state.p_BJ[0]);
+    m.axis = state.w_BJ[0].normalized();
+    m.axis_point = state.p_BJ[0];
+    {
+      const Vector3 v = state.p_BJ[1] - m.axis_point;
+      m.shoulder_height = v.dot(m.axis);
+      m.shoulder_radius = (v - m.shoulder_height * m.axis).norm();
+    }
     m.shell_min = std::numeric_limits<double>::infinity();
     m.shell_max = 0.0;
     bool flip_invariant = true;
@@ -179,7 +204,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
         q[j] = std::uniform_real_distribution<double>(m.lower[j], m.upper[j])(rng);
       }
       ForwardKinematics(*m.robot, q, &state);
-      const double d = (state.p_BJ[4] - m.shell_center).norm();
+      const double d = (state.p_BJ[4] - state.p_BJ[1]).norm();
       m.shell_min = std::min(m.shell_min, d);
       m.shell_max = std::max(m.shell_max, d);
       if (k < 16) {
@@ -340,10 +365,8 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
         const int k = ws->raw[j][b];
         if (k < 0) {
           ok = false;
-          const Vector3 p_BW = ws->X_BT[j] * m.p_TJ5;
-          const double d = (p_BW - m.shell_center).norm();
-          v += std::max(0.0, d - m.shell_max) + std::max(0.0, m.shell_min - d) +
-               kMissingBranchViolation;
+          double from_shoulder = 0.0;
+          v += m.ShellDistance(ws->X_BT[j] * m.p_TJ5, &from_shoulder) + kMissingBranchViolation;
           continue;
         }
         const JointVector& raw = ws->ik[j].solutions[k].q;
@@ -527,9 +550,9 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
   // No solution on any branch at some point: out of reach.
   for (int j = 0; j < points; ++j) {
     if (!ws.ik[j].solutions.empty()) continue;
-    const Vector3 p_BW = ws.X_BT[j] * m.p_TJ5;
-    const double d = (p_BW - m.shell_center).norm();
-    if (d > m.shell_max) {
+    double d = 0.0;
+    const double outside = m.ShellDistance(ws.X_BT[j] * m.p_TJ5, &d);
+    if (outside > 0.0 && d > m.shell_max) {
       return fmt::format("{} cannot reach {}: no IK solution, the wrist centre is {:.3f} m beyond "
                          "its reach ({:.3f} m from the shoulder, reach {:.3f} m)",
                          who, where(j), d - m.shell_max, d, m.shell_max);

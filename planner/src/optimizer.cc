@@ -3,6 +3,7 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -19,6 +20,14 @@ namespace roboplace::planner {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+/// auto: evaluations and relative tolerance of each start's screening search, and the relative
+/// tolerance of the polishing searches.
+constexpr int kScreenEvaluations = 150;
+/// auto: budgets of the polishing Nelder-Mead and of the Ceres iterations after it.
+constexpr int kPolishEvaluations = 800;
+constexpr int kPolishCeresIterations = 10;
+constexpr double kScreenTolerance = 1e-4;
+constexpr double kPolishTolerance = 1e-8;
 
 // splitmix64: a seed per start from (seed, index), independent of threads and order.
 uint64_t StartSeed(unsigned seed, int index) {
@@ -79,7 +88,7 @@ double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
 
 // Nelder-Mead (NLopt LN_NELDERMEAD) from x0 inside the bounds; the best point is in *state.
 void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<double>& x0,
-                   int max_evaluations, double step_scale) {
+                   int max_evaluations, double step_scale, double ftol_rel) {
   if (max_evaluations < 1) return;
   const int n = static_cast<int>(x0.size());
   std::vector<double> lower, upper;
@@ -98,8 +107,8 @@ void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<dou
   nlopt_set_upper_bounds(opt, upper.data());
   nlopt_set_min_objective(opt, NloptObjective, state);
   nlopt_set_initial_step(opt, steps.data());
-  nlopt_set_xtol_abs1(opt, 1e-5);
-  nlopt_set_ftol_rel(opt, 1e-9);
+  nlopt_set_xtol_abs1(opt, 1e-6);
+  nlopt_set_ftol_rel(opt, ftol_rel);
   nlopt_set_maxeval(opt, max_evaluations);
   double value = 0.0;
   nlopt_optimize(opt, x.data(), &value);
@@ -135,7 +144,7 @@ std::vector<double> LocalSearch(const CostModel& model, SolverKind solver,
     RunCeres(model, workspace.get(), x0, max_evaluations, &state.best_x, &state.best_Q,
              &state.evaluations);
   } else {
-    RunNelderMead(model.scene(), &state, x0, max_evaluations - 1, 1.0);
+    RunNelderMead(model.scene(), &state, x0, max_evaluations - 1, 1.0, kPolishTolerance);
   }
   if (Q != nullptr) *Q = state.best_Q;
   if (evaluations != nullptr) *evaluations = state.evaluations;
@@ -223,12 +232,18 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       }
       x0 = state.best_x;
     }
-    const int budget = options.max_evaluations - state.evaluations;
+    // auto screens each start with a short, loose search and polishes the best one only; the
+    // named solvers run each start to convergence.
+    const bool screening = options.solver == SolverKind::kAuto;
+    const int budget = (screening ? std::min(options.max_evaluations, kScreenEvaluations)
+                                  : options.max_evaluations) -
+                       state.evaluations;
     if (options.solver == SolverKind::kCeres) {
       RunCeres(model, workspace, x0, budget, &state.best_x, &state.best_Q, &state.evaluations,
                &state.history, settings.cancel);
     } else if (!state.ShouldStop()) {
-      RunNelderMead(scene, &state, x0, budget, 1.0);
+      RunNelderMead(scene, &state, x0, budget, 1.0,
+                    screening ? kScreenTolerance : kPolishTolerance);
     }
     StartResult& result = results[k];
     result.x = state.best_x;
@@ -307,13 +322,19 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     state.cancel = settings.cancel;
     state.best_x = x;
     state.best_Q = Q;
-    RunNelderMead(scene, &state, x, options.max_evaluations, 0.2);
+    RunNelderMead(scene, &state, x, std::min(options.max_evaluations, kPolishEvaluations), 0.5,
+                  kPolishTolerance);
     std::vector<double> polished = state.best_x;
     double polished_Q = state.best_Q;
     int ceres_evaluations = 0;
-    RunCeres(model, workspace.get(), polished, options.max_evaluations, &polished, &polished_Q,
-             &ceres_evaluations);
+    RunCeres(model, workspace.get(), polished,
+             std::min(options.max_evaluations, kPolishCeresIterations * (2 * n_vars + 2)),
+             &polished, &polished_Q, &ceres_evaluations);
     const int used = state.evaluations + ceres_evaluations;
+#ifdef ROBOPLACE_TUNING
+    std::fprintf(stderr, "screen best %.9g (%d evals) nm %.9g (%d) ceres %.9g (%d)\n", Q,
+                 evaluations, state.best_Q, state.evaluations, polished_Q, ceres_evaluations);
+#endif
     if (polished_Q < Q) {
       x = polished;
       Q = polished_Q;

@@ -148,9 +148,9 @@ void MonteCarloOptions::Validate(const Scene* scene) const {
         for (const EnvironmentObject& o : scene->environment) {
           names += (names.empty() ? "" : ", ") + o.name;
         }
-        throw std::invalid_argument(fmt::format(
-            "--carry: the scene has no environment object '{}' (it has: {})", name,
-            names.empty() ? "none" : names));
+        throw std::invalid_argument(
+            fmt::format("--carry: the scene has no environment object '{}' (it has: {})", name,
+                        names.empty() ? "none" : names));
       }
     }
   }
@@ -201,9 +201,9 @@ bool SameResult(const MonteCarloRow& a, const MonteCarloRow& b) {
 MonteCarloRow RunMonteCarloSample(const Scene& scene, const MonteCarloOptions& options, int id,
                                   CollisionWorld* world, const std::atomic<bool>* cancel) {
   const PatientOffset offset = SamplePatientOffset(options, id);
-  Scene moved = MovePatient(SceneForWeights(scene, scene.weights.k1, scene.weights.k2,
-                                            scene.weights.k3),
-                            offset, options.carried);
+  Scene moved =
+      MovePatient(SceneForWeights(scene, scene.weights.k1, scene.weights.k2, scene.weights.k3),
+                  offset, options.carried);
   MonteCarloRow row;
   row.id = id;
   row.height = offset.height;
@@ -389,10 +389,21 @@ MonteCarloSummary SummarizeMonteCarlo(const std::vector<MonteCarloRow>& rows) {
 }
 
 std::vector<std::string> MonteCarloCsvHeader(int robots) {
-  std::vector<std::string> header = {"id",       "height_m",     "roll_deg",      "pitch_deg",
-                                     "yaw_deg",  "feasible",     "Q",             "trajectories",
-                                     "executed", "collisions",   "min_clearance", "min_j5_distance",
-                                     "worst_condition_number", "failures", "reason"};
+  std::vector<std::string> header = {"id",
+                                     "height_m",
+                                     "roll_deg",
+                                     "pitch_deg",
+                                     "yaw_deg",
+                                     "feasible",
+                                     "Q",
+                                     "trajectories",
+                                     "executed",
+                                     "collisions",
+                                     "min_clearance",
+                                     "min_j5_distance",
+                                     "worst_condition_number",
+                                     "failures",
+                                     "reason"};
   for (int r = 0; r < robots; ++r) {
     header.push_back(RobotColumn("x", r));
     header.push_back(RobotColumn("y", r));
@@ -585,8 +596,8 @@ std::vector<MonteCarloRow> MonteCarloFromJson(const json& j, const std::string& 
 
 json MonteCarloSummaryToJson(const MonteCarloSummary& s) {
   const auto times = [](const TimeStatistics& t) {
-    return json{{"total", t.total}, {"mean", t.mean}, {"median", t.median}, {"p95", t.p95},
-                {"max", t.max}};
+    return json{
+        {"total", t.total}, {"mean", t.mean}, {"median", t.median}, {"p95", t.p95}, {"max", t.max}};
   };
   json failures = json::object();
   for (const auto& [reason, count] : s.failures) failures[reason] = count;
@@ -599,9 +610,10 @@ json MonteCarloSummaryToJson(const MonteCarloSummary& s) {
           {"collisions", s.collisions},
           {"failures", failures},
           {"min_clearance", NumberJson(s.min_clearance)},
-          {"timing", {{"plan_seconds", times(s.plan_time)},
-                      {"verify_seconds", times(s.verify_time)},
-                      {"sample_seconds", times(s.sample_time)}}}};
+          {"timing",
+           {{"plan_seconds", times(s.plan_time)},
+            {"verify_seconds", times(s.verify_time)},
+            {"sample_seconds", times(s.sample_time)}}}};
 }
 
 // ---- Fig. 4 ----------------------------------------------------------------------------------
@@ -621,10 +633,9 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
   poses.samples = 1;
   poses.Validate(&scene);
   const int per_sample = std::max<int>(1, static_cast<int>(scene.trajectories.size()));
-  const int samples =
-      options.samples > 0
-          ? options.samples
-          : std::max(1, (options.min_trajectories + per_sample - 1) / per_sample);
+  const int samples = options.samples > 0
+                          ? options.samples
+                          : std::max(1, (options.min_trajectories + per_sample - 1) / per_sample);
 
   Fig4Result result;
   result.samples = samples;
@@ -661,8 +672,8 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
     throw std::runtime_error("the Fig. 4 study was cancelled");
   }
 
-  std::vector<std::vector<double>> scaled_without(robots), scaled_with(robots),
-      raw_without(robots), raw_with(robots);
+  std::vector<std::vector<double>> scaled_without(robots), scaled_with(robots), raw_without(robots),
+      raw_with(robots);
   std::vector<double> j5_without, j5_with;
   for (int sample = 0; sample < samples; ++sample) {
     const PlanResult& without = *plans[2 * sample];
@@ -839,19 +850,20 @@ json Fig2ToJson(const Scene& scene, const Fig2Result& result) {
       for (double a : c.plan.placement.roll[r]) rolls.push_back(RadToDeg(a));
       roll.push_back(rolls);
     }
-    cases.push_back({{"label", c.label},
-                     {"weights", {{"k1", c.weights.k1}, {"k2", c.weights.k2}, {"k3", c.weights.k3}}},
-                     {"feasible", c.plan.status == PlanStatus::kFeasible},
-                     {"reason", c.plan.reason},
-                     {"Q", NumberJson(c.plan.cost.Q)},
-                     {"c", VectorJson(c.plan.cost.c)},
-                     {"phi", VectorJson(c.plan.cost.phi)},
-                     {"e", NumberJson(c.plan.cost.e)},
-                     {"x", x},
-                     {"y", y},
-                     {"roll_deg", roll},
-                     {"mean_distance", VectorJson(c.mean_distance)},
-                     {"mean_horizontal_distance", VectorJson(c.mean_horizontal_distance)}});
+    cases.push_back(
+        {{"label", c.label},
+         {"weights", {{"k1", c.weights.k1}, {"k2", c.weights.k2}, {"k3", c.weights.k3}}},
+         {"feasible", c.plan.status == PlanStatus::kFeasible},
+         {"reason", c.plan.reason},
+         {"Q", NumberJson(c.plan.cost.Q)},
+         {"c", VectorJson(c.plan.cost.c)},
+         {"phi", VectorJson(c.plan.cost.phi)},
+         {"e", NumberJson(c.plan.cost.e)},
+         {"x", x},
+         {"y", y},
+         {"roll_deg", roll},
+         {"mean_distance", VectorJson(c.mean_distance)},
+         {"mean_horizontal_distance", VectorJson(c.mean_horizontal_distance)}});
   }
   return {{"format", "roboplace-fig2"},
           {"version", 1},

@@ -64,7 +64,9 @@ std::int64_t Pow10(int n) {
   return p;
 }
 
-std::int64_t Scale(const Decimal& d, int decimals) { return d.digits * Pow10(decimals - d.decimals); }
+std::int64_t Scale(const Decimal& d, int decimals) {
+  return d.digits * Pow10(decimals - d.decimals);
+}
 
 // n / denominator (a power of ten) as the shortest exact decimal: 3/10 -> "0.3", 10/10 -> "1".
 std::string FormatExact(std::int64_t n, std::int64_t denominator) {
@@ -93,17 +95,17 @@ struct ParsedRange {
   Decimal lo, hi, step;
 };
 
-Decimal CheckedDecimal(const std::string& part, const std::string& option,
-                       const std::string& text, const char* role) {
+Decimal CheckedDecimal(const std::string& part, const std::string& option, const std::string& text,
+                       const char* role) {
   const std::optional<Decimal> d = ParseDecimal(part);
   if (!d) {
     throw std::invalid_argument(
-        fmt::format("{}: {} '{}' of '{}' is not a plain decimal number such as 0.25", option,
-                    role, part, text));
+        fmt::format("{}: {} '{}' of '{}' is not a plain decimal number such as 0.25", option, role,
+                    part, text));
   }
   if (d->decimals > kMaxDecimals) {
-    throw std::invalid_argument(fmt::format("{}: {} '{}' of '{}' has more than {} decimals",
-                                            option, role, part, text, kMaxDecimals));
+    throw std::invalid_argument(fmt::format("{}: {} '{}' of '{}' has more than {} decimals", option,
+                                            role, part, text, kMaxDecimals));
   }
   return *d;
 }
@@ -294,8 +296,8 @@ int JsonRowId(const json& row, const std::string& where) {
   const json& id = JsonKey(row, "id", where);
   if (!id.is_number_integer() || id.get<long long>() < 0 ||
       id.get<long long>() > std::numeric_limits<int>::max()) {
-    throw std::runtime_error(fmt::format("{}: id must be a non-negative integer, got {}", where,
-                                         id.dump()));
+    throw std::runtime_error(
+        fmt::format("{}: id must be a non-negative integer, got {}", where, id.dump()));
   }
   return id.get<int>();
 }
@@ -354,8 +356,8 @@ SweepGrid MakeSweepGrid(const SweepGridSpec& spec) {
       uses_step = true;
     } else {
       given[k] = ParseRange(option, *texts[k]);
-      decimals = std::max({decimals, given[k].lo.decimals, given[k].hi.decimals,
-                           given[k].step.decimals});
+      decimals =
+          std::max({decimals, given[k].lo.decimals, given[k].hi.decimals, given[k].step.decimals});
     }
   }
   SweepGrid grid;
@@ -380,9 +382,9 @@ SweepGrid MakeSweepGrid(const SweepGridSpec& spec) {
       if (n3 < 0) break;
       if (!ranges[2].Contains(n3)) continue;
       if (static_cast<int>(grid.points.size()) >= kMaxSweepPoints) {
-        throw std::invalid_argument(fmt::format(
-            "the weight grid ({} {} {}) has more than {} points; use larger steps", grid.k1,
-            grid.k2, grid.k3, kMaxSweepPoints));
+        throw std::invalid_argument(
+            fmt::format("the weight grid ({} {} {}) has more than {} points; use larger steps",
+                        grid.k1, grid.k2, grid.k3, kMaxSweepPoints));
       }
       SweepPoint point;
       point.id = static_cast<int>(grid.points.size());
@@ -394,9 +396,8 @@ SweepGrid MakeSweepGrid(const SweepGridSpec& spec) {
     }
   }
   if (grid.points.empty()) {
-    throw std::invalid_argument(
-        fmt::format("no weight triple of the ranges k1 {}, k2 {}, k3 {} sums to 1", grid.k1,
-                    grid.k2, grid.k3));
+    throw std::invalid_argument(fmt::format(
+        "no weight triple of the ranges k1 {}, k2 {}, k3 {} sums to 1", grid.k1, grid.k2, grid.k3));
   }
   return grid;
 }
@@ -681,8 +682,8 @@ CsvTable ParseCsv(const std::string& text, const std::string& source) {
   for (std::size_t r = 1; r < records.size(); ++r) {
     if (records[r].size() == 1 && records[r][0].empty()) continue;  // blank line
     if (records[r].size() != table.header.size()) {
-      throw std::runtime_error(fmt::format("{}: row {}: {} fields, the header has {}", source, r + 1,
-                                           records[r].size(), table.header.size()));
+      throw std::runtime_error(fmt::format("{}: row {}: {} fields, the header has {}", source,
+                                           r + 1, records[r].size(), table.header.size()));
     }
     table.rows.push_back(std::move(records[r]));
   }
@@ -752,9 +753,9 @@ std::string SweepToCsv(const SweepLayout& layout, const std::vector<SweepRow>& r
                 row.y.size() == robots && row.roll_deg.size() == robots;
     for (const auto& rolls : row.roll_deg) fits = fits && rolls.size() == std::size_t(layout.rolls);
     if (!fits) {
-      throw std::invalid_argument(fmt::format(
-          "sweep row {}: per-robot values do not match {} robots with {} roll(s) each", row.id,
-          layout.robots, layout.rolls));
+      throw std::invalid_argument(
+          fmt::format("sweep row {}: per-robot values do not match {} robots with {} roll(s) each",
+                      row.id, layout.robots, layout.rolls));
     }
     std::vector<std::string> fields = {std::to_string(row.id), FormatNumber(row.k1),
                                        FormatNumber(row.k2), FormatNumber(row.k3),
@@ -793,7 +794,8 @@ std::vector<SweepRow> SweepFromCsv(const std::string& text, const std::string& s
   if (reader.Has("roll_r1_deg")) {
     layout.rolls = 1;
   } else {
-    layout.rolls = CountColumns(reader, [](int t) { return fmt::format("roll_r1_t{}_deg", t + 1); });
+    layout.rolls =
+        CountColumns(reader, [](int t) { return fmt::format("roll_r1_t{}_deg", t + 1); });
     if (layout.rolls == 0) reader.Column("roll_r1_deg");  // throws naming it
   }
   std::vector<SweepRow> rows;
@@ -887,7 +889,8 @@ std::vector<SweepRow> SweepFromJson(const json& j, const std::string& source, Sw
     meta->grid_points = grid.value("points", 0);
   }
   const json& rows_json = JsonKey(j, "rows", source);
-  if (!rows_json.is_array()) throw std::runtime_error(fmt::format("{}: rows: expected an array", source));
+  if (!rows_json.is_array())
+    throw std::runtime_error(fmt::format("{}: rows: expected an array", source));
   std::vector<SweepRow> rows;
   for (std::size_t i = 0; i < rows_json.size(); ++i) {
     const json& r = rows_json[i];
@@ -918,12 +921,14 @@ std::vector<SweepRow> SweepFromJson(const json& j, const std::string& source, Sw
     row.x = vector("x");
     row.y = vector("y");
     const json& roll = JsonKey(r, "roll_deg", where);
-    if (!roll.is_array()) throw std::runtime_error(fmt::format("{}.roll_deg: expected an array", where));
+    if (!roll.is_array())
+      throw std::runtime_error(fmt::format("{}.roll_deg: expected an array", where));
     for (std::size_t k = 0; k < roll.size(); ++k) {
       row.roll_deg.push_back(JsonVector(roll[k], fmt::format("{}.roll_deg[{}]", where, k)));
     }
     const json& reason = JsonKey(r, "reason", where);
-    if (!reason.is_string()) throw std::runtime_error(fmt::format("{}.reason: expected a string", where));
+    if (!reason.is_string())
+      throw std::runtime_error(fmt::format("{}.reason: expected a string", where));
     row.reason = reason.get<std::string>();
     row.seconds = number("seconds");
     rows.push_back(std::move(row));
@@ -996,8 +1001,8 @@ std::vector<SweepPoint> PendingPoints(const std::vector<SweepPoint>& points,
 
 bool IsTimingColumn(const std::string& name) { return EndsWith(name, "seconds"); }
 
-CsvTable MergeCsvTables(const std::vector<std::pair<std::string, CsvTable>>& inputs,
-                        int expected, MergeSummary* summary) {
+CsvTable MergeCsvTables(const std::vector<std::pair<std::string, CsvTable>>& inputs, int expected,
+                        MergeSummary* summary) {
   if (inputs.empty()) throw std::invalid_argument("merge: no input files");
   const auto& [first_source, first] = inputs.front();
   if (first.header.empty() || first.header[0] != "id") {
@@ -1018,9 +1023,9 @@ CsvTable MergeCsvTables(const std::vector<std::pair<std::string, CsvTable>>& inp
       const std::vector<std::string>& seen = *it->second.first;
       for (std::size_t c = 0; c < first.header.size(); ++c) {
         if (IsTimingColumn(first.header[c]) || seen[c] == table.rows[i][c]) continue;
-        throw std::runtime_error(fmt::format(
-            "row id {} differs between {} and {} in column {}: '{}' vs '{}'", id,
-            it->second.second, source, first.header[c], seen[c], table.rows[i][c]));
+        throw std::runtime_error(
+            fmt::format("row id {} differs between {} and {} in column {}: '{}' vs '{}'", id,
+                        it->second.second, source, first.header[c], seen[c], table.rows[i][c]));
       }
       ++local.duplicates;
     }
@@ -1056,9 +1061,9 @@ json MergeJsonTables(const std::vector<std::pair<std::string, json>>& inputs, in
   std::map<int, std::pair<const json*, std::string>> by_id;
   for (const auto& [source, j] : inputs) {
     if (meta_of(source, j) != first_meta) {
-      throw std::runtime_error(fmt::format(
-          "{}: header keys differ from {} (different scene, grid or study options)", source,
-          first_source));
+      throw std::runtime_error(
+          fmt::format("{}: header keys differ from {} (different scene, grid or study options)",
+                      source, first_source));
     }
     const json& rows = j["rows"];
     for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -1066,8 +1071,8 @@ json MergeJsonTables(const std::vector<std::pair<std::string, json>>& inputs, in
       const auto [it, inserted] = by_id.emplace(id, std::make_pair(&rows[i], source));
       if (inserted) continue;
       if (WithoutTiming(*it->second.first) != WithoutTiming(rows[i])) {
-        throw std::runtime_error(fmt::format("row id {} differs between {} and {}", id,
-                                             it->second.second, source));
+        throw std::runtime_error(
+            fmt::format("row id {} differs between {} and {}", id, it->second.second, source));
       }
       ++local.duplicates;
     }
@@ -1125,7 +1130,8 @@ std::string CompareJsonTables(const json& a, const json& b) {
     for (auto it = ra.begin(); it != ra.end(); ++it) {
       if (!rb.contains(it.key()) || rb[it.key()] != it.value()) {
         return fmt::format("row {} (id {}), key {}: {} vs {}", i + 1, ra.value("id", -1), it.key(),
-                           it.value().dump(), rb.contains(it.key()) ? rb[it.key()].dump() : "absent");
+                           it.value().dump(),
+                           rb.contains(it.key()) ? rb[it.key()].dump() : "absent");
       }
     }
     return fmt::format("row {}: keys differ", i + 1);

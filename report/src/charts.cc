@@ -92,14 +92,16 @@ std::string ConvergenceSection(const PlanContext& ctx) {
   b.Circle(end, 3.5, svg::Style().Fill("#0072B2"));
   b.Text({end.x - 6, end.y - 8}, "Q = " + Fixed(points.back().second, 4),
          svg::TextStyle().Size(11).Anchor("end").Bold().Class("lbl"));
-  h += "<figure>" + b.Finish("Convergence: best Q against cost evaluations") +
-       "<figcaption>Best objective found so far against the number of cost evaluations (" +
-       HtmlEscape(solver.name.empty() ? "solver" : solver.name) +
-       fmt::format(", {} start(s), {} evaluations in total", solver.starts, solver.evaluations) +
-       (log ? "; logarithmic scale because Q spans more than a factor of 30, e.g. from "
-              "infeasible starts"
-            : "") +
-       ").</figcaption></figure></section>";
+  h += Figure(b.Finish("Convergence: best Q against cost evaluations"), b.width(),
+              "Best objective found so far against the number of cost evaluations (" +
+                  HtmlEscape(solver.name.empty() ? "solver" : solver.name) +
+                  fmt::format(", {} start(s), {} evaluations in total", solver.starts,
+                              solver.evaluations) +
+                  (log ? "; logarithmic scale because Q spans more than a factor of 30, e.g. from "
+                         "infeasible starts"
+                       : "") +
+                  ").") +
+       "</section>";
   return h;
 }
 
@@ -121,7 +123,7 @@ std::string ClearanceSection(const PlanContext& ctx) {
     const planner::Trajectory& t = scene.trajectories[k];
     const planner::TrajectoryCheck* check = ctx.Check(i);
     const double length_mm = (t.p_PG - t.p_PE).norm() * 1000.0;
-    svg::Builder b(256, 178);
+    svg::Builder b(250, 178);
     std::vector<std::pair<double, double>> profile;  // (depth mm, clearance mm)
     if (check) {
       for (const auto& [s, c] : check->clearance_profile) {
@@ -134,7 +136,7 @@ std::string ClearanceSection(const PlanContext& ctx) {
     }
     b.Text({4, 13}, title, svg::TextStyle().Size(11.5).Bold());
     if (check) {
-      b.Text({252, 13}, check->ok ? "✓ pass" : "✗ fail",
+      b.Text({246, 13}, check->ok ? "✓ pass" : "✗ fail",
              svg::TextStyle()
                  .Size(11)
                  .Anchor("end")
@@ -194,8 +196,7 @@ std::string ClearanceSection(const PlanContext& ctx) {
           HtmlEscape(check->min_clearance.body_a) + " – " + HtmlEscape(check->min_clearance.body_b);
       if (!check->ok) caption += "; fails: " + HtmlEscape(check->failure);
     }
-    h += "<figure>" + b.Finish("Clearance along " + t.name) + "<figcaption>" + caption +
-         "</figcaption></figure>";
+    h += Figure(b.Finish("Clearance along " + t.name), b.width(), caption);
   }
   h += "</div></section>";
   return h;
@@ -216,10 +217,21 @@ std::string DexteritySection(const PlanContext& ctx) {
       return log ? (std::log(v) - std::log(v_lo)) / (std::log(v_hi) - std::log(v_lo))
                  : (v - v_lo) / (v_hi - v_lo);
     };
-    svg::Builder b(520, 450);
+    svg::Builder b(510, 450);
     const double gx0 = map.x0 - 0.5 * map.dx, gx1 = map.x0 + (map.nx - 0.5) * map.dx;
     const double gy0 = map.y0 - 0.5 * map.dy, gy1 = map.y0 + (map.ny - 0.5) * map.dy;
-    const svg::Viewport vp(gx0, gx1, gy0, gy1, 56, 26, 380, 380, true);
+    // The grid, the patient and every base, so the map shows where it lies in the room.
+    double ux0 = gx0, ux1 = gx1, uy0 = gy0, uy1 = gy1;
+    auto include = [&](double x, double y) {
+      if (!std::isfinite(x) || !std::isfinite(y)) return;
+      ux0 = std::min(ux0, x - 0.06);
+      ux1 = std::max(ux1, x + 0.06);
+      uy0 = std::min(uy0, y - 0.06);
+      uy1 = std::max(uy1, y + 0.06);
+    };
+    include(ctx.scene.X_WP.translation().x(), ctx.scene.X_WP.translation().y());
+    for (const Vector2& xy : ctx.plan.placement.base_xy) include(xy.x(), xy.y());
+    const svg::Viewport vp(ux0, ux1, uy0, uy1, 56, 26, 380, 380, true);
     PlotFrame frame(&b, vp.left(), vp.top(), vp.width(), vp.height(),
                     {vp.x_min(), vp.x_max(), false, "base x (m)"},
                     {vp.y_min(), vp.y_max(), false, "base y (m)"}, ctx.ids->Next("clip"));
@@ -310,13 +322,15 @@ std::string DexteritySection(const PlanContext& ctx) {
     }
     const std::string robot =
         map.robot >= 0 && map.robot < ctx.num_robots() ? ctx.scene.robots[map.robot].name : "?";
-    h += "<figure>" + b.Finish("Dexterity map: " + map.title + " over the base of " + robot) +
-         "<figcaption><b>" + HtmlEscape(map.title) + "</b> over the base position of " +
-         HtmlEscape(robot) + fmt::format(" ({} × {} cells of ", map.nx, map.ny) + Mm(map.dx, 0) +
-         " × " + Mm(map.dy, 0) + "). Brighter = lower value" +
-         (log ? " (logarithmic colour scale)" : "") + "; hatched = no feasible solution. Range " +
-         (any ? Fixed(v_lo, 3) + " … " + Fixed(v_hi, 3) : std::string("— (no feasible cell)")) +
-         "; at the planned base " + at_chosen + ".</figcaption></figure>";
+    h += Figure(
+        b.Finish("Dexterity map: " + map.title + " over the base of " + robot), b.width(),
+        "<b>" + HtmlEscape(map.title) + "</b> over the base position of " + HtmlEscape(robot) +
+            fmt::format(" ({} × {} cells of ", map.nx, map.ny) + Mm(map.dx, 0) + " × " +
+            Mm(map.dy, 0) + "). Brighter = lower value" +
+            (log ? " (logarithmic colour scale)" : "") +
+            "; hatched = no feasible solution. Range " +
+            (any ? Fixed(v_lo, 3) + " … " + Fixed(v_hi, 3) : std::string("— (no feasible cell)")) +
+            "; at the planned base " + at_chosen + ".");
   }
   h += "</div></section>";
   return h;

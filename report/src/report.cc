@@ -108,6 +108,12 @@ std::string NotComputed(const std::string& what) {
   return "<p class=\"na\">Not computed: " + what + "</p>";
 }
 
+std::string Figure(const std::string& svg_markup, double width, const std::string& caption_html) {
+  return "<figure style=\"max-width:" + svg::Num(width, 0) + "px\">" + svg_markup +
+         (caption_html.empty() ? "" : "<figcaption>" + caption_html + "</figcaption>") +
+         "</figure>";
+}
+
 std::string PlanContext::RobotLabel(int r) const {
   if (r >= 0 && r < num_robots()) return E(scene.robots[r].name);
   return "robot " + std::to_string(r);
@@ -569,6 +575,8 @@ svg .lbl{fill:#222}
 .j5d{stroke:#111;stroke-width:1;stroke-dasharray:1.5 2.5}
 .jt{fill:#eee}.jm{fill:#f4c7a8}
 .hatch{stroke:#b5b5b5;stroke-width:1}
+image.px{image-rendering:crisp-edges;image-rendering:pixelated}
+svg.zoom .env{fill:#efefef}
 article.trajcard{border-top:1px solid var(--line);padding-top:4px;margin-top:18px}
 )";
   for (int r = 0; r < std::max(1, num_robots); ++r) {

@@ -56,6 +56,9 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
 /// Small inline SVG: each joint's position within its limits (margin zone shaded).
 std::string JointBarsSvg(const Robot& robot, const JointVector& q, double margin, int r);
 
+/// A <figure> holding an SVG of the given width (CSS px) with a caption wrapped to that width.
+std::string Figure(const std::string& svg_markup, double width, const std::string& caption_html);
+
 /// "<p class="na">Not computed: why.</p>"
 std::string NotComputed(const std::string& what);
 

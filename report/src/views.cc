@@ -116,6 +116,56 @@ void DrawPatientAxes(svg::Builder* b, const svg::Viewport& vp, const planner::Sc
   }
 }
 
+// Places text labels next to their anchors without overlapping one another: tries above,
+// below, right and left of the anchor box and skips the label when all four collide.
+class LabelPlacer {
+ public:
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  bool Place(svg::Builder* b, Box anchor, const std::string& text, double size, bool bold,
+             bool force = false) {
+    double chars = 0;
+    for (const unsigned char c : text) chars += (c & 0xc0) != 0x80 ? 1 : 0;
+    const double w = chars * size * (bold ? 0.62 : 0.56), h = size;
+    const double cx = 0.5 * (anchor.x0 + anchor.x1), cy = 0.5 * (anchor.y0 + anchor.y1);
+    std::vector<Box> candidates;
+    for (const double gap : {3.0, 9.0}) {
+      const Box above{cx - w / 2, anchor.y0 - gap - h, cx + w / 2, anchor.y0 - gap};
+      const Box below{cx - w / 2, anchor.y1 + gap, cx + w / 2, anchor.y1 + gap + h};
+      const Box right{anchor.x1 + gap, cy - h / 2, anchor.x1 + gap + w, cy + h / 2};
+      const Box left{anchor.x0 - gap - w, cy - h / 2, anchor.x0 - gap, cy + h / 2};
+      candidates.insert(candidates.end(), {above,
+                                           below,
+                                           right,
+                                           left,
+                                           {right.x0, above.y0, right.x1, above.y1},
+                                           {left.x0, above.y0, left.x1, above.y1},
+                                           {right.x0, below.y0, right.x1, below.y1},
+                                           {left.x0, below.y0, left.x1, below.y1}});
+    }
+    for (const Box& c : candidates) {
+      if (c.x0 < 0 || c.y0 < 0 || c.x1 > b->width() || c.y1 > b->height()) continue;
+      const bool clash = std::any_of(placed_.begin(), placed_.end(), [&](const Box& p) {
+        return c.x0 < p.x1 && p.x0 < c.x1 && c.y0 < p.y1 && p.y0 < c.y1;
+      });
+      if (!clash) return Draw(b, c, text, size, bold);
+    }
+    return force ? Draw(b, candidates.front(), text, size, bold) : false;
+  }
+  /// Reserves an area (a marker) that labels must avoid.
+  void Reserve(Box box) { placed_.push_back(box); }
+
+ private:
+  bool Draw(svg::Builder* b, const Box& c, const std::string& text, double size, bool bold) {
+    placed_.push_back(c);
+    b->Text({0.5 * (c.x0 + c.x1), c.y1 - 0.18 * size}, text,
+            svg::TextStyle().Size(size).Anchor("middle").Bold(bold).Class("lbl"));
+    return true;
+  }
+  std::vector<Box> placed_;
+};
+
 double PatientHeight(const PlanContext& ctx) {
   if (ctx.scene.trajectories.empty()) return ctx.scene.X_WP.translation().z();
   double z = 0.0;
@@ -207,12 +257,6 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     }
   }
   DrawBodies(&b, vp, bodies);
-  // Environment names at their centres.
-  for (const planner::EnvironmentObject& object : scene.environment) {
-    const Vector3 c = object.shape.X_LS.translation();
-    b.Text(vp.Map(c.x(), c.y()), object.name,
-           svg::TextStyle().Size(10).Anchor("middle").Class("lbl"));
-  }
 
   // Trajectories (projected) and the patient frame.
   for (size_t i = 0; i < scene.trajectories.size(); ++i) {
@@ -223,7 +267,14 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   }
   DrawPatientAxes(&b, vp, scene, View::kTop, 0.15);
 
-  // Bases: marker, heading of the base x axis, name and position.
+  // Bases: marker, heading of the base x axis, name and position; then the environment's names
+  // where there is room.
+  LabelPlacer labels;
+  for (int r = 0; r < ctx.num_robots(); ++r) {
+    const Vector3 p = ctx.X_WB[r].translation();
+    const svg::Point c = vp.Map(p.x(), p.y());
+    labels.Reserve({c.x - 7, c.y - 7, c.x + 7, c.y + 7});
+  }
   for (int r = 0; r < ctx.num_robots(); ++r) {
     const Vector3 p = ctx.X_WB[r].translation();
     const Vector3 x_axis = ctx.X_WB[r].linear().col(0);
@@ -232,10 +283,23 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     b.Line(c, h, svg::Style().Stroke(RobotColour(r)).StrokeWidth(2.5));
     b.Circle(c, 6, svg::Style().Fill("#fff").Stroke(RobotColour(r)).StrokeWidth(2.5));
     b.Circle(c, 2, svg::Style().Fill(RobotColour(r)));
-    const double dy = (p.y() >= scene.X_WP.translation().y()) ? -12 : 20;
-    b.Text({c.x, c.y + dy},
-           scene.robots[r].name + " (" + Fixed(p.x(), 2) + ", " + Fixed(p.y(), 2) + ")",
-           svg::TextStyle().Size(11).Anchor("middle").Bold().Class("lbl"));
+    labels.Place(&b, {c.x - 7, c.y - 7, c.x + 7, c.y + 7},
+                 scene.robots[r].name + " (" + Fixed(p.x(), 2) + ", " + Fixed(p.y(), 2) + ")", 11,
+                 true, true);
+  }
+  for (const planner::EnvironmentObject& object : scene.environment) {
+    const std::vector<svg::Point> outline =
+        MapAll(vp, ShapeOutline(object.shape.shape, object.shape.X_LS, View::kTop));
+    if (outline.empty()) continue;
+    LabelPlacer::Box box{1e300, 1e300, -1e300, -1e300};
+    for (const svg::Point& q : outline) {
+      box = {std::min(box.x0, q.x), std::min(box.y0, q.y), std::max(box.x1, q.x),
+             std::max(box.y1, q.y)};
+    }
+    const double cx = 0.5 * (box.x0 + box.x1), cy = 0.5 * (box.y0 + box.y1);
+    // Large objects carry their name inside.
+    if (box.x1 - box.x0 > 90 && box.y1 - box.y0 > 24) box = {cx, cy + 8, cx, cy + 8};
+    labels.Place(&b, box, object.name, 10, false);
   }
   DrawScaleBar(&b, vp);
   return b.Finish("Top view of the room to scale: " + scene.name);
@@ -263,13 +327,15 @@ std::string ZoomSvg(const PlanContext& ctx) {
   DrawBodies(&b, vp, EnvironmentBodies(scene, View::kTop));
   DrawPatientAxes(&b, vp, scene, View::kTop, 0.03);
 
-  // Centroid of the entries: names are pushed away from it.
-  Vector2 centroid = Vector2::Zero();
-  for (size_t i = 0; i < scene.trajectories.size(); ++i)
-    centroid += Project(View::kTop, ctx.EntryW(int(i)));
-  if (!scene.trajectories.empty()) centroid /= static_cast<double>(scene.trajectories.size());
-
   const double tick = 0.1 * half;  // roll indicator length, m
+  LabelPlacer labels;
+  for (size_t k = 0; k < scene.trajectories.size(); ++k) {
+    const int i = static_cast<int>(k);
+    const svg::Point pe = MapV(vp, Project(View::kTop, ctx.EntryW(i)));
+    const svg::Point pg = MapV(vp, Project(View::kTop, ctx.TargetW(i)));
+    labels.Reserve({pe.x - 4, pe.y - 4, pe.x + 4, pe.y + 4});
+    labels.Reserve({pg.x - 4, pg.y - 4, pg.x + 4, pg.y + 4});
+  }
   for (size_t k = 0; k < scene.trajectories.size(); ++k) {
     const int i = static_cast<int>(k);
     const Vector3 e = ctx.EntryW(i), g = ctx.TargetW(i), d = ctx.AxisW(i);
@@ -283,20 +349,23 @@ std::string ZoomSvg(const PlanContext& ctx) {
       const svg::Point pt = MapV(vp, Project(View::kTop, tip));
       b.Line(pe, pt, svg::Style().Stroke(RobotColour(r)).StrokeWidth(2.2));
       b.Circle(pt, 2.2, svg::Style().Fill(RobotColour(r)));
+      labels.Reserve({std::min(pe.x, pt.x) - 2, std::min(pe.y, pt.y) - 2, std::max(pe.x, pt.x) + 2,
+                      std::max(pe.y, pt.y) + 2});
     }
     b.Circle(pe, 3, svg::Style().Fill("#fff").Stroke("#111").StrokeWidth(1.4));
     b.Line({pg.x - 3, pg.y - 3}, {pg.x + 3, pg.y + 3},
            svg::Style().Stroke("#111").StrokeWidth(1.4));
     b.Line({pg.x - 3, pg.y + 3}, {pg.x + 3, pg.y - 3},
            svg::Style().Stroke("#111").StrokeWidth(1.4));
-    Vector2 away = Project(View::kTop, e) - centroid;
-    away = away.norm() > 1e-9 ? Vector2(away.normalized()) : Vector2(0.0, 1.0);
-    b.Text({pe.x + 14 * away.x(), pe.y - 14 * away.y() + 4}, scene.trajectories[k].name,
-           svg::TextStyle().Size(11).Anchor("middle").Bold().Class("lbl"));
+  }
+  for (size_t k = 0; k < scene.trajectories.size(); ++k) {
+    const svg::Point pe = MapV(vp, Project(View::kTop, ctx.EntryW(static_cast<int>(k))));
+    labels.Place(&b, {pe.x - 4, pe.y - 4, pe.x + 4, pe.y + 4}, scene.trajectories[k].name, 11, true,
+                 true);
   }
   b.EndGroup();
   DrawScaleBar(&b, vp);
-  return b.Finish("Close-up of the trajectories seen from above, with each tool's roll");
+  return b.Finish("Close-up of the trajectories seen from above, with each tool's roll", "zoom");
 }
 
 }  // namespace
@@ -304,14 +373,15 @@ std::string ZoomSvg(const PlanContext& ctx) {
 std::string TopViewSection(const PlanContext& ctx) {
   const int showcase = ShowcaseTrajectory(ctx);
   std::string h = "<section id=\"top-view\" class=\"page\"><h2>Top view</h2><div class=\"views\">";
-  h += "<figure>" + FloorPlanSvg(ctx, showcase) + "<figcaption>The room from above, to scale";
+  std::string caption = "The room from above, to scale";
   if (showcase >= 0) {
-    h += "; arms drawn at the entry of " + HtmlEscape(ctx.scene.trajectories[showcase].name);
+    caption += "; arms drawn at the entry of " + HtmlEscape(ctx.scene.trajectories[showcase].name);
   }
-  h += ".</figcaption></figure>";
-  h += "<figure>" + ZoomSvg(ctx) +
-       "<figcaption>Close-up: entry ○, target ×, and each tool's x axis (its roll) in the robot's "
-       "colour.</figcaption></figure></div>";
+  h += Figure(FloorPlanSvg(ctx, showcase), 620, caption + ".");
+  h += Figure(ZoomSvg(ctx), 400,
+              "Close-up from above: entry ○, target ×, and each tool's x axis (its roll) in the "
+              "robot's colour.");
+  h += "</div>";
   h += "<p class=\"note\">";
   for (int r = 0; r < ctx.num_robots(); ++r) {
     h += fmt::format("<span class=\"sw\" style=\"background:{}\"></span>", RobotColour(r)) +
@@ -431,7 +501,7 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
   // Robot names under their bases.
   for (int r = 0; r < ctx.num_robots(); ++r) {
     const svg::Point p = MapV(vp, Project(view, ctx.X_WB[r].translation()));
-    b.Text({p.x, p.y + 14}, scene.robots[r].name,
+    b.Text({p.x, p.y - 6}, scene.robots[r].name,
            svg::TextStyle().Size(11).Anchor("middle").Fill(RobotColour(r)).Bold().Class("lblc"));
   }
   b.EndGroup();

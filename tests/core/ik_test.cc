@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <new>
+#include <ostream>
 #include <random>
 #include <stdexcept>
 
@@ -76,6 +77,8 @@ std::vector<RobotCase> ClosedFormRobots() {
   }
   return cases;
 }
+
+void PrintTo(const RobotCase& c, std::ostream* os) { *os << c.name; }
 
 Robot LoadCase(const RobotCase& c) {
   RobotLoadOptions options;
@@ -275,7 +278,7 @@ TEST_P(ClosedFormRobot, GivesValidSolutionsAtAWristSingularity) {
     const Isometry3 X_BT = TcpPose(robot, q);
     InverseKinematics(robot, X_BT, {}, &result);
     ASSERT_FALSE(result.solutions.empty()) << "q = " << q.transpose();
-    EXPECT_TRUE(result.singular);
+    EXPECT_TRUE(result.singular) << "q = " << q.transpose();
     ExpectSolutionsReproduce(robot, X_BT, result, 1e-10, "wrist singular");
     // The free angle comes from the seed, so the seed's own configuration is found again.
     IkOptions seeded;
@@ -324,7 +327,10 @@ TEST_P(ClosedFormRobot, GivesValidSolutionsAtAShoulderSingularity) {
     InverseKinematics(robot, X_BT, seeded, &result);
     ASSERT_FALSE(result.solutions.empty()) << "q = " << q.transpose();
     EXPECT_TRUE(result.singular) << "q = " << q.transpose();
-    EXPECT_LT(ClosestWrapped(result, q), 1e-7) << "q = " << q.transpose();
+    // Where the URDF is ideal only to round-off, the polished solution sits at a double root
+    // and converges to it only linearly: allow 1e-4 rad along the singular direction then.
+    const double q_tolerance = m.refine_iterations > 0 ? 1e-4 : 1e-7;
+    EXPECT_LT(ClosestWrapped(result, q), q_tolerance) << "q = " << q.transpose();
     ExpectSolutionsReproduce(robot, X_BT, result, 1e-10, "shoulder singular");
     InverseKinematics(robot, X_BT, {}, &result);
     ASSERT_FALSE(result.solutions.empty());

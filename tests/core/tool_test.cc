@@ -39,29 +39,43 @@ std::string WriteTool(const std::string& yaml) {
   return path;
 }
 
-TEST(ToolYaml, GuideTubeHasItsTcpAheadOfTheFlange) {
+// The shipped tools are checked for what the planner relies on, not for their exact sizes: the
+// TCP's z axis is the approach axis, and the working shape (tube, bit) lies on that axis and ends
+// at the TCP.
+const PlacedShape* ShapeEndingAtTcp(const Tool& tool) {
+  for (const PlacedShape& placed : tool.geometry) {
+    if (placed.shape.kind != ShapeKind::kCylinder) continue;
+    const Isometry3 X_TS = tool.X_FT.inverse() * placed.X_LS;
+    const bool on_axis = X_TS.linear().col(2).isApprox(Vector3::UnitZ(), 1e-12) &&
+                         X_TS.translation().head<2>().norm() < 1e-12;
+    if (on_axis && std::abs(X_TS.translation().z() + placed.shape.length / 2) < 1e-12) {
+      return &placed;
+    }
+  }
+  return nullptr;
+}
+
+TEST(ToolYaml, GuideTubeEndsAtItsTcpAheadOfTheFlange) {
   const Tool tool = LoadToolYaml(DataPath("tools/guide_tube.yaml"));
   EXPECT_EQ(tool.name, "guide tube");
   EXPECT_EQ(tool.source, DataPath("tools/guide_tube.yaml"));
-  EXPECT_TRUE(tool.X_FT.translation().isApprox(Vector3(0, 0, 0.16), 1e-15));
-  EXPECT_TRUE(tool.X_FT.linear().isIdentity(1e-15));
-  ASSERT_EQ(tool.geometry.size(), 2u);
-  const PlacedShape& tube = tool.geometry[1];
-  EXPECT_EQ(tube.shape.kind, ShapeKind::kCylinder);
-  EXPECT_DOUBLE_EQ(tube.shape.radius, 0.012);
-  // The tube runs along the approach axis and ends at the TCP.
-  EXPECT_NEAR(tube.X_LS.translation().z() + tube.shape.length / 2, 0.16, 1e-15);
+  // Approach axis parallel to the flange axis, ahead of the flange.
+  EXPECT_TRUE(tool.X_FT.linear().col(2).isApprox(Vector3::UnitZ(), 1e-15));
+  EXPECT_GT(tool.X_FT.translation().z(), 0.05);
+  EXPECT_LT(tool.X_FT.translation().norm(), 0.3);
+  const PlacedShape* tube = ShapeEndingAtTcp(tool);
+  ASSERT_NE(tube, nullptr);
+  EXPECT_DOUBLE_EQ(tube->shape.radius, 0.012);
 }
 
 TEST(ToolYaml, DrillHasAMotorBodyAndAThinBitEndingAtTheTcp) {
   const Tool tool = LoadToolYaml(DataPath("tools/drill.yaml"));
   EXPECT_EQ(tool.name, "drill");
-  EXPECT_TRUE(tool.X_FT.translation().isApprox(Vector3(0, 0, 0.22), 1e-15));
-  ASSERT_GE(tool.geometry.size(), 2u);
-  const PlacedShape& bit = tool.geometry.back();
-  EXPECT_EQ(bit.shape.kind, ShapeKind::kCylinder);
-  EXPECT_LT(bit.shape.radius, 0.012);  // Fits through the guide tube.
-  EXPECT_NEAR(bit.X_LS.translation().z() + bit.shape.length / 2, 0.22, 1e-15);
+  EXPECT_TRUE(tool.X_FT.linear().col(2).isApprox(Vector3::UnitZ(), 1e-15));
+  EXPECT_GT(tool.X_FT.translation().z(), 0.2);
+  const PlacedShape* bit = ShapeEndingAtTcp(tool);
+  ASSERT_NE(bit, nullptr);
+  EXPECT_LT(bit->shape.radius, 0.012);  // Fits through the guide tube.
   double widest = 0.0;
   for (const PlacedShape& placed : tool.geometry) {
     widest = std::max(widest, placed.shape.kind == ShapeKind::kBox ? placed.shape.size.x() / 2

@@ -308,7 +308,8 @@ TEST(UrdfLoader, AttachesAToolFromYaml) {
   options.tool_file = DataPath("tools/guide_tube.yaml");
   const Robot robot = LoadRobotFromUrdf(DataPath("robots/ur5.urdf"), options);
   EXPECT_EQ(robot.tool().name, "guide tube");
-  EXPECT_NEAR(robot.tool().X_FT.translation().z(), 0.16, 1e-15);
+  EXPECT_TRUE(robot.tool().X_FT.isApprox(LoadToolYaml(options.tool_file).X_FT, 1e-15));
+  EXPECT_FALSE(robot.tool().geometry.empty());
   const JointVector q = (JointVector() << 0.1, -1.2, 1.3, -0.4, 0.5, 0.6).finished();
   KinematicState state;
   ForwardKinematics(robot, q, &state);

@@ -273,17 +273,24 @@ TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
                   Member("instrument", Kr6("drill.yaml"))};
   CollisionWorld world(scene);
-  // Both arms stretched along x (q = 0), facing each other, tool tips 1 cm into each other.
-  const double guide_tip = TcpPose(*scene.robots[0].robot, JointVector::Zero()).translation().x();
-  const double drill_tip = TcpPose(*scene.robots[1].robot, JointVector::Zero()).translation().x();
-  world.SetConfiguration(1, BaseAt(guide_tip + drill_tip - 0.01, 0, kPi), JointVector::Zero());
+  // Both arms stretched along x (q = 0), both tools pointing along their base's x axis. The
+  // instrument faces the guide (yaw 180 deg), raised so that the two tool axes coincide.
+  const Isometry3 X_BT_guide = TcpPose(*scene.robots[0].robot, JointVector::Zero());
+  const Isometry3 X_BT_drill = TcpPose(*scene.robots[1].robot, JointVector::Zero());
+  ASSERT_TRUE(X_BT_guide.linear().col(2).isApprox(Vector3::UnitX(), 1e-12));
+  ASSERT_TRUE(X_BT_drill.linear().col(2).isApprox(Vector3::UnitX(), 1e-12));
+  ASSERT_NEAR(X_BT_guide.translation().y(), 0.0, 1e-12);
+  const auto facing = [&](double gap) {
+    return At(X_BT_guide.translation().x() + X_BT_drill.translation().x() + gap, 0.0,
+              X_BT_guide.translation().z() - X_BT_drill.translation().z(), Vector3(0, 0, kPi));
+  };
+  world.SetConfiguration(1, facing(-0.01), JointVector::Zero());  // Tips 1 cm into each other.
   const ClearanceRecord record = world.MinimumClearance();
   EXPECT_EQ(record.body_a, "guide/tool");
   EXPECT_EQ(record.body_b, "instrument/tool");
   EXPECT_LT(record.distance, 0.0);
   EXPECT_GT(record.distance, -0.011);
-  // Pulled 5 cm apart: 4 cm of clearance between the same two tools.
-  world.SetConfiguration(1, BaseAt(guide_tip + drill_tip + 0.04, 0, kPi), JointVector::Zero());
+  world.SetConfiguration(1, facing(0.04), JointVector::Zero());  // 4 cm apart.
   const ClearanceRecord apart = world.MinimumClearance();
   EXPECT_EQ(apart.body_a, "guide/tool");
   EXPECT_EQ(apart.body_b, "instrument/tool");

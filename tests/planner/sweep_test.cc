@@ -14,6 +14,9 @@
 #include <thread>
 #include <vector>
 
+#include "roboplace/planner/optimizer.h"
+#include "test_support.h"
+
 namespace roboplace::planner {
 namespace {
 
@@ -146,9 +149,8 @@ TEST(SweepGrid, BadRangesAreRejectedWithThePreciseProblem) {
             "--k-step: '0': step must be greater than 0");
   EXPECT_THAT(InvalidArgumentMessage([] { MakeSweepGrid({.k1 = "0:1:0.0001"}); }),
               HasSubstr("10001 values, at most 1001"));
-  EXPECT_EQ(InvalidArgumentMessage([] {
-              MakeSweepGrid({.k1 = "0.5:0.5:1", .k2 = "0.5:0.5:1", .k3 = "0.5:0.5:1"});
-            }),
+  EXPECT_EQ(InvalidArgumentMessage(
+                [] { MakeSweepGrid({.k1 = "0.5:0.5:1", .k2 = "0.5:0.5:1", .k3 = "0.5:0.5:1"}); }),
             "no weight triple of the ranges k1 0.5:0.5:1, k2 0.5:0.5:1, k3 0.5:0.5:1 sums to 1");
 }
 
@@ -156,8 +158,8 @@ TEST(SweepShard, ParsesIOverNAndRejectsEverythingElse) {
   const Shard s = ParseShard("2/3");
   EXPECT_EQ(s.index, 2);
   EXPECT_EQ(s.count, 3);
-  for (const char* bad : {"0/3", "4/3", "3", "1/0", "a/b", "1/3x", "/3", "1/", "-1/3", "1/200000",
-                          " 1/3", ""}) {
+  for (const char* bad :
+       {"0/3", "4/3", "3", "1/0", "a/b", "1/3x", "/3", "1/", "-1/3", "1/200000", " 1/3", ""}) {
     EXPECT_EQ(InvalidArgumentMessage([&] { ParseShard(bad); }),
               std::string("--shard: expected I/N with integers 1 <= I <= N <= 100000 (e.g. 2/8), "
                           "got '") +
@@ -200,11 +202,28 @@ TEST(SweepNumbers, FormatNumberRoundTripsEveryDouble) {
 
 TEST(SweepCsv, HeaderNamesEveryColumnOfTheIssue) {
   const std::vector<std::string> header = SweepCsvHeader(kTwoRobots);
-  const std::vector<std::string> expected = {
-      "id",    "k1",    "k2",    "k3",    "Q",           "c_r1",           "c_r2",
-      "phi_r1", "phi_r2", "e",   "min_j5_distance",      "min_clearance",  "execution_rate",
-      "feasible", "x_r1", "y_r1", "x_r2", "y_r2", "roll_r1_deg", "roll_r2_deg", "reason",
-      "seconds"};
+  const std::vector<std::string> expected = {"id",
+                                             "k1",
+                                             "k2",
+                                             "k3",
+                                             "Q",
+                                             "c_r1",
+                                             "c_r2",
+                                             "phi_r1",
+                                             "phi_r2",
+                                             "e",
+                                             "min_j5_distance",
+                                             "min_clearance",
+                                             "execution_rate",
+                                             "feasible",
+                                             "x_r1",
+                                             "y_r1",
+                                             "x_r2",
+                                             "y_r2",
+                                             "roll_r1_deg",
+                                             "roll_r2_deg",
+                                             "reason",
+                                             "seconds"};
   EXPECT_EQ(header, expected);
   const std::vector<std::string> per_trajectory = SweepCsvHeader({2, 3});
   EXPECT_THAT(per_trajectory, ::testing::Contains("roll_r2_t3_deg"));
@@ -265,14 +284,16 @@ TEST(SweepJson, WritesAndReadsBackEveryFieldExactly) {
   const nlohmann::json j = SweepToJson(meta, rows);
   EXPECT_TRUE(j["rows"][0]["min_clearance"].is_null());
   SweepMeta back_meta;
-  const std::vector<SweepRow> back = SweepFromJson(nlohmann::json::parse(j.dump(2)), "s.json",
-                                                   &back_meta);
+  const std::vector<SweepRow> back =
+      SweepFromJson(nlohmann::json::parse(j.dump(2)), "s.json", &back_meta);
   ASSERT_EQ(back.size(), rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_TRUE(SameResult(rows[i], back[i])) << i;
   EXPECT_EQ(back_meta.grid_points, 66);
   EXPECT_EQ(back_meta.robots, meta.robots);
   EXPECT_EQ(SweepToJson(back_meta, back).dump(2), j.dump(2));
-  EXPECT_THAT(RuntimeErrorMessage([] { SweepFromJson({{"format", "x"}}, "s.json"); }),
+  EXPECT_THAT(RuntimeErrorMessage([] {
+                SweepFromJson({{"format", "x"}}, "s.json");
+              }),
               HasSubstr("s.json: not a sweep file"));
 }
 
@@ -362,8 +383,9 @@ TEST(SweepMerge, OverlapsAreDroppedConflictsAndGapsReported) {
 
 TEST(SweepMerge, JsonShardsMergeToTheUnshardedDocument) {
   const SweepGrid grid = MakeSweepGrid({.k_step = "0.25"});
-  const SweepMeta meta{"phantom", {"guide", "insert"}, grid.k1, grid.k2, grid.k3,
-                       static_cast<int>(grid.points.size())};
+  const SweepMeta meta{"phantom", {"guide", "insert"},
+                       grid.k1,   grid.k2,
+                       grid.k3,   static_cast<int>(grid.points.size())};
   const nlohmann::json full = SweepToJson(meta, GridRows(grid.points));
   std::vector<std::pair<std::string, nlohmann::json>> parts;
   for (int i = 1; i <= 2; ++i) {
@@ -404,9 +426,99 @@ TEST(SweepParallel, RethrowsTheFirstFailureAndHonoursCancel) {
                std::runtime_error);
   std::atomic<bool> cancel{true};
   std::atomic<int> ran{0};
-  RunInParallel(50, 2, [&](int, int) { ran++; }, &cancel);
+  RunInParallel(
+      50, 2, [&](int, int) { ran++; }, &cancel);
   EXPECT_EQ(ran.load(), 0);
   EXPECT_THROW(RunInParallel(1, 0, [](int, int) {}), std::invalid_argument);
+}
+
+// A small two-robot scene, planned quickly (one start, few evaluations): the tests check how
+// sweeps run, not how good the plans are.
+Scene SmallScene() {
+  const std::string yaml = R"(
+name: sweep-test
+robots:
+  - name: guide
+    urdf: ../robots/kuka_kr6r900sixx.urdf
+    tool: ../tools/guide_tube.yaml
+    role: guide
+    base: {z: 0.8}
+    bounds: {x: [-1.2, -0.2], y: [-1.0, 1.0]}
+  - name: insert
+    urdf: ../robots/kuka_kr6r900sixx.urdf
+    tool: ../tools/drill.yaml
+    role: insert
+    base: {z: 0.8, yaw_deg: 180}
+    bounds: {x: [0.2, 1.2], y: [-1.0, 1.0]}
+patient:
+  X_WP: {xyz: [0, 0, 1.1], rpy_deg: [0, 0, 0]}
+trajectories:
+  - {name: T1, entry: [0.0, 0.0, 0.09], target: [0.0, 0.0, 0.03]}
+  - {name: T2, entry: [0.05, 0.03, 0.075], target: [0.01, 0.01, 0.02]}
+options: {starts: 1, max_evaluations: 150, seed: 3}
+verification: {step: 0.005}
+allowed_contacts:
+  - [guide/tool, insert/tool]
+)";
+  return LoadSceneFromString(yaml, roboplace::testing::DataPath("scenes/sweep_test.yaml"));
+}
+
+TEST(SweepRun, RowsAreIdenticalWhateverTheNumberOfJobs) {
+  const Scene scene = SmallScene();
+  const SweepGrid grid = MakeSweepGrid({.k_step = "0.5"});
+  ASSERT_EQ(grid.points.size(), 6u);
+  std::vector<int> progress_done;
+  const std::vector<SweepRow> one =
+      RunSweep(scene, grid.points, {.jobs = 1}, [&](const SweepRow&, const SweepProgress& p) {
+        progress_done.push_back(p.done);
+        EXPECT_EQ(p.total, 6);
+      });
+  const std::vector<SweepRow> two = RunSweep(scene, grid.points, {.jobs = 2});
+  EXPECT_EQ(progress_done, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+  ASSERT_EQ(one.size(), 6u);
+  ASSERT_EQ(two.size(), 6u);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].id, static_cast<int>(i));
+    EXPECT_TRUE(SameResult(one[i], two[i])) << "id " << i;
+    EXPECT_GT(one[i].seconds, 0.0);
+  }
+  // Byte-identical files but for the timing column.
+  EXPECT_EQ(CompareCsvTables(ParseCsv(SweepToCsv(SweepLayoutOf(scene), one), "1"),
+                             ParseCsv(SweepToCsv(SweepLayoutOf(scene), two), "2")),
+            "");
+}
+
+TEST(SweepRun, ARowIsThePlanOfItsWeights) {
+  const Scene scene = SmallScene();
+  const SweepGrid grid = MakeSweepGrid({.k_step = "0.5"});
+  const SweepPoint& point = grid.points[1];  // (0, 0.5, 0.5)
+  const SweepRow row = RunSweepPoint(scene, point, nullptr);
+  const Scene weighted = SceneForWeights(scene, 0.0, 0.5, 0.5);
+  EXPECT_EQ(weighted.options.threads, 1);
+  EXPECT_EQ(weighted.verification.robustness_samples, 0);
+  const PlanResult plan = Plan(weighted);
+  EXPECT_EQ(row.Q, plan.cost.Q);
+  EXPECT_EQ(row.k2, 0.5);
+  EXPECT_EQ(row.x[1], plan.placement.base_xy[1].x());
+  EXPECT_EQ(row.feasible, plan.status == PlanStatus::kFeasible);
+  if (row.feasible) {
+    EXPECT_FALSE(std::isnan(row.min_clearance));  // verified
+    EXPECT_GE(row.execution_rate, 0.0);
+  } else {
+    EXPECT_EQ(row.reason, plan.reason);
+  }
+}
+
+TEST(SweepRun, ACancelledSweepKeepsNoHalfDoneRow) {
+  const Scene scene = SmallScene();
+  const SweepGrid grid = MakeSweepGrid({.k_step = "0.5"});
+  std::atomic<bool> cancel{false};
+  const std::vector<SweepRow> rows = RunSweep(scene, grid.points, {.jobs = 1, .cancel = &cancel},
+                                              [&](const SweepRow&, const SweepProgress& p) {
+                                                if (p.done == 2) cancel = true;
+                                              });
+  EXPECT_EQ(rows.size(), 2u);
+  EXPECT_THROW(RunSweep(scene, grid.points, {.jobs = 0}), std::invalid_argument);
 }
 
 }  // namespace

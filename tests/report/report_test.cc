@@ -83,9 +83,10 @@ Tool GuideTube() {
 Tool Drill() {
   Tool tool;
   tool.name = "drill";
-  tool.X_FT = MakePose({0, 0, 0.27}, Vector3::Zero());
-  tool.geometry = {Placed(Cylinder(0.03, 0.12), {0, 0, 0.06}),
-                   Placed(Cylinder(0.0025, 0.15), {0, 0, 0.195})};
+  tool.X_FT = MakePose({-0.04, 0, 0.26}, Vector3::Zero());
+  tool.geometry = {Placed(Box(0.08, 0.05, 0.03), {-0.02, 0, 0.015}),
+                   Placed(Cylinder(0.03, 0.10), {-0.04, 0, 0.08}),
+                   Placed(Cylinder(0.0025, 0.13), {-0.04, 0, 0.195})};
   return tool;
 }
 
@@ -268,7 +269,7 @@ PlanResult MakePlan(const Scene& scene) {
   PlanResult plan;
   plan.status = planner::PlanStatus::kFeasible;
   plan.placement.base_xy = {{-0.50, -0.40}, {-0.48, 0.42}};
-  plan.placement.roll = {{DegToRad(25)}, {DegToRad(-35)}};
+  plan.placement.roll = {{DegToRad(-60)}, {DegToRad(50)}};
   const int n = static_cast<int>(scene.trajectories.size());
   std::vector<std::vector<double>> conds(2);
   std::vector<std::vector<JointVector>> qs(2);

@@ -61,7 +61,7 @@ struct MonteCarloOptions {
 
 /// One random patient pose.
 struct PatientOffset {
-  double height = 0.0;  ///< m along W's z.
+  double height = 0.0;                        ///< m along W's z.
   double roll = 0.0, pitch = 0.0, yaw = 0.0;  ///< rad about P's axes.
 };
 
@@ -75,20 +75,20 @@ struct MonteCarloRow {
   int id = 0;
   double height = 0.0;  ///< m (the CSV column is height_m).
   double roll_deg = 0.0, pitch_deg = 0.0, yaw_deg = 0.0;
-  bool feasible = false;          ///< The optimizer found a feasible placement.
+  bool feasible = false;  ///< The optimizer found a feasible placement.
   double Q = 0.0;
-  int trajectories = 0;           ///< Trajectories of the scene.
-  int executed = 0;               ///< Trajectories that passed verification.
-  int collisions = 0;             ///< Trajectories whose first failure is "collision".
-  double min_clearance = 0.0;     ///< m over the verified trajectories; NaN when not verified.
-  double min_j5_distance = 0.0;   ///< m; NaN when not verified.
+  int trajectories = 0;          ///< Trajectories of the scene.
+  int executed = 0;              ///< Trajectories that passed verification.
+  int collisions = 0;            ///< Trajectories whose first failure is "collision".
+  double min_clearance = 0.0;    ///< m over the verified trajectories; NaN when not verified.
+  double min_j5_distance = 0.0;  ///< m; NaN when not verified.
   double worst_condition_number = 0.0;  ///< Over verified samples; NaN when not verified.
   /// Per-trajectory failures, "reason:count" joined by ';' in reason order ("" = none); an
   /// infeasible plan counts as "plan infeasible:1".
   std::string failures;
-  std::string reason;             ///< The optimizer's reason when infeasible.
-  std::vector<double> x, y;       ///< [robot] planned base, m.
-  double plan_seconds = 0.0;      ///< Wall times: the only varying columns.
+  std::string reason;         ///< The optimizer's reason when infeasible.
+  std::vector<double> x, y;   ///< [robot] planned base, m.
+  double plan_seconds = 0.0;  ///< Wall times: the only varying columns.
   double verify_seconds = 0.0;
 };
 
@@ -125,14 +125,14 @@ TimeStatistics ComputeTimeStatistics(std::vector<double> seconds);
 
 struct MonteCarloSummary {
   int samples = 0;
-  int feasible = 0;            ///< Samples with a feasible plan.
-  int fully_executed = 0;      ///< Samples whose every trajectory passed.
-  int trajectories = 0;        ///< Over all samples.
+  int feasible = 0;        ///< Samples with a feasible plan.
+  int fully_executed = 0;  ///< Samples whose every trajectory passed.
+  int trajectories = 0;    ///< Over all samples.
   int executed = 0;
-  double execution_rate = 0.0;  ///< executed / trajectories (the paper's "execution rate").
-  int collisions = 0;           ///< Trajectories failing by collision.
+  double execution_rate = 0.0;          ///< executed / trajectories (the paper's "execution rate").
+  int collisions = 0;                   ///< Trajectories failing by collision.
   std::map<std::string, int> failures;  ///< By reason, over trajectories ("plan infeasible").
-  double min_clearance = 0.0;   ///< m, over verified samples (NaN when none).
+  double min_clearance = 0.0;           ///< m, over verified samples (NaN when none).
   TimeStatistics plan_time, verify_time, sample_time;
 };
 MonteCarloSummary SummarizeMonteCarlo(const std::vector<MonteCarloRow>& rows);
@@ -177,10 +177,10 @@ struct Fig4Result {
   std::vector<Fig4Trajectory> trajectories;  ///< Both plans feasible; sample, then scene order.
   std::vector<double> scaled_without, scaled_with;  ///< [robot] mean of 1 - 1/c.
   std::vector<double> raw_without, raw_with;        ///< [robot] mean c.
-  std::vector<double> deterioration;      ///< [robot] % change of the mean scaled value.
-  std::vector<double> raw_deterioration;  ///< [robot] % change of the mean c.
-  double mean_deterioration = 0.0;        ///< % over robots (scaled) — the paper's ~35 %.
-  double mean_raw_deterioration = 0.0;    ///< % over robots (raw c).
+  std::vector<double> deterioration;                ///< [robot] % change of the mean scaled value.
+  std::vector<double> raw_deterioration;            ///< [robot] % change of the mean c.
+  double mean_deterioration = 0.0;      ///< % over robots (scaled) — the paper's ~35 %.
+  double mean_raw_deterioration = 0.0;  ///< % over robots (raw c).
   std::vector<double> mean_j5_without, mean_j5_with;  ///< m, mean over trajectories.
 };
 
@@ -195,9 +195,9 @@ std::string Fig4ToCsv(const Fig4Result& result);
 // ---- Fig. 2 ----------------------------------------------------------------------------------
 
 struct Fig2Case {
-  std::string label;        ///< "a) condition number only", ...
+  std::string label;  ///< "a) condition number only", ...
   Weights weights;
-  PlanResult plan;          ///< Not verified.
+  PlanResult plan;                               ///< Not verified.
   std::vector<double> mean_distance;             ///< [robot] m, base origin to tool points.
   std::vector<double> mean_horizontal_distance;  ///< [robot] m, in the floor plane.
 };
@@ -208,8 +208,7 @@ struct Fig2Result {
 
 /// Mean distance from robot r's base origin to the points its tool works at in `plan` (every
 /// reachable pose of r), m; `horizontal` measures in W's x-y plane. NaN without poses.
-double MeanBaseToTargetDistance(const Scene& scene, const PlanResult& plan, int r,
-                                bool horizontal);
+double MeanBaseToTargetDistance(const Scene& scene, const PlanResult& plan, int r, bool horizontal);
 
 Fig2Result RunFig2Study(const Scene& scene, int jobs, const std::atomic<bool>* cancel = nullptr);
 nlohmann::json Fig2ToJson(const Scene& scene, const Fig2Result& result);

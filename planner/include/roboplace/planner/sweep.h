@@ -115,7 +115,7 @@ struct SweepRow {
   bool feasible = false;        ///< The optimizer found a feasible placement.
   std::vector<double> x, y;     ///< [robot] base position in W, m.
   std::vector<std::vector<double>> roll_deg;  ///< [robot][1 or trajectory] tool roll, degrees.
-  std::string reason;  ///< Infeasible reason, else the first verification failure, else "".
+  std::string reason;    ///< Infeasible reason, else the first verification failure, else "".
   double seconds = 0.0;  ///< Wall time of planning + verification: the only varying column.
 };
 
@@ -239,8 +239,8 @@ bool IsTimingColumn(const std::string& name);
 /// What a merge found.
 struct MergeSummary {
   int files = 0;
-  int rows = 0;        ///< Distinct ids in the result.
-  int duplicates = 0;  ///< Rows found in more than one input (equal but for timing).
+  int rows = 0;              ///< Distinct ids in the result.
+  int duplicates = 0;        ///< Rows found in more than one input (equal but for timing).
   std::vector<int> missing;  ///< Ids absent between 0 and the expected count (or the largest id).
 };
 
@@ -248,8 +248,8 @@ struct MergeSummary {
 /// found twice is kept once when equal but for timing columns, else std::runtime_error naming
 /// both files and the column. `expected` > 0: ids 0..expected-1 are expected (missing ones
 /// listed), else 0..max id. inputs are (source name, table).
-CsvTable MergeCsvTables(const std::vector<std::pair<std::string, CsvTable>>& inputs,
-                        int expected, MergeSummary* summary);
+CsvTable MergeCsvTables(const std::vector<std::pair<std::string, CsvTable>>& inputs, int expected,
+                        MergeSummary* summary);
 /// Same for JSON files {"format", ..., "rows": [{"id": ...}, ...]}: every key but "rows" must be
 /// equal across inputs; the result carries those keys and the merged rows. `expected` <= 0 takes
 /// grid.points / samples from the files when present.
