@@ -1,4 +1,5 @@
 #include "cli.h"
+#include "cmd_sweep.h"
 #include "repl.h"
 
 namespace roboplace::app {
@@ -7,6 +8,7 @@ void SetupCommands(CLI::App& app, CommandRunner* runner) {
   SetupRobotCommand(app, runner);
   SetupPlanCommands(app, runner);
   SetupReplCommand(app, runner);
+  SetupSweepCommands(app, runner);
 }
 
 }  // namespace roboplace::app

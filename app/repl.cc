@@ -359,7 +359,7 @@ void ReplSession::Impl::BuildCommands() {
   robot->add_option("property", args_.property, "base | start | posture | tool | bounds | role")
       ->required()
       ->type_name("PROPERTY");
-  robot->add_option("values", args_.values, "The new value(s); see help set robot")
+  robot->add_option("values", args_.values, "The new value(s), as below")
       ->type_name("VALUE...");
   robot->footer(
       "  set robot NAME base Z YAW         base height (m) and yaw (deg)\n"

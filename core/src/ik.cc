@@ -184,18 +184,24 @@ bool AppendWithinLimits(const Robot& robot, const JointVector& q, const IkBranch
   for (int k = 0; k < kNumJoints; ++k) {
     const JointLimits& limits = robot.joint(k).limits;
     const double lo = limits.lower - tol, hi = limits.upper + tol;
-    int n_lo = static_cast<int>(std::ceil((lo - q[k]) / kTwoPi));
-    int n_hi = static_cast<int>(std::floor((hi - q[k]) / kTwoPi));
-    while (n_lo <= n_hi && q[k] + kTwoPi * n_lo < lo) ++n_lo;
-    while (n_hi >= n_lo && q[k] + kTwoPi * n_hi > hi) --n_hi;
-    if (n_hi < n_lo) return false;
-    if (options.all_turns) {
-      first[k] = n_lo;
-      count[k] = std::min(n_hi - n_lo + 1, kMaxCopies);
+    int n_lo, n_hi;
+    if (q[k] >= lo && q[k] <= hi) {
+      n_lo = n_hi = 0;  // the common case, without divisions
+      if (options.all_turns) {
+        while (n_lo > -kMaxCopies && q[k] + kTwoPi * (n_lo - 1) >= lo) --n_lo;
+        while (n_hi - n_lo + 1 < kMaxCopies && q[k] + kTwoPi * (n_hi + 1) <= hi) ++n_hi;
+      }
     } else {
-      first[k] = std::clamp(0, n_lo, n_hi);  // the copy nearest to the wrapped angle
-      count[k] = 1;
+      constexpr double kFar = 1000.0;  // turns; keeps the int conversion defined
+      n_lo = static_cast<int>(std::clamp(std::ceil((lo - q[k]) / kTwoPi), -kFar, kFar));
+      n_hi = static_cast<int>(std::clamp(std::floor((hi - q[k]) / kTwoPi), -kFar, kFar));
+      while (n_lo <= n_hi && q[k] + kTwoPi * n_lo < lo) ++n_lo;
+      while (n_hi >= n_lo && q[k] + kTwoPi * n_hi > hi) --n_hi;
+      if (n_hi < n_lo) return false;
+      if (!options.all_turns) n_lo = n_hi = std::clamp(0, n_lo, n_hi);  // nearest to wrapped
     }
+    first[k] = n_lo;
+    count[k] = std::min(n_hi - n_lo + 1, kMaxCopies);
   }
   std::array<int, kNumJoints> digit{};
   while (true) {
@@ -207,6 +213,14 @@ bool AppendWithinLimits(const Robot& robot, const JointVector& q, const IkBranch
     if (k < 0) break;
   }
   return true;
+}
+
+IkBranch BranchOfSlot(int slot) {
+  IkBranch branch;
+  branch.shoulder_front = (slot & 4) == 0;
+  branch.elbow_up = (slot & 2) == 0;
+  branch.wrist_flip = (slot & 1) != 0;
+  return branch;
 }
 
 // Verification of a closed-form model against forward kinematics on random configurations.
@@ -288,7 +302,7 @@ void InverseKinematics(const Robot& robot, const Isometry3& X_BT, const IkOption
   ClosedFormSolve(robot, model, X_BT, SolveSettingsFor(model, options.seed), &q, &canonical);
   for (int slot = 0; slot < kNumBranches; ++slot) {
     if (!canonical.valid[slot]) continue;
-    if (AppendWithinLimits(robot, q[slot], IkBranch::FromIndex(slot), options, result)) {
+    if (AppendWithinLimits(robot, q[slot], BranchOfSlot(slot), options, result)) {
       result->singular = result->singular || canonical.singular[slot];
     }
   }

@@ -74,14 +74,25 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const SolveSettings
   // without the round-off amplification of the square root.
   const double r_plus_b = std::sqrt(r2) + std::abs(p.b);
   const bool shoulder_singular = r_plus_b <= 0.0 || rho2 / r_plus_b < settings.singular;
-  double theta1[2];
+  double theta1[2], cos1[2], sin1[2];
   if (r2 < settings.degenerate * settings.degenerate && std::abs(p.b) < settings.degenerate) {
     theta1[0] = settings.theta1;  // wrist centre on axis 1: joint 1 is free
     theta1[1] = settings.theta1 + kPi;
+    cos1[0] = std::cos(settings.theta1);
+    sin1[0] = std::sin(settings.theta1);
+    cos1[1] = -cos1[0];
+    sin1[1] = -sin1[0];
   } else {
     const double phi = std::atan2(c.y(), c.x());
-    theta1[0] = phi - std::atan2(p.b, rho0);
-    theta1[1] = phi - std::atan2(p.b, -rho0);
+    const double offset = p.b == 0.0 ? 0.0 : std::atan2(p.b, rho0);
+    theta1[0] = phi - offset;
+    theta1[1] = phi + offset - kPi;  // atan2(b, -rho0) = pi - atan2(b, rho0)
+    // (cx, cy) = Rz(t1) (rho, b) gives cos and sin of t1 without trigonometry.
+    const double inv = 1.0 / (rho2 + p.b * p.b);
+    cos1[0] = (rho0 * c.x() + p.b * c.y()) * inv;
+    sin1[0] = (rho0 * c.y() - p.b * c.x()) * inv;
+    cos1[1] = (-rho0 * c.x() + p.b * c.y()) * inv;
+    sin1[1] = (-rho0 * c.y() - p.b * c.x()) * inv;
   }
 
   const double k2 = p.a2 * p.a2 + p.c3 * p.c3;
@@ -103,7 +114,10 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const SolveSettings
     const double sin_elbow = std::sqrt(std::max(0.0, 1.0 - D * D));
     const bool elbow_singular = sin_elbow < settings.singular_elbow;
     const double reach_angle = std::atan2(dx, dz);
-    const double c1 = std::cos(theta1[shoulder]), s1 = std::sin(theta1[shoulder]);
+    // Elbow angle t3 + psi3 and the angle it opens at the shoulder, for the positive sine.
+    const double elbow_angle = std::atan2(sin_elbow, D);
+    const double shoulder_angle = std::atan2(k * sin_elbow, p.c2 + k * D);
+    const double c1 = cos1[shoulder], s1 = sin1[shoulder];
     // N = Rz(t1)^T R, row by row.
     const Vector3 n0 = c1 * R.row(0).transpose() + s1 * R.row(1).transpose();
     const Vector3 n1 = -s1 * R.row(0).transpose() + c1 * R.row(1).transpose();
@@ -111,9 +125,9 @@ void OpwSolve(const OpwParameters& p, const Isometry3& X_CE, const SolveSettings
 
     for (int elbow = 0; elbow < 2; ++elbow) {
       // Elbow up: sin(t3 + psi3) > 0 in front, < 0 at the back (see ik.h).
-      const double sphi = ((shoulder == 0) == (elbow == 0)) ? sin_elbow : -sin_elbow;
-      const double t3 = std::atan2(sphi, D) - psi3;
-      const double t2 = reach_angle - std::atan2(k * sphi, p.c2 + k * D);
+      const double sign = ((shoulder == 0) == (elbow == 0)) ? 1.0 : -1.0;
+      const double t3 = sign * elbow_angle - psi3;
+      const double t2 = reach_angle - sign * shoulder_angle;
       const double t23 = t2 + t3;
       const double c23 = std::cos(t23), s23 = std::sin(t23);
       // M = Ry(t23)^T N = Rz(t4) Ry(t5) Rz(t6); columns 0 and 2 are enough.

@@ -46,8 +46,8 @@
   <link name="link_4">
     <collision>
       <!-- forearm up to the wrist -->
-      <origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.045" length="0.24"/></geometry>
+      <origin xyz="0.165 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.045" length="0.21"/></geometry>
     </collision>
   </link>
   <link name="link_5">

@@ -32,23 +32,28 @@
   </link>
   <link name="link_2">
     <collision>
-      <!-- upper arm, A2 to A3 -->
-      <origin xyz="0.1575 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.07" length="0.315"/></geometry>
+      <!-- upper arm, from the A2 axis to the elbow housing -->
+      <origin xyz="0.1225 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.07" length="0.245"/></geometry>
     </collision>
   </link>
   <link name="link_3">
     <collision>
-      <!-- elbow housing with the A4 to A6 motors -->
-      <origin xyz="0 0 0.035" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.075" length="0.18"/></geometry>
+      <!-- elbow housing around the A3 axis -->
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.075" length="0.17"/></geometry>
+    </collision>
+    <collision>
+      <!-- A4 to A6 motor housing behind the elbow, on the A4 axis -->
+      <origin xyz="-0.04 0 0.035" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.065" length="0.12"/></geometry>
     </collision>
   </link>
   <link name="link_4">
     <collision>
       <!-- forearm tube up to the wrist -->
-      <origin xyz="0.2125 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.06" length="0.245"/></geometry>
+      <origin xyz="0.1925 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.06" length="0.185"/></geometry>
     </collision>
   </link>
   <link name="link_5">

@@ -16,22 +16,22 @@
 <robot name="ur5">
   <link name="base_link">
     <collision>
-      <!-- base mount -->
-      <origin xyz="0 0 0.0425" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.085"/></geometry>
+      <!-- mounting flange (the joint 1 module above it turns with shoulder_link) -->
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.04"/></geometry>
     </collision>
   </link>
   <link name="shoulder_link">
     <collision>
-      <!-- shoulder-pan module around joint 1 -->
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.06" length="0.13"/></geometry>
+      <!-- shoulder-pan module around joint 1, from the mounting flange up -->
+      <origin xyz="0 0 0.008" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.114"/></geometry>
     </collision>
   </link>
   <link name="upper_arm_link">
     <collision>
-      <!-- shoulder-lift module around joint 2 -->
-      <origin xyz="0 0 0.09" rpy="0 0 0"/>
+      <!-- shoulder-lift module around joint 2, beside the joint 1 module -->
+      <origin xyz="0 0 0.13" rpy="0 0 0"/>
       <geometry><cylinder radius="0.06" length="0.12"/></geometry>
     </collision>
     <collision>

@@ -96,14 +96,92 @@ std::shared_ptr<fcl::CollisionGeometryd> MakeMesh(const TriangleMesh& mesh) {
   return model;
 }
 
+// Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection 5.1.9).
+double SegmentDistance(const Vector3& p1, const Vector3& q1, const Vector3& p2, const Vector3& q2) {
+  constexpr double kTiny = 1e-18;
+  const Vector3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= kTiny && e <= kTiny) return r.norm();
+  if (a <= kTiny) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= kTiny) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denominator = a * e - b * b;
+      s = denominator > kTiny ? std::clamp((b * f - c * e) / denominator, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
+// A capsule enclosing a shape: the segment [p_A, p_B] and a radius, in the shape frame.
+struct BoundingCapsule {
+  Vector3 p_A = Vector3::Zero();
+  Vector3 p_B = Vector3::Zero();
+  double radius = 0.0;
+};
+
+// A box of half sizes h centred at c is enclosed by the capsule along its longest axis.
+BoundingCapsule BoxCapsule(const Vector3& c, const Vector3& h) {
+  int axis = 0;
+  h.maxCoeff(&axis);
+  BoundingCapsule capsule;
+  capsule.p_A = c - h[axis] * Vector3::Unit(axis);
+  capsule.p_B = c + h[axis] * Vector3::Unit(axis);
+  capsule.radius = std::hypot(h[(axis + 1) % 3], h[(axis + 2) % 3]);
+  return capsule;
+}
+
+BoundingCapsule ShapeCapsule(const Shape& shape) {
+  switch (shape.kind) {
+    case ShapeKind::kSphere:
+      return {Vector3::Zero(), Vector3::Zero(), shape.radius};
+    case ShapeKind::kCylinder:  // Every point lies within its radius of the axis segment.
+    case ShapeKind::kCapsule:
+      return {-0.5 * shape.length * Vector3::UnitZ(), 0.5 * shape.length * Vector3::UnitZ(),
+              shape.radius};
+    case ShapeKind::kBox:
+      return BoxCapsule(Vector3::Zero(), 0.5 * shape.size);
+    case ShapeKind::kMesh:
+      break;
+  }
+  Vector3 lo = Vector3::Constant(kInfinity), hi = Vector3::Constant(-kInfinity);
+  for (const Vector3& v : shape.mesh->vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return BoxCapsule(0.5 * (lo + hi), 0.5 * (hi - lo));
+}
+
 struct ShapeEntry {
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;  // Immutable; shared by clones.
   std::unique_ptr<fcl::CollisionObjectd> object;
   bool is_mesh = false;
   Isometry3 X_LS = Isometry3::Identity();  // Shape frame in the body frame.
   Vector3 p_LC = Vector3::Zero();          // Bounding sphere centre in the body frame.
   double radius = 0.0;                     // Bounding sphere radius.
-  Vector3 p_WC = Vector3::Zero();          // Current bounding sphere centre in W.
+  BoundingCapsule capsule;                 // Bounding capsule, in the body frame.
+  // Current bounding sphere centre and capsule segment in W.
+  Vector3 p_WC = Vector3::Zero();
+  Vector3 p_WA = Vector3::Zero();
+  Vector3 p_WB = Vector3::Zero();
 };
+
+// Lower bound of the distance between two shapes from their bounding capsules.
+double CapsuleBound(const ShapeEntry& a, const ShapeEntry& b) {
+  return SegmentDistance(a.p_WA, a.p_WB, b.p_WA, b.p_WB) - a.capsule.radius - b.capsule.radius;
+}
 
 struct Body {
   std::string name;
@@ -111,11 +189,26 @@ struct Body {
   int frame = 0;   // Attachment frame of the robot chain (0 base .. 6 last link); tool: 6.
   Isometry3 X_AL = Isometry3::Identity();  // Body frame in its attachment frame.
   std::vector<ShapeEntry> shapes;
-  Vector3 p_LC = Vector3::Zero();
+  Vector3 p_LC = Vector3::Zero();  // Bounding sphere of the whole body, in its frame.
   double radius = 0.0;
-  Vector3 p_WC = Vector3::Zero();
+  Vector3 p_WC = Vector3::Zero();  // Its current centre in W.
+  Matrix3 R_WL = Matrix3::Identity();
   unsigned version = 0;  // Bumped whenever the body moves; keys the pair cache.
 };
+
+// Pose of a body's bounding sphere when a pair distance was cached.
+struct BodySnapshot {
+  Vector3 p_WC = Vector3::Zero();
+  Matrix3 R_WL = Matrix3::Identity();
+};
+
+// Upper bound of how far any point of the body's bounding sphere moved since `then`: the centre's
+// displacement plus the radius times the chord 2 sin(theta / 2) = sqrt(3 - trace(R_then^T R)) of
+// the rotation angle theta.
+double MotionBound(const Body& body, const BodySnapshot& then) {
+  const double trace = then.R_WL.cwiseProduct(body.R_WL).sum();
+  return (body.p_WC - then.p_WC).norm() + body.radius * std::sqrt(std::max(0.0, 3.0 - trace));
+}
 
 struct CheckedPair {
   int a = 0;
@@ -126,6 +219,9 @@ struct CheckedPair {
   mutable unsigned version_a = 0;
   mutable unsigned version_b = 0;
   mutable double distance = 0.0;
+  // Where the bodies were then: once they move, |distance change| <= their motion bounds.
+  mutable BodySnapshot then_a;
+  mutable BodySnapshot then_b;
 };
 
 struct RobotEntry {
@@ -214,9 +310,13 @@ struct CollisionWorld::Impl {
     } else {
       geometry = MakePrimitive(placed.shape);
     }
+    entry.geometry = geometry;
     entry.object = std::make_unique<fcl::CollisionObjectd>(geometry);
     entry.X_LS = placed.X_LS;
     std::tie(entry.p_LC, entry.radius) = ShapeSphere(placed);
+    entry.capsule = ShapeCapsule(placed.shape);
+    entry.capsule.p_A = placed.X_LS * entry.capsule.p_A;
+    entry.capsule.p_B = placed.X_LS * entry.capsule.p_B;
     return entry;
   }
 
@@ -224,8 +324,11 @@ struct CollisionWorld::Impl {
     for (ShapeEntry& shape : body->shapes) {
       shape.object->setTransform(X_WL * shape.X_LS);
       shape.p_WC = X_WL * shape.p_LC;
+      shape.p_WA = X_WL * shape.capsule.p_A;
+      shape.p_WB = X_WL * shape.capsule.p_B;
     }
     body->p_WC = X_WL * body->p_LC;
+    body->R_WL = X_WL.linear();
     ++body->version;
   }
 
@@ -275,7 +378,7 @@ struct CollisionWorld::Impl {
     double best = kInfinity;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
-        if ((sa.p_WC - sb.p_WC).norm() - sa.radius - sb.radius >= best) continue;
+        if (CapsuleBound(sa, sb) >= best) continue;
         best = std::min(best, ShapeDistance(sa, sb));
       }
     }
@@ -287,17 +390,38 @@ struct CollisionWorld::Impl {
            pair.version_b == bodies[pair.b].version;
   }
 
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres, and the last
+  // distance minus how far the bodies have moved since (penetrations are not extrapolated).
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    return (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    double bound = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    if (pair.cached && pair.distance > 0.0) {
+      bound = std::max(bound,
+                       pair.distance - MotionBound(a, pair.then_a) - MotionBound(b, pair.then_b));
+    }
+    return bound;
+  }
+
+  // Tighter and dearer: the smallest bound over the shape pairs' bounding capsules.
+  double CapsuleLowerBound(const CheckedPair& pair) const {
+    double bound = kInfinity;
+    for (const ShapeEntry& sa : bodies[pair.a].shapes) {
+      for (const ShapeEntry& sb : bodies[pair.b].shapes)
+        bound = std::min(bound, CapsuleBound(sa, sb));
+    }
+    return bound;
   }
 
   double PairDistance(const CheckedPair& pair) const {
+    const Body& a = bodies[pair.a];
+    const Body& b = bodies[pair.b];
     pair.distance = BodyDistance(pair.a, pair.b);
     pair.cached = true;
-    pair.version_a = bodies[pair.a].version;
-    pair.version_b = bodies[pair.b].version;
+    pair.version_a = a.version;
+    pair.version_b = b.version;
+    pair.then_a = {a.p_WC, a.R_WL};
+    pair.then_b = {b.p_WC, b.R_WL};
     return pair.distance;
   }
 
@@ -326,6 +450,10 @@ struct CollisionWorld::Impl {
         statistics.pruned += static_cast<long>(candidates.size() - i);
         break;
       }
+      if (CapsuleLowerBound(pairs[p]) >= best) {
+        ++statistics.pruned;
+        continue;
+      }
       const double d = PairDistance(pairs[p]);
       if (d < best) {
         best = d;
@@ -345,7 +473,7 @@ struct CollisionWorld::Impl {
       if (Cached(pair)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (LowerBound(pair) >= threshold) {
+      } else if (LowerBound(pair) >= threshold || CapsuleLowerBound(pair) >= threshold) {
         ++statistics.pruned;
         continue;
       } else {
@@ -438,7 +566,9 @@ CollisionWorld::CollisionWorld(const Scene& scene) : impl_(std::make_unique<Impl
       if (body_a.robot < 0 && body_b.robot < 0) continue;
       if (body_a.robot == body_b.robot && std::abs(body_a.frame - body_b.frame) <= 1) continue;
       if (allowed.count({a, b})) continue;
-      w.pairs.push_back(CheckedPair{a, b});
+      CheckedPair& pair = w.pairs.emplace_back();
+      pair.a = a;
+      pair.b = b;
       w.checked.emplace(a, b);
     }
   }
@@ -450,6 +580,46 @@ CollisionWorld::CollisionWorld(const Scene& scene) : impl_(std::make_unique<Impl
 CollisionWorld::~CollisionWorld() = default;
 CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
 CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
+CollisionWorld::CollisionWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+CollisionWorld CollisionWorld::Clone() const {
+  auto copy = std::make_unique<Impl>();
+  const Impl& w = *impl_;
+  for (const Body& body : w.bodies) {
+    Body& twin = copy->bodies.emplace_back();
+    twin.name = body.name;
+    twin.robot = body.robot;
+    twin.frame = body.frame;
+    twin.X_AL = body.X_AL;
+    twin.p_LC = body.p_LC;
+    twin.radius = body.radius;
+    twin.p_WC = body.p_WC;
+    twin.R_WL = body.R_WL;
+    for (const ShapeEntry& shape : body.shapes) {
+      ShapeEntry& shape_twin = twin.shapes.emplace_back();
+      shape_twin.geometry = shape.geometry;
+      shape_twin.object =
+          std::make_unique<fcl::CollisionObjectd>(shape.geometry, shape.object->getTransform());
+      shape_twin.is_mesh = shape.is_mesh;
+      shape_twin.X_LS = shape.X_LS;
+      shape_twin.p_LC = shape.p_LC;
+      shape_twin.radius = shape.radius;
+      shape_twin.capsule = shape.capsule;
+      shape_twin.p_WC = shape.p_WC;
+      shape_twin.p_WA = shape.p_WA;
+      shape_twin.p_WB = shape.p_WB;
+    }
+  }
+  copy->robots = w.robots;
+  copy->body_index = w.body_index;
+  copy->checked = w.checked;
+  for (const CheckedPair& pair : w.pairs) {
+    CheckedPair& twin = copy->pairs.emplace_back();
+    twin.a = pair.a;
+    twin.b = pair.b;
+  }
+  return CollisionWorld(std::move(copy));
+}
 
 int CollisionWorld::num_robots() const { return static_cast<int>(impl_->robots.size()); }
 int CollisionWorld::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
@@ -526,6 +696,84 @@ double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_W
                         const std::vector<JointVector>& q, double margin) {
   for (int r = 0; r < world->num_robots(); ++r) world->SetConfiguration(r, X_WB.at(r), q.at(r));
   return ClearancePenalty(*world, margin);
+}
+
+namespace {
+
+class FclClearanceTerm final : public ClearanceTerm {
+ public:
+  explicit FclClearanceTerm(const Scene& scene) : prototype_(scene) {}
+
+  struct Worlds final : Scratch {
+    // [trajectory] -> (s, world) for each insertion pose the cost evaluates there.
+    std::vector<std::vector<std::pair<double, CollisionWorld>>> by_trajectory;
+    std::vector<std::vector<const PoseSolution*>> poses;  // [trajectory], reused.
+    std::vector<double> samples;                          // Reused.
+  };
+
+  std::unique_ptr<Scratch> MakeScratch() const override { return std::make_unique<Worlds>(); }
+
+  double Penalty(const ClearanceQuery& query, Scratch* scratch) const override {
+    const Scene& scene = *query.scene;
+    auto* worlds = static_cast<Worlds*>(scratch);
+    const int trajectories = static_cast<int>(scene.trajectories.size());
+    if (trajectories == 0) return 0.0;
+    worlds->by_trajectory.resize(trajectories);
+    worlds->poses.resize(trajectories);
+    for (auto& poses : worlds->poses) poses.clear();
+    for (int k = 0; k < query.num_poses; ++k) {
+      const PoseSolution& pose = query.poses[k];
+      if (pose.trajectory >= 0 && pose.trajectory < trajectories) {
+        worlds->poses[pose.trajectory].push_back(&pose);
+      }
+    }
+    const double margin = scene.weights.clearance_margin;
+    double total = 0.0;
+    for (int i = 0; i < trajectories; ++i) {
+      const auto& poses = worlds->poses[i];
+      // The insertion poses along this trajectory; the guides hold their entry pose.
+      worlds->samples.clear();
+      for (const PoseSolution* pose : poses) {
+        if (scene.robots[pose->robot].role == RobotRole::kInsert) {
+          worlds->samples.push_back(pose->s);
+        }
+      }
+      if (worlds->samples.empty()) worlds->samples.push_back(0.0);
+      std::sort(worlds->samples.begin(), worlds->samples.end());
+      worlds->samples.erase(std::unique(worlds->samples.begin(), worlds->samples.end()),
+                            worlds->samples.end());
+      for (const double s : worlds->samples) {
+        CollisionWorld& world = WorldAt(worlds, i, s);
+        for (int r = 0; r < world.num_robots(); ++r) {
+          // Robot r's pose at s: its last pose on the trajectory at or before s.
+          const PoseSolution* at = nullptr;
+          for (const PoseSolution* pose : poses) {
+            if (pose->robot == r && pose->s <= s && (at == nullptr || pose->s > at->s)) at = pose;
+          }
+          if (at != nullptr) world.SetConfiguration(r, query.X_WB[r], at->q);
+        }
+        total += ClearancePenalty(world, margin);
+      }
+    }
+    return total / trajectories;
+  }
+
+ private:
+  CollisionWorld& WorldAt(Worlds* worlds, int trajectory, double s) const {
+    auto& list = worlds->by_trajectory[trajectory];
+    for (auto& [at, world] : list) {
+      if (at == s) return world;
+    }
+    return list.emplace_back(s, prototype_.Clone()).second;
+  }
+
+  CollisionWorld prototype_;
+};
+
+}  // namespace
+
+std::shared_ptr<const ClearanceTerm> MakeClearanceTerm(const Scene& scene) {
+  return std::make_shared<FclClearanceTerm>(scene);
 }
 
 }  // namespace roboplace::planner

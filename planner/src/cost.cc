@@ -33,6 +33,8 @@ constexpr double kClearanceCap = 1e3;
 /// Violation charged for a pose where the branch has no solution although the wrist centre lies
 /// inside the reach shell (a branch-specific limit of the arm's reach), in the violation's units.
 constexpr double kMissingBranchViolation = 0.1;
+/// Weight of the pull towards the middle of the reach shell of a pose without a solution.
+constexpr double kShellPull = 0.05;
 /// Q of infeasible variables: offset + kPerFailure * failing pairs + kPerViolation * violation.
 constexpr double kPerFailure = 10.0;
 constexpr double kPerViolation = 100.0;
@@ -365,8 +367,14 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
         const int k = ws->raw[j][b];
         if (k < 0) {
           ok = false;
+          // Outside the shell: how far. Inside (a branch-specific or orientation limit): a
+          // constant and a gentle pull towards the middle of the shell, so that the measure has
+          // a slope everywhere.
           double from_shoulder = 0.0;
-          v += m.ShellDistance(ws->X_BT[j] * m.p_TJ5, &from_shoulder) + kMissingBranchViolation;
+          const double outside = m.ShellDistance(ws->X_BT[j] * m.p_TJ5, &from_shoulder);
+          const double middle = 0.5 * (m.shell_min + m.shell_max);
+          v += outside + kMissingBranchViolation +
+               kShellPull * std::abs(from_shoulder - middle) / (m.shell_max - m.shell_min);
           continue;
         }
         const JointVector& raw = ws->ik[j].solutions[k].q;

@@ -168,6 +168,46 @@ PatientOffset SamplePatientOffset(const MonteCarloOptions& options, int id) {
   return offset;
 }
 
+std::vector<std::string> ObjectsAtPatientOrigin(const Scene& scene) {
+  std::vector<std::string> names;
+  for (const EnvironmentObject& object : scene.environment) {
+    // The patient origin in the shape's frame S.
+    const Vector3 p = object.shape.X_LS.inverse() * scene.X_WP.translation();
+    const Shape& shape = object.shape.shape;
+    bool inside = false;
+    switch (shape.kind) {
+      case ShapeKind::kSphere:
+        inside = p.norm() <= shape.radius;
+        break;
+      case ShapeKind::kBox:
+        inside = (p.cwiseAbs() - 0.5 * shape.size).maxCoeff() <= 0.0;
+        break;
+      case ShapeKind::kCylinder:
+        inside = std::abs(p.z()) <= 0.5 * shape.length && p.head<2>().norm() <= shape.radius;
+        break;
+      case ShapeKind::kCapsule: {
+        const double z = std::clamp(p.z(), -0.5 * shape.length, 0.5 * shape.length);
+        inside = (p - Vector3(0.0, 0.0, z)).norm() <= shape.radius;
+        break;
+      }
+      case ShapeKind::kMesh: {
+        // The axis-aligned box of the vertices: a mesh is a surface, its inside is not known.
+        if (shape.mesh && !shape.mesh->vertices.empty()) {
+          Vector3 lo = shape.mesh->vertices.front(), hi = lo;
+          for (const Vector3& v : shape.mesh->vertices) {
+            lo = lo.cwiseMin(v);
+            hi = hi.cwiseMax(v);
+          }
+          inside = (p - lo).minCoeff() >= 0.0 && (hi - p).minCoeff() >= 0.0;
+        }
+        break;
+      }
+    }
+    if (inside) names.push_back(object.name);
+  }
+  return names;
+}
+
 Scene MovePatient(const Scene& scene, const PatientOffset& offset,
                   const std::vector<std::string>& carried) {
   Scene moved = scene;

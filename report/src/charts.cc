@@ -14,6 +14,8 @@ namespace roboplace::report::internal {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Heat map images have at most this many pixels a side (the drawing is 380 px).
+constexpr int kMaxImageSide = 380;
 
 // Finite range of values; {inf, -inf} when none.
 std::pair<double, double> FiniteRange(const std::vector<double>& values) {
@@ -243,22 +245,28 @@ std::string DexteritySection(const PlanContext& ctx) {
           "class=\"hatch\"/></pattern></defs>");
     b.Rect(c0.x, c0.y, c1.x - c0.x, c1.y - c0.y, svg::Style().Fill("url(#" + hatch + ")"));
     if (map.nx > 0 && map.ny > 0) {
-      std::vector<std::uint8_t> rgba(static_cast<size_t>(map.nx) * map.ny * 4, 0);
-      for (int row = 0; row < map.ny; ++row) {
-        const int iy = map.ny - 1 - row;  // image row 0 is the largest y
-        for (int ix = 0; ix < map.nx; ++ix) {
+      // One pixel per cell (nearest cell when the grid is finer than the drawing); index 0 is
+      // transparent (infeasible, the hatch shows through), 1..255 the colour scale with
+      // brighter = lower, so the best bases stand out.
+      const int stride = std::max(1, (std::max(map.nx, map.ny) + kMaxImageSide - 1) / kMaxImageSide);
+      const int w = (map.nx + stride - 1) / stride, hgt = (map.ny + stride - 1) / stride;
+      std::vector<std::array<std::uint8_t, 3>> palette(256, {0, 0, 0});
+      for (int k = 1; k < 256; ++k) palette[k] = Viridis(1.0 - (k - 1) / 254.0);
+      std::vector<std::uint8_t> indices(static_cast<size_t>(w) * hgt, 0);
+      for (int row = 0; row < hgt; ++row) {
+        const int iy = std::max(0, map.ny - 1 - row * stride);  // image row 0 is the largest y
+        for (int col = 0; col < w; ++col) {
+          const int ix = col * stride;
           const double v = map.values[static_cast<size_t>(iy) * map.nx + ix];
           if (!std::isfinite(v)) continue;
-          // Brighter is lower: the best bases stand out.
-          const auto rgb = Viridis(1.0 - normalized(v));
-          std::uint8_t* px = &rgba[(static_cast<size_t>(row) * map.nx + ix) * 4];
-          px[0] = rgb[0];
-          px[1] = rgb[1];
-          px[2] = rgb[2];
-          px[3] = 255;
+          indices[static_cast<size_t>(row) * w + col] =
+              static_cast<std::uint8_t>(1 + std::lround(254.0 * std::clamp(normalized(v), 0.0, 1.0)));
         }
       }
-      b.Image(c0.x, c0.y, c1.x - c0.x, c1.y - c0.y, PngDataUri(map.nx, map.ny, rgba), "px");
+      // Cells left out by the stride widen the image slightly: keep it on the cell grid.
+      const svg::Point i1 = vp.Map(gx0 + w * stride * map.dx, gy1 - hgt * stride * map.dy);
+      b.Image(c0.x, c0.y, i1.x - c0.x, i1.y - c0.y, PaletteImageDataUri(w, hgt, indices, palette),
+              "px");
     }
     // The patient, the other robots' bases and the planned base of this robot.
     const Vector3 p_WP = ctx.scene.X_WP.translation();
@@ -339,7 +347,7 @@ std::string DexteritySection(const PlanContext& ctx) {
 std::string RobustnessSection(const PlanContext& ctx) {
   std::string h = "<section id=\"robustness\"><h2>Robustness to registration error</h2>";
   const auto& v = ctx.plan.verification;
-  if (!v || !v->robustness) {
+  if (!v || !v->robustness || v->robustness->samples <= 0) {
     return h + NotComputed("the plan was not re-checked under perturbed patient poses.") +
            "</section>";
   }

@@ -197,18 +197,19 @@ std::string Base64(const std::vector<std::uint8_t>& bytes) {
 
 }  // namespace
 
-std::string PngDataUri(int width, int height, const std::vector<std::uint8_t>& rgba) {
-  if (width <= 0 || height <= 0 ||
-      rgba.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 4) {
+std::string PaletteImageDataUri(int width, int height, const std::vector<std::uint8_t>& indices,
+                                const std::vector<std::array<std::uint8_t, 3>>& palette) {
+  if (width <= 0 || height <= 0 || palette.empty() || palette.size() > 256 ||
+      indices.size() != static_cast<size_t>(width) * static_cast<size_t>(height)) {
     return "";
   }
-  // Scanlines with filter type 0 (none).
+  // Scanlines with filter type 0 (none), one palette index per pixel.
   std::vector<std::uint8_t> raw;
-  raw.reserve(static_cast<size_t>(height) * (static_cast<size_t>(width) * 4 + 1));
+  raw.reserve(static_cast<size_t>(height) * (static_cast<size_t>(width) + 1));
   for (int y = 0; y < height; ++y) {
     raw.push_back(0);
-    const auto row = rgba.begin() + static_cast<std::ptrdiff_t>(y) * width * 4;
-    raw.insert(raw.end(), row, row + width * 4);
+    const auto row = indices.begin() + static_cast<std::ptrdiff_t>(y) * width;
+    raw.insert(raw.end(), row, row + width);
   }
   // zlib stream of stored (uncompressed) deflate blocks.
   std::vector<std::uint8_t> z = {0x78, 0x01};
@@ -231,12 +232,16 @@ std::string PngDataUri(int width, int height, const std::vector<std::uint8_t>& r
   }
   PutU32(&z, (b << 16) | a);
 
+  std::vector<std::uint8_t> plte;
+  for (const auto& rgb : palette) plte.insert(plte.end(), rgb.begin(), rgb.end());
   std::vector<std::uint8_t> png = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a};
   std::vector<std::uint8_t> ihdr;
   PutU32(&ihdr, static_cast<std::uint32_t>(width));
   PutU32(&ihdr, static_cast<std::uint32_t>(height));
-  ihdr.insert(ihdr.end(), {8, 6, 0, 0, 0});  // 8-bit RGBA, deflate, no filter, no interlace.
+  ihdr.insert(ihdr.end(), {8, 3, 0, 0, 0});  // 8-bit palette, deflate, no filter, no interlace.
   PutChunk(&png, "IHDR", ihdr);
+  PutChunk(&png, "PLTE", plte);
+  PutChunk(&png, "tRNS", {0});  // Index 0 is transparent, the others opaque.
   PutChunk(&png, "IDAT", z);
   PutChunk(&png, "IEND", {});
   return "data:image/png;base64," + Base64(png);

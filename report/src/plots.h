@@ -64,8 +64,10 @@ class IdSource {
 std::array<std::uint8_t, 3> Viridis(double t);
 std::string HexColour(const std::array<std::uint8_t, 3>& rgb);
 
-/// An RGBA image (row 0 at the top) as a "data:image/png;base64,..." URI (stored deflate
-/// blocks: no compression library needed, exact and byte-stable).
-std::string PngDataUri(int width, int height, const std::vector<std::uint8_t>& rgba);
+/// A palette image (row 0 at the top, one index per pixel, palette index 0 transparent) as a
+/// "data:image/png;base64,..." URI: stored deflate blocks, so no compression library is needed
+/// and the bytes are exact and stable. At most 256 palette entries.
+std::string PaletteImageDataUri(int width, int height, const std::vector<std::uint8_t>& indices,
+                                const std::vector<std::array<std::uint8_t, 3>>& palette);
 
 }  // namespace roboplace::report::internal

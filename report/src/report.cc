@@ -410,11 +410,19 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
     } else if (!check && record && !record->reachable) {
       h += "<p class=\"alert\"><b>unreachable</b>: " + E(record->failure) + "</p>";
     }
-    h += "<div class=\"views\"><figure>" + TrajectoryViewSvg(ctx, i, View::kSide, side) +
-         "<figcaption>" + ViewName(View::kSide) + "</figcaption></figure><figure>" +
-         TrajectoryViewSvg(ctx, i, View::kFront, front) + "<figcaption>" + ViewName(View::kFront) +
-         "</figcaption></figure></div>";
-
+    h += "<div class=\"views\">" +
+         Figure(TrajectoryViewSvg(ctx, i, View::kSide, side, 512, 380, false), 512,
+                ViewName(View::kSide)) +
+         Figure(TrajectoryViewSvg(ctx, i, View::kFront, front, 512, 380, false), 512,
+                ViewName(View::kFront)) +
+         "</div><div class=\"views\">" +
+         Figure(TrajectoryViewSvg(ctx, i, View::kSide, CloseUpExtent(ctx, i, View::kSide), 250, 250,
+                                  true),
+                250, "close-up, side") +
+         Figure(TrajectoryViewSvg(ctx, i, View::kFront, CloseUpExtent(ctx, i, View::kFront), 250,
+                                  250, true),
+                250, "close-up, front") +
+         "<div class=\"grow\">";
     // Trajectory-level figures.
     h += "<table class=\"kv\">";
     if (check) {
@@ -439,7 +447,7 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
         h += "<tr><th>J5 distance</th><td>" + Mm(record->j5_distance) + " (at the entry)</td></tr>";
       }
     }
-    h += "</table>";
+    h += "</table></div></div>";
 
     // Per-pose criteria.
     if (!record || record->poses.empty()) {
@@ -541,7 +549,9 @@ a{color:#0b5394}
 table{border-collapse:collapse;font-size:13px;margin:6px 0 12px}
 th,td{border-bottom:1px solid var(--line);padding:3px 8px;text-align:left;vertical-align:middle}
 th{background:#f2f2f2;font-weight:600}
-table.kv th{width:190px}
+table.kv th{width:150px}
+.grow{flex:1 1 300px;min-width:300px}
+.grow table{width:100%}
 td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 td.low{color:var(--fail);font-weight:600}
 tr.total td{border-top:2px solid #333}

@@ -51,8 +51,12 @@ std::string TraceabilitySection(const PlanContext& ctx);
 /// Extent (m, on the view plane) that holds every trajectory's robots and the environment, so
 /// that all trajectory cards share one scale.
 Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view);
-/// The robots at trajectory i drawn in one view (side or front) over `extent`.
-std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bounds2& extent);
+/// Extent of a close-up of trajectory i: the entry, the target and the joint-5 origins.
+Bounds2 CloseUpExtent(const PlanContext& ctx, int i, View view);
+/// The robots at trajectory i drawn in one view (side or front) over `extent`, in a drawing of
+/// width x height CSS px; a close-up leaves out the robot names and tick labels.
+std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bounds2& extent,
+                              double width, double height, bool close_up);
 /// Small inline SVG: each joint's position within its limits (margin zone shaded).
 std::string JointBarsSvg(const Robot& robot, const JointVector& q, double margin, int r);
 

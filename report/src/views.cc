@@ -430,17 +430,39 @@ Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
   return ext;
 }
 
-std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bounds2& extent) {
+Bounds2 CloseUpExtent(const PlanContext& ctx, int i, View view) {
+  Bounds2 ext;
+  ext.Add(Project(view, ctx.EntryW(i)));
+  ext.Add(Project(view, ctx.TargetW(i)));
+  for (int r = 0; r < ctx.num_robots(); ++r) {
+    const PoseRecord* pose = ctx.EntryPose(i, r);
+    if (pose != nullptr && pose->reachable) ext.Add(Project(view, pose->p_WJ5));
+  }
+  ext.Pad(0.04);
+  if (ext.empty()) return ext;
+  // Square, at least 16 cm across.
+  const double cu = 0.5 * (ext.u_min + ext.u_max), cv = 0.5 * (ext.v_min + ext.v_max);
+  const double half =
+      std::max({0.08, 0.5 * (ext.u_max - ext.u_min), 0.5 * (ext.v_max - ext.v_min)});
+  ext.u_min = cu - half;
+  ext.u_max = cu + half;
+  ext.v_min = cv - half;
+  ext.v_max = cv + half;
+  return ext;
+}
+
+std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bounds2& extent,
+                              double width, double height, bool close_up) {
   const planner::Scene& scene = ctx.scene;
-  svg::Builder b(512, 380);
-  const svg::Viewport vp(extent.u_min, extent.u_max, extent.v_min, extent.v_max, 2, 2, 508, 376,
-                         true);
+  svg::Builder b(width, height);
+  const svg::Viewport vp(extent.u_min, extent.u_max, extent.v_min, extent.v_max, 2, 2, width - 4,
+                         height - 4, true);
   b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), svg::Style().Fill("#fcfcfc").Stroke("#999"));
   // The environment may extend far beyond the robots (a long table): clip it.
   const std::string clip = ctx.ids->Next("clip");
   b.ClipRect(clip, vp.left(), vp.top(), vp.width(), vp.height());
   b.BeginClippedGroup(clip);
-  DrawFloorGrid(&b, vp, ViewAxisU(view), ViewAxisV(view), true);
+  DrawFloorGrid(&b, vp, ViewAxisU(view), ViewAxisV(view), !close_up);
 
   std::vector<Body> bodies = EnvironmentBodies(scene, view);
   std::vector<RobotFigure> entry(ctx.num_robots());
@@ -498,8 +520,8 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
   }
   b.Circle(MapV(vp, Project(view, e)), 2.5,
            svg::Style().Fill("#fff").Stroke("#111").StrokeWidth(1.2));
-  // Robot names under their bases.
-  for (int r = 0; r < ctx.num_robots(); ++r) {
+  // Robot names at their bases.
+  for (int r = 0; r < (close_up ? 0 : ctx.num_robots()); ++r) {
     const svg::Point p = MapV(vp, Project(view, ctx.X_WB[r].translation()));
     b.Text({p.x, p.y - 6}, scene.robots[r].name,
            svg::TextStyle().Size(11).Anchor("middle").Fill(RobotColour(r)).Bold().Class("lblc"));

@@ -120,10 +120,28 @@ TEST(MonteCarloPoses, MovePatientLiftsAndTurnsThePatientAndCarriesOnlyListedObje
   EXPECT_TRUE((moved.X_WP.linear() * Vector3::UnitX()).isApprox(Vector3::UnitY()));
   // An entry point moves with P.
   const Vector3 p_PE = scene.trajectories[1].p_PE;
-  EXPECT_TRUE((moved.X_WP * p_PE).isApprox(Vector3(-0.03, 0.05, 1.175), 1e-12));
+  EXPECT_TRUE((moved.X_WP * p_PE).isApprox(Vector3(-0.03, 0.05, 1.225), 1e-12));
   // The holder keeps its pose in P: (0, 0.3, -0.1) in P becomes (-0.3, 0, 1.05) in W.
   EXPECT_TRUE(moved.environment[0].shape.X_LS.translation().isApprox(Vector3(-0.3, 0, 1.05)));
   EXPECT_TRUE(moved.environment[1].shape.X_LS.translation().isApprox(Vector3(0, 1.4, 0.05)));
+}
+
+TEST(MonteCarloPoses, ObjectsContainingThePatientOriginAreCarriedByDefault) {
+  Scene scene = SmallScene();
+  EXPECT_TRUE(ObjectsAtPatientOrigin(scene).empty());
+  EnvironmentObject head;
+  head.name = "head";
+  head.shape.shape.kind = ShapeKind::kSphere;
+  head.shape.shape.radius = 0.09;
+  head.shape.X_LS.translation() = Vector3(0.02, 0.0, 1.1);
+  scene.environment.push_back(head);
+  EnvironmentObject frame = head;
+  frame.name = "frame";
+  frame.shape.shape.kind = ShapeKind::kBox;
+  frame.shape.shape.size = Vector3(0.3, 0.3, 0.02);
+  frame.shape.X_LS.translation() = Vector3(0.0, 0.0, 1.0);  // 9 cm below: not around P
+  scene.environment.push_back(frame);
+  EXPECT_EQ(ObjectsAtPatientOrigin(scene), (std::vector<std::string>{"head"}));
 }
 
 TEST(MonteCarloOptions, BadRangesAndUnknownObjectsAreRejected) {

@@ -107,7 +107,7 @@ TEST(SweepGrid, RangesRestrictTheSimplex) {
   for (const SweepPoint& p : grid.points) EXPECT_EQ(p.n1, 1);
   EXPECT_EQ(grid.points.back().n3, 0);
   // Mixed decimals: the common denominator is 100.
-  const SweepGrid fine = MakeSweepGrid({.k1 = "0:0.5:0.25", .k3 = "0.3:0.3:1"});
+  const SweepGrid fine = MakeSweepGrid({.k_step = "0.05", .k1 = "0:0.5:0.25", .k3 = "0.3:0.3:1"});
   EXPECT_EQ(fine.denominator, 100);
   ASSERT_EQ(fine.points.size(), 3u);
   EXPECT_EQ(fine.points[1].k1(), 0.25);

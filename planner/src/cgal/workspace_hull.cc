@@ -147,9 +147,19 @@ Vector2 FloorRegion::Sample(std::mt19937_64& rng) const {
 
 std::vector<FloorRegion> ComputeFloorRegions(const Scene& scene,
                                              const WorkspaceHullOptions& options) {
+  // The joint-5 origin does not depend on the tool: robots from the same URDF share a hull.
   std::vector<WristHull> hulls;
-  for (const SceneRobot& robot : scene.robots) {
-    hulls.push_back(ComputeWristHull(*robot.robot, options));
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const Robot& robot = *scene.robots[r].robot;
+    size_t same = r;
+    for (size_t k = 0; k < r; ++k) {
+      if (scene.robots[k].urdf_path == scene.robots[r].urdf_path &&
+          scene.robots[k].robot->source() == robot.source()) {
+        same = k;
+        break;
+      }
+    }
+    hulls.push_back(same < r ? hulls[same] : ComputeWristHull(robot, options));
   }
   return ComputeFloorRegions(scene, hulls);
 }

@@ -36,6 +36,7 @@
 
 #include "roboplace/core/kinematics.h"
 #include "roboplace/core/pose.h"
+#include "roboplace/planner/cost.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verification.h"
 
@@ -65,6 +66,10 @@ class CollisionWorld {
   CollisionWorld& operator=(CollisionWorld&&) noexcept;
   CollisionWorld(const CollisionWorld&) = delete;
   CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  /// A world with the same bodies, pairs and poses that shares the immutable FCL geometry (mesh
+  /// BVHs are not rebuilt); its poses and cache are its own. For one world per thread.
+  CollisionWorld Clone() const;
 
   int num_robots() const;
   int num_bodies() const;
@@ -98,6 +103,7 @@ class CollisionWorld {
  private:
   friend double ClearancePenalty(const CollisionWorld& world, double margin);
   struct Impl;
+  explicit CollisionWorld(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
@@ -109,5 +115,14 @@ double ClearancePenalty(const CollisionWorld& world, double margin);
 /// Same after placing every robot: X_WB[r] and q[r] for r = 0..num_robots-1.
 double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_WB,
                         const std::vector<JointVector>& q, double margin);
+
+/// The clearance term of Q for CostModel / PlannerSettings::clearance (cost.h), built on the
+/// scene's collision world (built here once; each optimizer thread's scratch clones it). For each
+/// trajectory and each insertion pose the cost evaluates (entry, optional samples, target), with
+/// the guides at the entry, it adds ClearancePenalty at weights.clearance_margin; the sum is
+/// divided by the number of trajectories. Each (trajectory, pose) keeps its own world, so
+/// successive evaluations move the bodies a little and the cache prunes most pairs.
+/// Throws like the CollisionWorld constructor.
+std::shared_ptr<const ClearanceTerm> MakeClearanceTerm(const Scene& scene);
 
 }  // namespace roboplace::planner

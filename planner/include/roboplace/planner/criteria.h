@@ -24,10 +24,6 @@ namespace roboplace::planner {
 /// singular). `characteristic_length` L in metres.
 double PoseConditionNumber(const KinematicState& state, double characteristic_length);
 
-/// cond(J_N) from the extreme eigenvalues of J_N^T J_N: the value of roboplace::ConditionNumber
-/// (to ~1e-12 relative, same singularity rule), by a fixed-size Householder tridiagonalisation and
-/// implicit QL iteration, about four times faster. +inf when singular.
-double FastConditionNumber(const Jacobian& J_N);
 
 /// k_i = ((q_i - mid_i) / half_range_i)^2 for the six joints (eq. 4); 0 at mid-range, 1 at a limit.
 JointVector JointLimitCoefficients(const Robot& robot, const JointVector& q);

@@ -67,6 +67,10 @@ struct PatientOffset {
 
 /// Sample `id`'s pose offset: a function of (options.seed, id) and the ranges only.
 PatientOffset SamplePatientOffset(const MonteCarloOptions& options, int id);
+/// Environment objects that contain the patient frame's origin (the head, a head holder around
+/// it): the default of MonteCarloOptions::carried in the CLI, so that the patient's own body
+/// moves with the patient while the table and the room stay.
+std::vector<std::string> ObjectsAtPatientOrigin(const Scene& scene);
 /// The scene with its patient frame (and carried objects) moved by `offset`.
 Scene MovePatient(const Scene& scene, const PatientOffset& offset,
                   const std::vector<std::string>& carried);

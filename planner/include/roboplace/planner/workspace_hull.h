@@ -28,7 +28,7 @@ struct WristHull {
 };
 
 struct WorkspaceHullOptions {
-  int samples = 20000;  ///< FK samples of the wrist centre per robot.
+  int samples = 8000;  ///< FK samples of the wrist centre per robot.
   unsigned seed = 7;    ///< Fixed: the hull is a deterministic function of the robot.
 };
 
