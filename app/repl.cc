@@ -1329,7 +1329,10 @@ Completion ReplSession::Complete(const std::string& text_before_cursor) const {
 bool ReplSession::quit_requested() const { return impl_->quit_requested_; }
 
 std::string ReplSession::PromptLabel() const {
-  return impl_->current_ ? impl_->current_->scene.name : std::string();
+  if (!impl_->current_) return "";
+  const Scene& scene = impl_->current_->scene;
+  // The file's stem is short and has no blanks; scene names are prose ("Phantom A, dual KR6").
+  return scene.source.empty() ? scene.name : std::filesystem::path(scene.source).stem().string();
 }
 
 std::atomic<bool>* ReplSession::cancel_flag() { return &impl_->cancel_; }

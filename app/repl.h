@@ -82,7 +82,7 @@ class ReplSession {
 
   /// True after `quit` or `exit`.
   bool quit_requested() const;
-  /// Short name for the prompt: the scene's name ("" without a scene).
+  /// Short name for the prompt: the scene file's stem, else its name ("" without a scene).
   std::string PromptLabel() const;
   /// Flag set by Ctrl-C; `plan` passes it to the planner as its cancel flag.
   std::atomic<bool>* cancel_flag();

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <clocale>
 #include <csignal>
@@ -86,19 +87,6 @@ int ReadCharacter(EditLine* editline, wchar_t* character) {
   Terminal* terminal = TerminalOf(editline);
   std::mbstate_t state{};
   for (;;) {
-    char byte = 0;
-    const ssize_t n = ::read(STDIN_FILENO, &byte, 1);
-    if (n == 1) {
-      const size_t used = std::mbrtowc(character, &byte, 1, &state);
-      if (used == static_cast<size_t>(-2)) continue;  // More bytes of this character follow.
-      if (used == static_cast<size_t>(-1)) {
-        state = std::mbstate_t{};
-        *character = static_cast<unsigned char>(byte);
-      }
-      return 1;
-    }
-    if (n == 0) return 0;
-    if (errno != EINTR) return -1;
     if (g_prompt_interrupted != 0) {
       g_prompt_interrupted = 0;
       terminal->line_cancelled = true;
@@ -112,6 +100,19 @@ int ReadCharacter(EditLine* editline, wchar_t* character) {
       el_resize(editline);
       el_set(editline, EL_REFRESH);
     }
+    char byte = 0;
+    const ssize_t n = ::read(STDIN_FILENO, &byte, 1);
+    if (n == 1) {
+      const size_t used = std::mbrtowc(character, &byte, 1, &state);
+      if (used == static_cast<size_t>(-2)) continue;  // More bytes of this character follow.
+      if (used == static_cast<size_t>(-1)) {
+        state = std::mbstate_t{};
+        *character = static_cast<unsigned char>(byte);
+      }
+      return 1;
+    }
+    if (n == 0) return 0;
+    if (errno != EINTR) return -1;
   }
 }
 
@@ -221,6 +222,7 @@ int RunInteractive(ReplSession& session, const ReplOptions& options, const Io& i
     int count = 0;
     const char* raw = nullptr;
     {
+      g_prompt_interrupted = 0;
       ScopedSignal sigint(SIGINT, OnSigintAtPrompt);
       ScopedSignal sigwinch(SIGWINCH, OnSigwinch);
       raw = el_gets(editline, &count);
@@ -234,7 +236,7 @@ int RunInteractive(ReplSession& session, const ReplOptions& options, const Io& i
       terminal.line_cancelled = false;
       continue;
     }
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     history(terminal.history, &event, H_ENTER, line.c_str());
     if (!history_path.empty()) history(terminal.history, &event, H_SAVE, history_path.c_str());

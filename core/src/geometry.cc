@@ -26,7 +26,9 @@ void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_p
     }
     for (unsigned f = 0; f < part.mNumFaces; ++f) {
       const aiFace& face = part.mFaces[f];
-      if (face.mNumIndices != 3) continue;  // Points and lines carry no surface.
+      if (face.mNumIndices != 3) {
+        continue;  // Points and lines carry no surface.
+      }
       mesh->triangles.push_back({first + static_cast<int>(face.mIndices[0]),
                                  first + static_cast<int>(face.mIndices[1]),
                                  first + static_cast<int>(face.mIndices[2])});
@@ -58,8 +60,12 @@ const char* ToString(ShapeKind kind) {
 TriangleMesh LoadTriangleMesh(const std::string& path, const Vector3& scale) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": mesh file not found");
-  if (!fs::is_regular_file(path, ec)) throw std::runtime_error(path + ": not a regular file");
+  if (!fs::exists(path, ec)) {
+    throw std::runtime_error(path + ": mesh file not found");
+  }
+  if (!fs::is_regular_file(path, ec)) {
+    throw std::runtime_error(path + ": not a regular file");
+  }
   if (!scale.allFinite() || (scale.array() == 0.0).any()) {
     throw std::runtime_error(path + ": mesh scale must be finite and non-zero");
   }
@@ -72,9 +78,13 @@ TriangleMesh LoadTriangleMesh(const std::string& path, const Vector3& scale) {
   TriangleMesh mesh;
   mesh.source = path;
   AppendNode(*scene, *scene->mRootNode, aiMatrix4x4(), scale, &mesh);
-  if (mesh.triangles.empty()) throw std::runtime_error(path + ": mesh has no triangles");
+  if (mesh.triangles.empty()) {
+    throw std::runtime_error(path + ": mesh has no triangles");
+  }
   for (const Vector3& v : mesh.vertices) {
-    if (!v.allFinite()) throw std::runtime_error(path + ": mesh has a non-finite vertex");
+    if (!v.allFinite()) {
+      throw std::runtime_error(path + ": mesh has a non-finite vertex");
+    }
   }
   return mesh;
 }
@@ -115,7 +125,9 @@ double BoundingRadius(const PlacedShape& placed) {
     case ShapeKind::kMesh: {
       double r = 0.0;
       if (shape.mesh) {
-        for (const Vector3& v : shape.mesh->vertices) r = std::max(r, (X * v).norm());
+        for (const Vector3& v : shape.mesh->vertices) {
+          r = std::max(r, (X * v).norm());
+        }
       }
       return r;
     }

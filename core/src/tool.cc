@@ -25,12 +25,16 @@ class ToolReader {
   template <typename Words>
   static std::string Join(const Words& words) {
     std::string text;
-    for (const char* word : words) text += (text.empty() ? "" : ", ") + std::string(word);
+    for (const char* word : words) {
+      text += (text.empty() ? "" : ", ") + std::string(word);
+    }
     return text;
   }
 
   void ExpectMap(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsMap()) Fail(key, "expected a map of keys, got " + Describe(node));
+    if (!node.IsMap()) {
+      Fail(key, "expected a map of keys, got " + Describe(node));
+    }
   }
 
   void CheckKeys(const YAML::Node& node, const std::string& key,
@@ -38,7 +42,9 @@ class ToolReader {
     for (const auto& entry : node) {
       const std::string name = entry.first.Scalar();
       bool known = false;
-      for (const char* a : allowed) known = known || name == a;
+      for (const char* a : allowed) {
+        known = known || name == a;
+      }
       if (!known) {
         Fail(key, "unknown key '" + name + "' (expected " + Join(allowed) + ")");
       }
@@ -46,18 +52,24 @@ class ToolReader {
   }
 
   double Number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(key, "expected a number, got " + Describe(node));
+    if (!node.IsScalar()) {
+      Fail(key, "expected a number, got " + Describe(node));
+    }
     double value = 0.0;
     if (!YAML::convert<double>::decode(node, value)) {
       Fail(key, "not a number: '" + node.Scalar() + "'");
     }
-    if (!std::isfinite(value)) Fail(key, fmt::format("must be finite, got {}", value));
+    if (!std::isfinite(value)) {
+      Fail(key, fmt::format("must be finite, got {}", value));
+    }
     return value;
   }
 
   double Positive(const YAML::Node& node, const std::string& key) const {
     const double value = Number(node, key);
-    if (!(value > 0.0)) Fail(key, fmt::format("must be positive, got {}", value));
+    if (!(value > 0.0)) {
+      Fail(key, fmt::format("must be positive, got {}", value));
+    }
     return value;
   }
 
@@ -66,7 +78,9 @@ class ToolReader {
       Fail(key, "expected a list of 3 numbers, got " + Describe(node));
     }
     Vector3 v;
-    for (int i = 0; i < 3; ++i) v[i] = Number(node[i], fmt::format("{}[{}]", key, i));
+    for (int i = 0; i < 3; ++i) {
+      v[i] = Number(node[i], fmt::format("{}[{}]", key, i));
+    }
     return v;
   }
 
@@ -84,7 +98,9 @@ class ToolReader {
     ExpectMap(node, key);
     Shape shape;
     auto required = [&](const char* name) {
-      if (!node[name]) Fail(key, std::string("missing key '") + name + "'");
+      if (!node[name]) {
+        Fail(key, std::string("missing key '") + name + "'");
+      }
       return node[name];
     };
     if (kind == "box") {
@@ -118,20 +134,28 @@ class ToolReader {
     PlacedShape placed;
     std::string found;
     for (const char* kind : kKinds) {
-      if (!node[kind]) continue;
+      if (!node[kind]) {
+        continue;
+      }
       if (!found.empty()) {
         Fail(key, "holds two shapes ('" + found + "' and '" + kind + "'); give one per item");
       }
       found = kind;
       placed.shape = ReadShape(kind, node[kind], key + "." + kind);
     }
-    if (found.empty()) Fail(key, "needs one shape key: " + Join(kKinds));
-    if (node["pose"]) placed.X_LS = Pose(node["pose"], key + ".pose");
+    if (found.empty()) {
+      Fail(key, "needs one shape key: " + Join(kKinds));
+    }
+    if (node["pose"]) {
+      placed.X_LS = Pose(node["pose"], key + ".pose");
+    }
     return placed;
   }
 
   Tool Read(const YAML::Node& root) const {
-    if (!root.IsDefined() || root.IsNull()) Fail("", "empty tool file");
+    if (!root.IsDefined() || root.IsNull()) {
+      Fail("", "empty tool file");
+    }
     ExpectMap(root, "");
     CheckKeys(root, "", {"name", "tcp", "geometry"});
     Tool tool;
@@ -143,10 +167,14 @@ class ToolReader {
       }
       tool.name = root["name"].Scalar();
     }
-    if (!root["tcp"]) Fail("", "missing key 'tcp' (the tool centre point in the tip-link frame)");
+    if (!root["tcp"]) {
+      Fail("", "missing key 'tcp' (the tool centre point in the tip-link frame)");
+    }
     tool.X_FT = Pose(root["tcp"], "tcp");
     if (const YAML::Node geometry = root["geometry"]) {
-      if (!geometry.IsSequence()) Fail("geometry", "expected a list, got " + Describe(geometry));
+      if (!geometry.IsSequence()) {
+        Fail("geometry", "expected a list, got " + Describe(geometry));
+      }
       for (std::size_t i = 0; i < geometry.size(); ++i) {
         tool.geometry.push_back(ReadPlacedShape(geometry[i], fmt::format("geometry[{}]", i)));
       }
@@ -156,9 +184,15 @@ class ToolReader {
 
  private:
   static std::string Describe(const YAML::Node& node) {
-    if (!node.IsDefined() || node.IsNull()) return "nothing";
-    if (node.IsScalar()) return "'" + node.Scalar() + "'";
-    if (node.IsSequence()) return fmt::format("a list of {}", node.size());
+    if (!node.IsDefined() || node.IsNull()) {
+      return "nothing";
+    }
+    if (node.IsScalar()) {
+      return "'" + node.Scalar() + "'";
+    }
+    if (node.IsSequence()) {
+      return fmt::format("a list of {}", node.size());
+    }
     return "a map";
   }
 
@@ -169,7 +203,9 @@ class ToolReader {
 
 Tool LoadToolYaml(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": tool file not found");
+  if (!std::filesystem::exists(path, ec)) {
+    throw std::runtime_error(path + ": tool file not found");
+  }
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

@@ -29,7 +29,9 @@ namespace fs = std::filesystem;
 
 std::string JoinNames(const std::vector<std::string>& names, const char* separator = ", ") {
   std::string text;
-  for (const std::string& name : names) text += (text.empty() ? "" : separator) + name;
+  for (const std::string& name : names) {
+    text += (text.empty() ? "" : separator) + name;
+  }
   return text;
 }
 
@@ -50,14 +52,20 @@ class RawXmlChecker {
                                            doc.ErrorRow(), doc.ErrorCol(), doc.ErrorDesc()));
     }
     const TiXmlElement* robot = doc.RootElement();
-    if (robot == nullptr) throw std::runtime_error(source_ + ": no XML element found");
+    if (robot == nullptr) {
+      throw std::runtime_error(source_ + ": no XML element found");
+    }
     if (robot->ValueStr() != "robot") {
       throw std::runtime_error(
           fmt::format("{}: root element is <{}>, expected <robot>", source_, robot->ValueStr()));
     }
     for (const TiXmlElement* e = robot->FirstChildElement(); e; e = e->NextSiblingElement()) {
-      if (e->ValueStr() == "joint") CheckJoint(*e);
-      if (e->ValueStr() == "link") CheckLink(*e);
+      if (e->ValueStr() == "joint") {
+        CheckJoint(*e);
+      }
+      if (e->ValueStr() == "link") {
+        CheckLink(*e);
+      }
     }
   }
 
@@ -71,7 +79,9 @@ class RawXmlChecker {
   void CheckNumbers(const TiXmlElement& e, const char* attribute, int count,
                     const std::string& where) const {
     const char* text = e.Attribute(attribute);
-    if (text == nullptr) return;
+    if (text == nullptr) {
+      return;
+    }
     std::istringstream tokens(text);
     std::string token;
     int n = 0;
@@ -79,7 +89,9 @@ class RawXmlChecker {
       ++n;
       const char* begin = token.data();
       const char* end = token.data() + token.size();
-      if (begin != end && *begin == '+') ++begin;
+      if (begin != end && *begin == '+') {
+        ++begin;
+      }
       double value = 0.0;
       const auto [ptr, ec] = std::from_chars(begin, end, value);
       if (ec == std::errc::result_out_of_range ||
@@ -149,7 +161,9 @@ class CapturingOutputHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
            int /*line*/) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages.push_back(text);
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      messages.push_back(text);
+    }
   }
   std::vector<std::string> messages;
 };
@@ -173,10 +187,16 @@ urdf::ModelInterfaceSharedPtr ParseWithUrdfdom(const std::string& xml, const std
   }
   console_bridge::restorePreviousOutputHandler();
   console_bridge::setLogLevel(previous_level);
-  if (model) return model;
+  if (model) {
+    return model;
+  }
   std::vector<std::string> reasons = handler.messages;
-  if (!exception_text.empty()) reasons.push_back(exception_text);
-  if (reasons.empty()) reasons.push_back("no reason given");
+  if (!exception_text.empty()) {
+    reasons.push_back(exception_text);
+  }
+  if (reasons.empty()) {
+    reasons.push_back("no reason given");
+  }
   throw std::runtime_error(source + ": not a valid URDF: " + JoinNames(reasons, "; "));
 }
 
@@ -212,7 +232,9 @@ const char* JointTypeName(int type) {
 
 std::vector<std::string> LinkNames(const urdf::ModelInterface& model) {
   std::vector<std::string> names;
-  for (const auto& [name, link] : model.links_) names.push_back(name);
+  for (const auto& [name, link] : model.links_) {
+    names.push_back(name);
+  }
   return names;
 }
 
@@ -230,15 +252,21 @@ class Loader {
     const urdf::ModelInterface& model = *model_;
 
     const std::string base = options_.base_link.empty() ? RootName() : options_.base_link;
-    if (!model.getLink(base)) Fail(fmt::format("base link '{}' not found", base), true);
+    if (!model.getLink(base)) {
+      Fail(fmt::format("base link '{}' not found", base), true);
+    }
     const std::string tip = options_.tip_link.empty() ? DefaultTip(base) : options_.tip_link;
-    if (!model.getLink(tip)) Fail(fmt::format("tip link '{}' not found", tip), true);
+    if (!model.getLink(tip)) {
+      Fail(fmt::format("tip link '{}' not found", tip), true);
+    }
 
     const std::vector<urdf::JointConstSharedPtr> path = PathFromBase(base, tip);
     const std::string chain = fmt::format("chain {} -> {}", base, tip);
     std::vector<std::string> revolute;
     for (const auto& joint : path) {
-      if (joint->type == urdf::Joint::FIXED) continue;
+      if (joint->type == urdf::Joint::FIXED) {
+        continue;
+      }
       if (joint->type != urdf::Joint::REVOLUTE && joint->type != urdf::Joint::CONTINUOUS) {
         Fail(fmt::format("{}: joint '{}' is {}; only revolute joints are supported", chain,
                          joint->name, JointTypeName(joint->type)));
@@ -270,11 +298,15 @@ class Loader {
     const Isometry3 X_L6F = X_acc;
 
     std::set<std::string> on_chain = {base};
-    for (const auto& joint : path) on_chain.insert(joint->child_link_name);
+    for (const auto& joint : path) {
+      on_chain.insert(joint->child_link_name);
+    }
     std::vector<ChainLink> links = CollectLinks(base, moving_links, on_chain);
 
     Tool tool;
-    if (!options_.tool_file.empty()) tool = LoadToolYaml(options_.tool_file);
+    if (!options_.tool_file.empty()) {
+      tool = LoadToolYaml(options_.tool_file);
+    }
 
     Robot robot(model.getName(), base, tip, std::move(joints), X_L6F, std::move(links),
                 std::move(tool), source_);
@@ -285,29 +317,39 @@ class Loader {
  private:
   [[noreturn]] void Fail(const std::string& what, bool list_links = false) const {
     std::string message = source_ + ": " + what;
-    if (list_links && model_) message += " (links: " + JoinNames(LinkNames(*model_)) + ")";
+    if (list_links && model_) {
+      message += " (links: " + JoinNames(LinkNames(*model_)) + ")";
+    }
     throw std::runtime_error(message);
   }
 
   std::string RootName() const {
     const urdf::LinkConstSharedPtr root = model_->getRoot();
-    if (!root) Fail("URDF has no root link");
+    if (!root) {
+      Fail("URDF has no root link");
+    }
     return root->name;
   }
 
   // tool0 if present; else the single leaf below `base` that at least one moving joint separates
   // from it (leaves rigidly fixed to the base, like ROS-Industrial's `base`, cannot be a tip).
   std::string DefaultTip(const std::string& base) const {
-    if (model_->getLink("tool0")) return "tool0";
+    if (model_->getLink("tool0")) {
+      return "tool0";
+    }
     std::vector<std::string> leaves;
     std::vector<std::pair<urdf::LinkConstSharedPtr, bool>> stack = {{model_->getLink(base), false}};
     while (!stack.empty()) {
       const auto [link, moved] = stack.back();
       stack.pop_back();
-      if (link->child_links.empty() && moved) leaves.push_back(link->name);
+      if (link->child_links.empty() && moved) {
+        leaves.push_back(link->name);
+      }
       for (const auto& joint : link->child_joints) {
         const urdf::LinkConstSharedPtr child = model_->getLink(joint->child_link_name);
-        if (child) stack.emplace_back(child, moved || joint->type != urdf::Joint::FIXED);
+        if (child) {
+          stack.emplace_back(child, moved || joint->type != urdf::Joint::FIXED);
+        }
       }
     }
     std::sort(leaves.begin(), leaves.end());
@@ -337,7 +379,9 @@ class Loader {
       link = model_->getLink(link->parent_joint->parent_link_name);
       walked.push_back(link->name);
     }
-    if (path.empty()) Fail(fmt::format("tip link '{}' is the base link", tip));
+    if (path.empty()) {
+      Fail(fmt::format("tip link '{}' is the base link", tip));
+    }
     std::reverse(path.begin(), path.end());
     return path;
   }
@@ -347,10 +391,13 @@ class Loader {
     ChainJoint out;
     out.name = joint.name;
     out.X_PJ = X_PJ;
-    if (!IsFinite(X_PJ)) Fail(where + ": origin is not finite");
+    if (!IsFinite(X_PJ)) {
+      Fail(where + ": origin is not finite");
+    }
     const Vector3 axis(joint.axis.x, joint.axis.y, joint.axis.z);
-    if (!axis.allFinite())
+    if (!axis.allFinite()) {
       Fail(fmt::format("{}: axis is not finite: ({} {} {})", where, axis.x(), axis.y(), axis.z()));
+    }
     if (axis.norm() < 1e-9) {
       Fail(fmt::format("{}: axis xyz is zero: ({} {} {})", where, axis.x(), axis.y(), axis.z()));
     }
@@ -402,7 +449,9 @@ class Loader {
           links.push_back(ChainLink{link->name, frame, X_AL, ReadCollision(*link)});
         }
         for (const auto& joint : link->child_joints) {
-          if (joint->type != urdf::Joint::FIXED || seen.count(joint->child_link_name)) continue;
+          if (joint->type != urdf::Joint::FIXED || seen.count(joint->child_link_name)) {
+            continue;
+          }
           seen.insert(joint->child_link_name);
           queue.emplace(model_->getLink(joint->child_link_name),
                         X_AL * ToIsometry(joint->parent_to_joint_origin_transform));
@@ -423,7 +472,9 @@ class Loader {
     for (std::size_t i = 0; i < link.collision_array.size(); ++i) {
       const urdf::Collision& collision = *link.collision_array[i];
       const std::string where = fmt::format("link '{}': collision[{}]", link.name, i);
-      if (!collision.geometry) Fail(where + ": no geometry");
+      if (!collision.geometry) {
+        Fail(where + ": no geometry");
+      }
       PlacedShape placed;
       placed.X_LS = ToIsometry(collision.origin);
       Shape& shape = placed.shape;
@@ -455,7 +506,9 @@ class Loader {
           break;
         }
         case urdf::Geometry::MESH: {
-          if (options_.kinematics_only) continue;
+          if (options_.kinematics_only) {
+            continue;
+          }
           const auto& mesh = static_cast<const urdf::Mesh&>(*collision.geometry);
           shape.kind = ShapeKind::kMesh;
           shape.mesh = LoadMesh(mesh, where);
@@ -474,7 +527,9 @@ class Loader {
     const Vector3 scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
     const std::string key =
         fmt::format("{}|{}|{}|{}", path.string(), scale.x(), scale.y(), scale.z());
-    if (auto it = meshes_.find(key); it != meshes_.end()) return it->second;
+    if (auto it = meshes_.find(key); it != meshes_.end()) {
+      return it->second;
+    }
     std::shared_ptr<const TriangleMesh> loaded;
     try {
       loaded = std::make_shared<const TriangleMesh>(LoadTriangleMesh(path.string(), scale));
@@ -492,7 +547,9 @@ class Loader {
     const std::string kPackage = "package://", kFile = "file://";
     if (uri.rfind(kPackage, 0) != 0) {
       fs::path path = uri.rfind(kFile, 0) == 0 ? fs::path(uri.substr(kFile.size())) : fs::path(uri);
-      if (path.is_relative()) path = urdf_dir_ / path;
+      if (path.is_relative()) {
+        path = urdf_dir_ / path;
+      }
       if (!fs::is_regular_file(path)) {
         Fail(fmt::format("{}: collision mesh not found: {} (looked for {})", where, uri,
                          path.string()));
@@ -514,20 +571,30 @@ class Loader {
       std::istringstream entries(env);
       std::string entry;
       while (std::getline(entries, entry, ':')) {
-        if (!entry.empty()) roots.push_back(entry);
+        if (!entry.empty()) {
+          roots.push_back(entry);
+        }
       }
     }
     std::vector<std::string> searched;
     for (const std::string& root : roots) {
       fs::path root_dir = fs::path(root).lexically_normal();
-      if (root_dir.filename().empty()) root_dir = root_dir.parent_path();  // Trailing '/'.
+      if (root_dir.filename().empty()) {
+        root_dir = root_dir.parent_path();  // Trailing '/'.
+      }
       std::vector<fs::path> candidates = {root_dir / package};
-      if (root_dir.filename() == package) candidates.push_back(root_dir);
+      if (root_dir.filename() == package) {
+        candidates.push_back(root_dir);
+      }
       for (const fs::path& package_dir : candidates) {
-        if (!fs::is_directory(package_dir)) continue;
-        const fs::path path = package_dir / relative;
+        if (!fs::is_directory(package_dir)) {
+          continue;
+        }
+        fs::path path = package_dir / relative;
         searched.push_back(path.string());
-        if (fs::is_regular_file(path)) return path;
+        if (fs::is_regular_file(path)) {
+          return path;
+        }
       }
     }
     if (roots.empty()) {
@@ -555,7 +622,9 @@ class Loader {
 
 Robot LoadRobotFromUrdf(const std::string& path, const RobotLoadOptions& options) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": URDF file not found");
+  if (!fs::exists(path, ec)) {
+    throw std::runtime_error(path + ": URDF file not found");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in.is_open() || fs::is_directory(path, ec)) {
     throw std::runtime_error(path + ": cannot read URDF file");

@@ -110,7 +110,7 @@ std::string ConvergenceSection(const PlanContext& ctx) {
 std::string ClearanceSection(const PlanContext& ctx) {
   const planner::Scene& scene = ctx.scene;
   std::string h =
-      "<section id=\"clearance\" class=\"page\"><h2>Clearance along each insertion</h2>";
+      "<section id=\"clearance\"><h2>Clearance along each insertion</h2>";
   if (!ctx.plan.verification) {
     return h + NotComputed("verification was not run, so there is no clearance profile.") +
            "</section>";
@@ -209,7 +209,7 @@ std::string DexteritySection(const PlanContext& ctx) {
   if (ctx.input.dexterity.empty()) {
     return h + NotComputed("no dexterity map was requested for this report.") + "</section>";
   }
-  h += "<div class=\"cards\">";
+  h += "<div class=\"views\">";
   for (const Heatmap& map : ctx.input.dexterity) {
     const auto [v_lo, v_hi] = FiniteRange(map.values);
     const bool any = std::isfinite(v_lo);
@@ -248,7 +248,8 @@ std::string DexteritySection(const PlanContext& ctx) {
       // One pixel per cell (nearest cell when the grid is finer than the drawing); index 0 is
       // transparent (infeasible, the hatch shows through), 1..255 the colour scale with
       // brighter = lower, so the best bases stand out.
-      const int stride = std::max(1, (std::max(map.nx, map.ny) + kMaxImageSide - 1) / kMaxImageSide);
+      const int stride =
+          std::max(1, (std::max(map.nx, map.ny) + kMaxImageSide - 1) / kMaxImageSide);
       const int w = (map.nx + stride - 1) / stride, hgt = (map.ny + stride - 1) / stride;
       std::vector<std::array<std::uint8_t, 3>> palette(256, {0, 0, 0});
       for (int k = 1; k < 256; ++k) palette[k] = Viridis(1.0 - (k - 1) / 254.0);
@@ -259,8 +260,8 @@ std::string DexteritySection(const PlanContext& ctx) {
           const int ix = col * stride;
           const double v = map.values[static_cast<size_t>(iy) * map.nx + ix];
           if (!std::isfinite(v)) continue;
-          indices[static_cast<size_t>(row) * w + col] =
-              static_cast<std::uint8_t>(1 + std::lround(254.0 * std::clamp(normalized(v), 0.0, 1.0)));
+          indices[static_cast<size_t>(row) * w + col] = static_cast<std::uint8_t>(
+              1 + std::lround(254.0 * std::clamp(normalized(v), 0.0, 1.0)));
         }
       }
       // Cells left out by the stride widen the image slightly: keep it on the cell grid.

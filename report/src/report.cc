@@ -606,6 +606,10 @@ nav{display:none}
 section.page{break-before:page}
 h2,h3{break-after:avoid}
 article.trajcard,figure,table,.kpis{break-inside:avoid}
+.views{flex-wrap:nowrap;gap:6px}
+.views>figure{flex:0 1 auto;min-width:0}
+.grow{min-width:280px}
+.cards>figure{flex:0 1 32%}
 a{color:inherit;text-decoration:none}
 })";
   return css;

@@ -44,7 +44,9 @@ std::string WriteTool(const std::string& yaml) {
 // at the TCP.
 const PlacedShape* ShapeEndingAtTcp(const Tool& tool) {
   for (const PlacedShape& placed : tool.geometry) {
-    if (placed.shape.kind != ShapeKind::kCylinder) continue;
+    if (placed.shape.kind != ShapeKind::kCylinder) {
+      continue;
+    }
     const Isometry3 X_TS = tool.X_FT.inverse() * placed.X_LS;
     const bool on_axis = X_TS.linear().col(2).isApprox(Vector3::UnitZ(), 1e-12) &&
                          X_TS.translation().head<2>().norm() < 1e-12;
@@ -223,7 +225,9 @@ double SampledRadius(const PlacedShape& placed, std::mt19937& rng) {
     } else {
       Vector3 d(u(rng), u(rng), u(rng));
       p = s.radius * d.normalized();
-      if (s.kind == ShapeKind::kCapsule) p.z() += u(rng) > 0 ? s.length / 2 : -s.length / 2;
+      if (s.kind == ShapeKind::kCapsule) {
+        p.z() += u(rng) > 0 ? s.length / 2 : -s.length / 2;
+      }
     }
     r = std::max(r, (placed.X_LS * p).norm());
   }

@@ -49,7 +49,9 @@ std::string ErrorOf(Load load) {
 class ScopedEnv {
  public:
   ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
+    if (const char* old = std::getenv(name)) {
+      old_ = old;
+    }
     setenv(name, value.c_str(), 1);
   }
   ~ScopedEnv() {
@@ -105,7 +107,9 @@ struct RobotCase {
 std::vector<RobotCase> ShippedRobots() {
   std::vector<RobotCase> cases;
   for (const auto& entry : fs::directory_iterator(DataPath("robots"))) {
-    if (entry.path().extension() == ".urdf") cases.push_back({entry.path().string(), {}});
+    if (entry.path().extension() == ".urdf") {
+      cases.push_back({entry.path().string(), {}});
+    }
   }
   std::sort(cases.begin(), cases.end(),
             [](const RobotCase& a, const RobotCase& b) { return a.path < b.path; });
@@ -115,10 +119,14 @@ std::vector<RobotCase> ShippedRobots() {
 std::vector<RobotCase> VendorRobots() {
   std::vector<RobotCase> cases;
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) return cases;
+  if (vendor.empty()) {
+    return cases;
+  }
   for (const char* package : {"kuka_kr6_support", "ur_description"}) {
     for (const auto& entry : fs::directory_iterator(fs::path(vendor) / package / "urdf")) {
-      if (entry.path().extension() != ".urdf") continue;
+      if (entry.path().extension() != ".urdf") {
+        continue;
+      }
       RobotLoadOptions options;
       options.package_paths = {vendor};
       cases.push_back({entry.path().string(), options});
@@ -207,8 +215,12 @@ TEST(UrdfLoader, ShippedArmLinksHaveRealisticRadii) {
     std::vector<double> r;
     const Robot robot = LoadRobotFromUrdf(DataPath("robots/" + file));
     for (const ChainLink& link : robot.links()) {
-      if (link.frame < 2 || link.frame > 4) continue;  // Upper arm, elbow, forearm.
-      for (const PlacedShape& placed : link.collision) r.push_back(placed.shape.radius);
+      if (link.frame < 2 || link.frame > 4) {
+        continue;  // Upper arm, elbow, forearm.
+      }
+      for (const PlacedShape& placed : link.collision) {
+        r.push_back(placed.shape.radius);
+      }
     }
     return r;
   };
@@ -224,7 +236,9 @@ TEST(UrdfLoader, ShippedArmLinksHaveRealisticRadii) {
 
 TEST(UrdfLoader, ShippedRobotsReproduceTheVendorKinematics) {
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  if (vendor.empty()) {
+    GTEST_SKIP() << "no ../shared/vendor-urdf";
+  }
   const std::vector<std::pair<std::string, std::string>> pairs = {
       {"kuka_kr6r900sixx.urdf", "kuka_kr6_support/urdf/kr6r900sixx.urdf"},
       {"kuka_kr6r700sixx.urdf", "kuka_kr6_support/urdf/kr6r700sixx.urdf"},
@@ -264,7 +278,9 @@ TEST(UrdfLoader, ShippedRobotsReproduceTheVendorKinematics) {
 // Every link frame the loader reports, placed by FK, against a direct walk of urdfdom's tree.
 TEST(UrdfLoader, LinkFramesAgreeWithUrdfdomTree) {
   std::vector<RobotCase> cases = ShippedRobots();
-  for (const RobotCase& c : VendorRobots()) cases.push_back(c);
+  for (const RobotCase& c : VendorRobots()) {
+    cases.push_back(c);
+  }
   std::mt19937 rng{42};
   for (const RobotCase& c : cases) {
     SCOPED_TRACE(c.path);
@@ -276,8 +292,12 @@ TEST(UrdfLoader, LinkFramesAgreeWithUrdfdomTree) {
     for (int i = 0; i < 50; ++i) {
       const JointVector q = RandomJoints(robot, rng);
       std::map<std::string, double> q_by_name;
-      for (const auto& [name, joint] : model->joints_) q_by_name[name] = 0.0;
-      for (int k = 0; k < kNumJoints; ++k) q_by_name[robot.joint(k).name] = q[k];
+      for (const auto& [name, joint] : model->joints_) {
+        q_by_name[name] = 0.0;
+      }
+      for (int k = 0; k < kNumJoints; ++k) {
+        q_by_name[robot.joint(k).name] = q[k];
+      }
       ForwardKinematics(robot, q, &state);
       LinkPoses(robot, state, &X_BL);
       const Isometry3 X_RB = RootToLink(*model, robot.base_link(), q_by_name);
@@ -295,7 +315,9 @@ TEST(UrdfLoader, LinkFramesAgreeWithUrdfdomTree) {
 TEST(UrdfLoader, ListsEveryChainLinkAndEveryLinkWithGeometry) {
   const Robot robot = LoadRobotFromUrdf(DataPath("robots/kuka_kr6r900sixx.urdf"));
   std::map<std::string, int> frame_of;
-  for (const ChainLink& link : robot.links()) frame_of[link.name] = link.frame;
+  for (const ChainLink& link : robot.links()) {
+    frame_of[link.name] = link.frame;
+  }
   const std::map<std::string, int> expected = {
       {"base_link", 0}, {"link_1", 1}, {"link_2", 2}, {"link_3", 3}, {"link_4", 4},
       {"link_5", 5},    {"link_6", 6}, {"flange", 6}, {"tool0", 6}};  // `base` has no geometry and
@@ -320,10 +342,14 @@ TEST(UrdfLoader, AttachesAToolFromYaml) {
 
 TEST(UrdfLoader, LoadsEveryVendorUrdfUnmodifiedWithItsCollisionMeshes) {
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  if (vendor.empty()) {
+    GTEST_SKIP() << "no ../shared/vendor-urdf";
+  }
   int robots = 0;
   for (const RobotCase& c : VendorRobots()) {
-    if (c.options.kinematics_only) continue;
+    if (c.options.kinematics_only) {
+      continue;
+    }
     SCOPED_TRACE(c.path);
     ++robots;
     const Robot robot = LoadRobotFromUrdf(c.path, c.options);
@@ -351,7 +377,9 @@ TEST(UrdfLoader, LoadsEveryVendorUrdfUnmodifiedWithItsCollisionMeshes) {
 
 TEST(UrdfLoader, VendorLimitsAndVelocitiesAreRead) {
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  if (vendor.empty()) {
+    GTEST_SKIP() << "no ../shared/vendor-urdf";
+  }
   RobotLoadOptions options;
   options.package_paths = {vendor};
   const Robot ur5 = LoadRobotFromUrdf(vendor + "/ur_description/urdf/ur5.urdf", options);
@@ -362,7 +390,9 @@ TEST(UrdfLoader, VendorLimitsAndVelocitiesAreRead) {
   // The UR base collision mesh hangs off base_link_inertia, rotated pi about z from base_link.
   bool found = false;
   for (const ChainLink& link : ur5.links()) {
-    if (link.name != "base_link_inertia") continue;
+    if (link.name != "base_link_inertia") {
+      continue;
+    }
     found = true;
     EXPECT_EQ(link.frame, 0);
     EXPECT_TRUE(NearPose(link.X_AL, Isometry3(Eigen::AngleAxisd(kPi, Vector3::UnitZ())), 1e-12));
@@ -372,7 +402,9 @@ TEST(UrdfLoader, VendorLimitsAndVelocitiesAreRead) {
 
 TEST(UrdfLoader, ResolvesPackagesThroughRosPackagePath) {
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  if (vendor.empty()) {
+    GTEST_SKIP() << "no ../shared/vendor-urdf";
+  }
   const std::string urdf = vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf";
   {
     ScopedEnv env("ROS_PACKAGE_PATH", "/nonexistent:" + vendor);
@@ -395,7 +427,9 @@ TEST(UrdfLoader, ResolvesPackagesThroughRosPackagePath) {
 
 TEST(UrdfLoader, VendorFilesWithoutMeshesNameTheMissingMeshAndLoadKinematicsOnly) {
   const std::string vendor = VendorUrdfDir();
-  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  if (vendor.empty()) {
+    GTEST_SKIP() << "no ../shared/vendor-urdf";
+  }
   int files = 0;
   for (const auto& entry : fs::directory_iterator(fs::path(vendor) / "no_meshes")) {
     const std::string path = entry.path().string();
@@ -411,7 +445,9 @@ TEST(UrdfLoader, VendorFilesWithoutMeshesNameTheMissingMeshAndLoadKinematicsOnly
     options.kinematics_only = true;
     const Robot robot = LoadRobotFromUrdf(path, options);
     EXPECT_EQ(robot.tip_link(), "tool0");
-    for (const ChainLink& link : robot.links()) EXPECT_TRUE(link.collision.empty()) << link.name;
+    for (const ChainLink& link : robot.links()) {
+      EXPECT_TRUE(link.collision.empty()) << link.name;
+    }
   }
   EXPECT_EQ(files, 4);
 }
@@ -451,7 +487,9 @@ std::string ChainUrdf(const std::vector<JointSpec>& joints, const std::string& e
 
 std::vector<JointSpec> SixJoints() {
   std::vector<JointSpec> joints;
-  for (int k = 1; k <= 6; ++k) joints.push_back({"joint_" + std::to_string(k)});
+  for (int k = 1; k <= 6; ++k) {
+    joints.push_back({"joint_" + std::to_string(k)});
+  }
   joints.push_back({"joint_6-tool0", "fixed"});
   return joints;
 }
@@ -470,7 +508,9 @@ std::string TetrahedronStl() {
   std::string stl = "solid tetra\n";
   for (const auto& f : faces) {
     stl += " facet normal 0 0 0\n  outer loop\n";
-    for (int v : f) stl += std::string("   vertex ") + corners[v] + "\n";
+    for (int v : f) {
+      stl += std::string("   vertex ") + corners[v] + "\n";
+    }
     stl += "  endloop\n endfacet\n";
   }
   return stl + "endsolid tetra\n";
@@ -539,7 +579,9 @@ TEST(UrdfLoader, ReadsPrimitiveShapesAndMeshesByEveryKindOfPath) {
   options.package_paths = {dir + "/pkgs"};
   const Robot robot = LoadRobotFromUrdf(path, options);
   std::map<std::string, std::vector<PlacedShape>> shapes;
-  for (const ChainLink& link : robot.links()) shapes[link.name] = link.collision;
+  for (const ChainLink& link : robot.links()) {
+    shapes[link.name] = link.collision;
+  }
   ASSERT_EQ(shapes["base_link"].size(), 1u);
   EXPECT_EQ(shapes["base_link"][0].shape.kind, ShapeKind::kBox);
   EXPECT_TRUE(shapes["base_link"][0].shape.size.isApprox(Vector3(0.2, 0.3, 0.1)));
@@ -562,15 +604,18 @@ TEST(UrdfLoader, ReadsPrimitiveShapesAndMeshesByEveryKindOfPath) {
             fs::path(dir + "/pkgs/my_pkg/meshes/tetra.stl"));
   // The scale is applied.
   double extent = 0.0;
-  for (const Vector3& v : shapes["link_2"][0].shape.mesh->vertices)
+  for (const Vector3& v : shapes["link_2"][0].shape.mesh->vertices) {
     extent = std::max(extent, v.norm());
+  }
   EXPECT_NEAR(extent, 0.2, 1e-8);  // Meshes are read in single precision.
 
   // Kinematics only skips meshes altogether but keeps primitives.
   options.kinematics_only = true;
   const Robot bare = LoadRobotFromUrdf(path, options);
   for (const ChainLink& link : bare.links()) {
-    for (const PlacedShape& placed : link.collision) EXPECT_NE(placed.shape.kind, ShapeKind::kMesh);
+    for (const PlacedShape& placed : link.collision) {
+      EXPECT_NE(placed.shape.kind, ShapeKind::kMesh);
+    }
   }
 }
 
@@ -590,7 +635,9 @@ TEST(UrdfLoader, KeepsLinksFixedToTheBaseFromAboveAndBelow) {
   options.base_link = "base_link";
   const Robot robot = LoadRobotFromUrdf(WriteUrdf(ChainUrdf(SixJoints(), extra)), options);
   std::map<std::string, const ChainLink*> by_name;
-  for (const ChainLink& link : robot.links()) by_name[link.name] = &link;
+  for (const ChainLink& link : robot.links()) {
+    by_name[link.name] = &link;
+  }
   ASSERT_TRUE(by_name.count("world") && by_name.count("pedestal") && by_name.count("camera"));
   EXPECT_EQ(by_name["world"]->frame, 0);
   EXPECT_NEAR(by_name["world"]->X_AL.translation().z(), -0.8, 1e-15);

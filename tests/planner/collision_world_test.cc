@@ -85,9 +85,7 @@ SceneRobot Member(const std::string& name, std::shared_ptr<const Robot> robot) {
   return member;
 }
 
-Isometry3 BaseAt(double x, double y, double yaw) {
-  return At(x, y, 0.0, Vector3(0.0, 0.0, yaw));
-}
+Isometry3 BaseAt(double x, double y, double yaw) { return At(x, y, 0.0, Vector3(0.0, 0.0, yaw)); }
 
 // --- Distances of hand-placed primitives against analytic values. -----------------------------
 
@@ -168,21 +166,24 @@ TEST(CollisionWorld, NamesBodiesByRobotAndLinkAndNeverChecksTheEnvironmentAgains
 
 TEST(CollisionWorld, SkipsAdjacentLinksOfARobotAndChecksTheRest) {
   Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
-                  Member("instrument", Kr6("drill.yaml"))};
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   const CollisionWorld world(scene);
-  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
-           {"base_link", "link_1"},
-           {"link_1", "link_2"},
-           {"link_3", "link_4"},
-           {"link_5", "link_6"},
-           {"link_5", "tool"},
-           {"link_6", "tool"}}) {
+  for (const auto& [a, b] :
+       std::vector<std::pair<std::string, std::string>>{{"base_link", "link_1"},
+                                                        {"link_1", "link_2"},
+                                                        {"link_3", "link_4"},
+                                                        {"link_5", "link_6"},
+                                                        {"link_5", "tool"},
+                                                        {"link_6", "tool"}}) {
     EXPECT_FALSE(world.IsPairChecked("guide/" + a, "guide/" + b)) << a << " " << b;
   }
-  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
-           {"base_link", "link_2"}, {"link_1", "link_3"}, {"link_2", "link_4"},
-           {"link_4", "link_6"},    {"link_4", "tool"},   {"base_link", "tool"}}) {
+  for (const auto& [a, b] :
+       std::vector<std::pair<std::string, std::string>>{{"base_link", "link_2"},
+                                                        {"link_1", "link_3"},
+                                                        {"link_2", "link_4"},
+                                                        {"link_4", "link_6"},
+                                                        {"link_4", "tool"},
+                                                        {"base_link", "tool"}}) {
     EXPECT_TRUE(world.IsPairChecked("guide/" + a, "guide/" + b)) << a << " " << b;
   }
   // Between robots every pair is checked, adjacent or not.
@@ -196,8 +197,7 @@ TEST(CollisionWorld, SkipsAdjacentLinksOfARobotAndChecksTheRest) {
 
 TEST(CollisionWorld, HonoursAllowedContacts) {
   Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
-                  Member("instrument", Kr6("drill.yaml"))};
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   // The head sits on the guide's tool tip at q = 0.
   const Isometry3 X_WT = TcpPose(*scene.robots[0].robot, JointVector::Zero());
   scene.environment = {Object("head", Sphere(0.05), X_WT * At(0, 0, 0.04))};
@@ -270,8 +270,7 @@ TEST(CollisionWorld, ReportsTheLinkThatHitsTheTableByName) {
 
 TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
   Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
-                  Member("instrument", Kr6("drill.yaml"))};
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   CollisionWorld world(scene);
   // Both arms stretched along x (q = 0), both tools pointing along their base's x axis. The
   // instrument faces the guide (yaw 180 deg), raised so that the two tool axes coincide.
@@ -299,8 +298,7 @@ TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
 
 TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
   Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
-                  Member("instrument", Kr6("drill.yaml"))};
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
                        Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
   CollisionWorld world(scene);
@@ -333,8 +331,7 @@ TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
 
 TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {
   Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")),
-                  Member("instrument", Kr6("drill.yaml"))};
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   CollisionWorld world(scene);
   world.SetConfiguration(1, BaseAt(0.3, 0.9, -kPi / 2), JointVector::Zero());
   (void)world.ClearancesBelow(10.0);  // Every pair computed and cached.
@@ -375,8 +372,7 @@ TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {
   EXPECT_EQ(ClearancePenalty(world, 0.0), 0.0);
   // Deeper is worse, and placing through the convenience overload gives the same value.
   const double far = ClearancePenalty(&world, {Isometry3::Identity()}, {JointVector::Zero()}, 0.1);
-  const double near =
-      ClearancePenalty(&world, {At(0, 0, -0.05)}, {JointVector::Zero()}, 0.1);
+  const double near = ClearancePenalty(&world, {At(0, 0, -0.05)}, {JointVector::Zero()}, 0.1);
   EXPECT_GT(near, far);
   EXPECT_TRUE(std::isfinite(near));
 }
@@ -397,7 +393,8 @@ TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
   CollisionWorld world(scene);
   int meshes = 0;
   for (const ChainLink& link : robot->links()) {
-    for (const PlacedShape& placed : link.collision) meshes += placed.shape.kind == ShapeKind::kMesh;
+    for (const PlacedShape& placed : link.collision)
+      meshes += placed.shape.kind == ShapeKind::kMesh;
   }
   EXPECT_EQ(meshes, 7);
   // The real upper arm hangs above the block as the primitive one does, a few cm clear.

@@ -1,0 +1,413 @@
+#include "roboplace/planner/verify.h"
+
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "roboplace/core/kinematics.h"
+#include "roboplace/core/urdf_loader.h"
+#include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/cost.h"
+#include "roboplace/planner/optimizer.h"
+#include "roboplace/planner/placement.h"
+#include "test_support.h"
+
+namespace roboplace::planner {
+namespace {
+
+using ::testing::HasSubstr;
+
+// data/scenes/clearance_demo.yaml: the head phantom, two KR6 and trajectories T2, T4, T6.
+const Scene& DemoScene() {
+  static const Scene scene = [] {
+    Scene loaded = LoadScene(roboplace::testing::DataPath("scenes/clearance_demo.yaml"));
+    loaded.verification.robustness_samples = 0;
+    return loaded;
+  }();
+  return scene;
+}
+
+Placement MakePlacement(Vector2 guide, double guide_roll_deg, Vector2 instrument,
+                        double instrument_roll_deg) {
+  Placement placement;
+  placement.base_xy = {guide, instrument};
+  placement.roll = {{DegToRad(guide_roll_deg)}, {DegToRad(instrument_roll_deg)}};
+  return placement;
+}
+
+// Where the planner puts the robots with the clearance term on: every link >= 14 mm clear.
+Placement CleanPlacement() {
+  return MakePlacement({-0.1336, -0.4672}, 83.00, {0.0542, 0.4503}, -60.20);
+}
+
+// Where it puts them on the J5 separation alone: the guide's forearm across the drill on T6.
+Placement CollidingPlacement() {
+  return MakePlacement({-0.0105, -0.4500}, -172.99, {0.0359, 0.4500}, -3.66);
+}
+
+// The smallest distance over the checked pairs of a fresh world at the given configurations.
+ClearanceRecord BruteForceClearance(const Scene& scene, const Placement& placement,
+                                    const std::vector<JointVector>& q) {
+  CollisionWorld world(scene);
+  for (int r = 0; r < static_cast<int>(q.size()); ++r) {
+    world.SetConfiguration(r, BasePose(scene, placement, r), q[r]);
+  }
+  ClearanceRecord best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : world.CheckedPairs()) {
+    const double d = world.Distance(a, b);
+    if (d < best.distance) best = ClearanceRecord{d, a, b, 0.0};
+  }
+  return best;
+}
+
+// A scene with the default scene's instrument robot alone (no environment), at base (0, 0.5)
+// facing -y, and one trajectory given in its base frame B (X_WP = identity).
+struct SingleRobotCase {
+  Scene scene;
+  Placement placement;
+  Isometry3 X_WB;
+};
+
+SingleRobotCase InstrumentAlone() {
+  SingleRobotCase c;
+  c.scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  c.scene.robots = {c.scene.robots[1]};
+  c.scene.environment.clear();
+  c.scene.allowed_contacts.clear();
+  c.scene.X_WP = Isometry3::Identity();
+  c.scene.verification.robustness_samples = 0;
+  c.placement.base_xy = {Vector2(0.0, 0.5)};
+  c.placement.roll = {{0.0}};
+  c.X_WB = BasePose(c.scene, c.placement, 0);
+  return c;
+}
+
+void SetTrajectory(SingleRobotCase* c, const Vector3& p_BE, const Vector3& p_BG) {
+  c->scene.trajectories = {Trajectory{"line", c->X_WB * p_BE, c->X_WB * p_BG}};
+}
+
+// --- Passing and failing plans. ----------------------------------------------------------------
+
+TEST(VerifyPlan, PassesACleanPlanWithExecutionRateOne) {
+  const Scene& scene = DemoScene();
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  const VerificationResult v = VerifyPlan(scene, plan);
+  ASSERT_EQ(v.trajectories.size(), 3u);
+  EXPECT_EQ(v.execution_rate, 1.0);
+  EXPECT_TRUE(v.all_pass());
+  EXPECT_FALSE(v.robustness.has_value());  // robustness_samples = 0.
+  EXPECT_GT(v.min_clearance.distance, scene.verification.clearance_margin);
+  for (const TrajectoryCheck& check : v.trajectories) {
+    SCOPED_TRACE(check.name);
+    EXPECT_TRUE(check.ok) << check.failure << ": " << check.detail;
+    EXPECT_EQ(check.failure, "");
+    const int i = scene.FindTrajectory(check.name);
+    const double length =
+        (scene.X_WP * scene.trajectories[i].p_PG - scene.X_WP * scene.trajectories[i].p_PE).norm();
+    // At most 1 mm apart, entry and target included.
+    EXPECT_EQ(check.samples, static_cast<int>(std::ceil(length / 0.001 - 1e-9)) + 1);
+    ASSERT_EQ(check.clearance_profile.size(), static_cast<std::size_t>(check.samples));
+    EXPECT_EQ(check.clearance_profile.front().first, 0.0);
+    EXPECT_EQ(check.clearance_profile.back().first, 1.0);
+    double profile_min = std::numeric_limits<double>::infinity();
+    for (const auto& [s, d] : check.clearance_profile) profile_min = std::min(profile_min, d);
+    EXPECT_EQ(profile_min, check.min_clearance.distance);
+    EXPECT_GE(check.worst_condition_number, 1.0);
+    EXPECT_LE(check.worst_condition_number, scene.verification.max_condition_number);
+    EXPECT_GE(check.min_joint_margin, scene.verification.joint_margin);
+    EXPECT_GT(check.j5_distance, 0.1);
+    // The reported nearest pair is the nearest pair: a fresh world agrees at that configuration.
+    ASSERT_EQ(check.min_clearance_q.size(), 2u);
+    const ClearanceRecord brute = BruteForceClearance(scene, plan.placement, check.min_clearance_q);
+    EXPECT_NEAR(check.min_clearance.distance, brute.distance, 1e-9);
+    EXPECT_EQ(check.min_clearance.body_a, brute.body_a);
+    EXPECT_EQ(check.min_clearance.body_b, brute.body_b);
+  }
+}
+
+TEST(VerifyPlan, NamesTheLinksOfACollidingPlan) {
+  const Scene& scene = DemoScene();
+  const PlanResult plan = EvaluateScenePlacement(scene, CollidingPlacement());
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;  // Feasible for the J5 cost.
+  const VerificationResult v = VerifyPlan(scene, plan);
+  EXPECT_LT(v.execution_rate, 1.0);
+  const TrajectoryCheck& t6 = v.trajectories[scene.FindTrajectory("T6")];
+  EXPECT_FALSE(t6.ok);
+  EXPECT_EQ(t6.failure, kFailureCollision);
+  EXPECT_EQ(t6.failure_s, 0.0);
+  EXPECT_THAT(t6.failure_bodies, ::testing::ElementsAre("guide/link_4", "instrument/tool"));
+  EXPECT_LT(t6.failure_value, -0.02);  // Centimetres deep.
+  EXPECT_THAT(t6.detail, HasSubstr("collision between guide/link_4 and instrument/tool"));
+  EXPECT_THAT(t6.detail, HasSubstr("at s = 0.000"));
+  EXPECT_EQ(v.min_clearance.body_a, t6.min_clearance.body_a);
+  // The deepest overlap along T6 is where the fresh world says.
+  const ClearanceRecord brute = BruteForceClearance(scene, plan.placement, t6.min_clearance_q);
+  EXPECT_NEAR(t6.min_clearance.distance, brute.distance, 1e-9);
+  EXPECT_EQ(t6.min_clearance.body_a, brute.body_a);
+  EXPECT_EQ(t6.min_clearance.body_b, brute.body_b);
+}
+
+TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
+  SingleRobotCase c = InstrumentAlone();
+  // Forward from the robot and 30 deg down, 0.7 m long: the arm runs out of reach on the way.
+  const Vector3 d_B(std::cos(DegToRad(30.0)), 0.0, -std::sin(DegToRad(30.0)));
+  const Vector3 p_BE(0.75, 0.05, 0.45);
+  const double length = 0.7;
+  SetTrajectory(&c, p_BE, p_BE + length * d_B);
+  // Only reach may stop it: no margin, no condition-number bound near the stretched elbow.
+  c.scene.verification.joint_margin = 0.0;
+  c.scene.verification.max_condition_number = 1e12;
+  c.scene.verification.max_joint_step = DegToRad(30.0);
+  const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);
+  ASSERT_FALSE(plan.trajectories.empty());
+  ASSERT_FALSE(plan.trajectories[0].poses.empty());
+  ASSERT_TRUE(plan.trajectories[0].poses[0].reachable);
+  ASSERT_TRUE(plan.trajectories[0].poses[0].branch.shoulder_front);
+
+  // Where the wrist centre (0.425 m behind the drill tip) leaves the sphere the upper arm and
+  // forearm can span around the shoulder (A2 axis: 0.4 m up, 0.025 m towards the wrist):
+  // |p_C - p_S| = c2 + sqrt(c3^2 + a2^2) (DESIGN.md's OPW parameters).
+  const double reach = 0.455 + std::hypot(0.42, 0.035);
+  const auto excess = [&](double s) {
+    const Vector3 p_BC = p_BE + s * length * d_B - 0.425 * d_B;
+    const Vector3 horizontal(p_BC.x(), p_BC.y(), 0.0);
+    const Vector3 p_BS = 0.025 * horizontal.normalized() + Vector3(0, 0, 0.4);
+    return (p_BC - p_BS).norm() - reach;
+  };
+  ASSERT_LT(excess(0.0), 0.0);
+  ASSERT_GT(excess(1.0), 0.0);
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 60; ++i) (excess(0.5 * (lo + hi)) < 0.0 ? lo : hi) = 0.5 * (lo + hi);
+
+  const VerificationResult v = VerifyPlan(c.scene, plan);
+  const TrajectoryCheck& check = v.trajectories[0];
+  EXPECT_EQ(check.name, "line");
+  EXPECT_FALSE(check.ok);
+  EXPECT_EQ(check.failure, kFailureUnreachable);
+  EXPECT_EQ(check.failure_robot, "instrument");
+  // The first sample past the boundary: within one 1 mm step after it.
+  EXPECT_GE(check.failure_s * length, lo * length - 1e-6);
+  EXPECT_LE(check.failure_s * length, lo * length + 0.001 + 1e-6);
+  EXPECT_THAT(check.detail, HasSubstr("instrument: no IK solution"));
+  EXPECT_THAT(check.detail, HasSubstr(fmt::format("at s = {:.3f}", check.failure_s)));
+  EXPECT_EQ(check.samples, static_cast<int>(std::round(check.failure_s * 700)));  // Up to there.
+  EXPECT_EQ(v.execution_rate, 0.0);
+}
+
+TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
+  SingleRobotCase c = InstrumentAlone();
+  // A pose with A5 = 0 (tool axis along the forearm: the wrist singularity); a 60 mm line along
+  // that tool axis crosses it halfway, between two samples.
+  JointVector q_mid;
+  q_mid << 0.2, -1.3, 1.2, 0.4, 0.0, 0.3;
+  const Isometry3 X_BT = TcpPose(*c.scene.robots[0].robot, q_mid);
+  const Vector3 d_B = X_BT.linear().col(2);
+  const Vector3 p_BM = X_BT.translation() + 0.0004 * d_B;
+  c.scene.verification.max_condition_number = 1e12;  // Let the jump, not the conditioning, fail.
+  SetTrajectory(&c, p_BM - 0.03 * d_B, p_BM + 0.03 * d_B);
+  const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  const TrajectoryCheck flip = VerifyPlan(c.scene, plan).trajectories[0];
+  EXPECT_FALSE(flip.ok);
+  EXPECT_EQ(flip.failure, kFailureJointJump);
+  EXPECT_NEAR(flip.failure_s, 0.5, 0.02);
+  EXPECT_TRUE(flip.failure_joint == 3 || flip.failure_joint == 5) << flip.failure_joint;
+  EXPECT_GT(flip.failure_value, DegToRad(90.0));  // Half a turn of the wrist, not a wobble.
+  EXPECT_THAT(flip.detail, HasSubstr("is not continuous"));
+
+  // Tilted 40 deg off the forearm, the same 60 mm through the same point keep the wrist bent.
+  const Vector3 tilted = AxisAngleRotation(X_BT.linear().col(1), DegToRad(40.0)) * d_B;
+  SetTrajectory(&c, p_BM - 0.03 * tilted, p_BM + 0.03 * tilted);
+  const PlanResult tilted_plan = EvaluateScenePlacement(c.scene, c.placement);
+  ASSERT_EQ(tilted_plan.status, PlanStatus::kFeasible) << tilted_plan.reason;
+  const TrajectoryCheck smooth = VerifyPlan(c.scene, tilted_plan).trajectories[0];
+  EXPECT_NE(smooth.failure, kFailureJointJump) << smooth.detail;
+  EXPECT_TRUE(smooth.ok) << smooth.failure << ": " << smooth.detail;
+}
+
+TEST(VerifyPlan, EveryThresholdIsASceneOption) {
+  Scene scene = DemoScene();
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  const VerificationResult clean = VerifyPlan(scene, plan);
+  ASSERT_TRUE(clean.all_pass());
+  const TrajectoryCheck& t2 = clean.trajectories[0];
+
+  Scene strict = scene;
+  strict.verification.joint_margin = t2.min_joint_margin + DegToRad(1.0);
+  TrajectoryCheck check = VerifyPlan(strict, plan).trajectories[0];
+  EXPECT_EQ(check.failure, kFailureJointLimit);
+  EXPECT_GE(check.failure_joint, 0);
+  EXPECT_THAT(check.detail, HasSubstr("its limit"));
+
+  strict = scene;
+  strict.verification.max_condition_number = t2.worst_condition_number - 0.01;
+  check = VerifyPlan(strict, plan).trajectories[0];
+  EXPECT_EQ(check.failure, kFailureSingularity);
+  EXPECT_GT(check.failure_value, strict.verification.max_condition_number);
+
+  strict = scene;
+  strict.verification.clearance_margin = t2.min_clearance.distance + 0.001;
+  check = VerifyPlan(strict, plan).trajectories[0];
+  EXPECT_EQ(check.failure, kFailureClearance);
+  EXPECT_GE(check.failure_value, 0.0);
+  EXPECT_EQ(check.failure_bodies.size(), 2u);
+
+  strict = scene;
+  strict.verification.step = 0.005;
+  check = VerifyPlan(strict, plan).trajectories[0];
+  EXPECT_TRUE(check.ok);
+  const double length = (scene.trajectories[0].p_PG - scene.trajectories[0].p_PE).norm();
+  EXPECT_EQ(check.samples, static_cast<int>(std::ceil(length / 0.005)) + 1);  // 35 mm, 5 mm steps.
+}
+
+TEST(VerifyPlan, RejectsBadOptionsAndPlansOfAnotherScene) {
+  Scene scene = DemoScene();
+  PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  scene.verification.step = 0.0;
+  EXPECT_THAT([&] { VerifyPlan(scene, plan); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("verification.step")));
+  scene = DemoScene();
+  plan.placement.base_xy.pop_back();
+  EXPECT_THAT([&] { VerifyPlan(scene, plan); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  HasSubstr("placement has 1 base positions and 2 roll lists")));
+}
+
+TEST(VerifyPlan, ReusesAWorldWithTheSameResult) {
+  const Scene& scene = DemoScene();
+  CollisionWorld world(scene);
+  const PlanResult colliding = EvaluateScenePlacement(scene, CollidingPlacement());
+  const PlanResult clean = EvaluateScenePlacement(scene, CleanPlacement());
+  (void)VerifyPlan(scene, colliding, &world);  // Leaves its poses and cache behind.
+  const VerificationResult reused = VerifyPlan(scene, clean, &world);
+  const VerificationResult fresh = VerifyPlan(scene, clean);
+  ASSERT_EQ(reused.trajectories.size(), fresh.trajectories.size());
+  for (std::size_t i = 0; i < fresh.trajectories.size(); ++i) {
+    EXPECT_EQ(reused.trajectories[i].clearance_profile, fresh.trajectories[i].clearance_profile);
+  }
+}
+
+// --- Robustness to registration error. ---------------------------------------------------------
+
+TEST(CheckRobustness, FractionIsAFractionAndTheSameOnEveryRun) {
+  Scene scene = DemoScene();
+  scene.verification.robustness_samples = 6;
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  CollisionWorld world(scene);
+  const RobustnessResult first = CheckRobustness(scene, plan, &world);
+  const RobustnessResult second = CheckRobustness(scene, plan, &world);
+  EXPECT_EQ(first.samples, 6);
+  EXPECT_GE(first.executable_fraction, 0.0);
+  EXPECT_LE(first.executable_fraction, 1.0);
+  EXPECT_EQ(first.executable_fraction, second.executable_fraction);
+  EXPECT_EQ(first.worst_min_clearance, second.worst_min_clearance);
+  EXPECT_EQ(first.worst_failure, second.worst_failure);
+  EXPECT_EQ(first.translation, 0.002);
+  EXPECT_EQ(first.rotation, DegToRad(2.0));
+  // VerifyPlan attaches the same result.
+  const VerificationResult v = VerifyPlan(scene, plan, &world);
+  ASSERT_TRUE(v.robustness.has_value());
+  EXPECT_EQ(v.robustness->executable_fraction, first.executable_fraction);
+  EXPECT_LE(v.robustness->worst_min_clearance, v.min_clearance.distance + 0.01);
+
+  // No error: every sample is the plan itself.
+  scene.verification.robustness_translation = 0.0;
+  scene.verification.robustness_rotation = 0.0;
+  const RobustnessResult exact = CheckRobustness(scene, plan, &world);
+  EXPECT_EQ(exact.executable_fraction, 1.0);
+  EXPECT_EQ(exact.worst_min_clearance, v.min_clearance.distance);
+  EXPECT_EQ(exact.worst_failure, "");
+
+  // Ten centimetres and 20 degrees of error break it, and the report says how.
+  scene.verification.robustness_translation = 0.10;
+  scene.verification.robustness_rotation = DegToRad(20.0);
+  const RobustnessResult broken = CheckRobustness(scene, plan, &world);
+  EXPECT_LT(broken.executable_fraction, 1.0);
+  EXPECT_THAT(broken.worst_failure, HasSubstr("perturbation "));
+}
+
+// --- The vendor meshes. ------------------------------------------------------------------------
+
+TEST(VerifyPlan, RunsOnTheVendorCollisionMeshesWhenPresent) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  Scene scene = DemoScene();
+  for (SceneRobot& robot : scene.robots) {
+    RobotLoadOptions options;
+    options.package_paths = {vendor};
+    options.tool_file = robot.tool_path;
+    robot.robot = std::make_shared<const Robot>(
+        LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+    ASSERT_EQ(robot.robot->links()[1].collision[0].shape.kind, ShapeKind::kMesh);
+  }
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  const VerificationResult v = VerifyPlan(scene, plan);
+  EXPECT_TRUE(v.all_pass());
+  EXPECT_GT(v.min_clearance.distance, scene.verification.clearance_margin);
+  EXPECT_LT(v.min_clearance.distance, 0.2);
+}
+
+// --- The clearance term in the optimization: data/scenes/clearance_demo.yaml. ------------------
+
+std::string Summary(const PlanResult& plan, const VerificationResult& v) {
+  std::string text = fmt::format(
+      "guide ({:.3f}, {:.3f}) roll {:.1f} deg, instrument ({:.3f}, {:.3f}) roll {:.1f} deg; "
+      "execution rate {:.2f}, min clearance {:.1f} mm ({} - {})",
+      plan.placement.base_xy[0].x(), plan.placement.base_xy[0].y(),
+      RadToDeg(plan.placement.roll[0][0]), plan.placement.base_xy[1].x(),
+      plan.placement.base_xy[1].y(), RadToDeg(plan.placement.roll[1][0]), v.execution_rate,
+      1000.0 * v.min_clearance.distance, v.min_clearance.body_a, v.min_clearance.body_b);
+  for (const TrajectoryCheck& check : v.trajectories) {
+    text += fmt::format("\n    {}: {}", check.name, check.ok ? "ok" : check.detail);
+  }
+  return text;
+}
+
+TEST(ClearanceDemo, J5SeparationAloneLeavesALinkCollisionThatTheClearanceTermRemoves) {
+  Scene j5_only = DemoScene();
+  ASSERT_GT(j5_only.weights.k_clearance, 0.0);
+  j5_only.weights.k_clearance = 0.0;
+  const PlanResult j5_plan = Plan(j5_only);
+  ASSERT_EQ(j5_plan.status, PlanStatus::kFeasible) << j5_plan.reason;
+  const VerificationResult j5_check = VerifyPlan(j5_only, j5_plan);
+
+  const Scene& scene = DemoScene();
+  PlannerSettings settings;
+  settings.clearance = MakeClearanceTerm(scene);
+  const PlanResult plan = Plan(scene, settings);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_GT(plan.cost.clearance, 0.0);  // The term was evaluated and weighed in.
+  const VerificationResult check = VerifyPlan(scene, plan);
+
+  std::cout << "  J5 separation alone:  " << Summary(j5_plan, j5_check) << "\n"
+            << "  with clearance term:  " << Summary(plan, check) << "\n";
+  RecordProperty("j5_only_plan", Summary(j5_plan, j5_check));
+  RecordProperty("clearance_plan", Summary(plan, check));
+
+  // J5 alone: some trajectory has one robot's link inside the other robot.
+  const auto between_robots = [](const TrajectoryCheck& c) {
+    return c.failure == kFailureCollision && c.failure_bodies.size() == 2 &&
+           c.failure_bodies[0].substr(0, 6) == "guide/" &&
+           c.failure_bodies[1].substr(0, 11) == "instrument/";
+  };
+  EXPECT_TRUE(
+      std::any_of(j5_check.trajectories.begin(), j5_check.trajectories.end(), between_robots));
+  EXPECT_LT(j5_check.min_clearance.distance, 0.0);
+  // With the clearance term every trajectory executes with room to spare.
+  EXPECT_EQ(check.execution_rate, 1.0);
+  EXPECT_GT(check.min_clearance.distance, 0.01);
+}
+
+}  // namespace
+}  // namespace roboplace::planner
