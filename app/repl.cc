@@ -40,6 +40,14 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// An error from below a command (a file, the planner), named after the command; `cause` keeps
+// the original with its nested causes for the printed chain.
+struct CommandFailure : std::runtime_error {
+  CommandFailure(const std::string& command, const std::exception& e)
+      : std::runtime_error(command + ": " + e.what()), cause(std::current_exception()) {}
+  std::exception_ptr cause;
+};
+
 constexpr size_t kMaxUndo = 200;
 
 // Every value a command line can set, reset before each parse so that nothing typed on one line
@@ -1024,7 +1032,11 @@ void ReplSession::Impl::PrintCommandList() const {
       {"quit, exit", "end the session"},
   };
   for (const auto& [usage, description] : lines) {
-    o << fmt::format("  {:<44} {}\n", usage, description);
+    if (usage.size() <= 40) {
+      o << fmt::format("  {:<40} {}\n", usage, description);
+    } else {
+      o << fmt::format("  {}\n  {:<40} {}\n", usage, "", description);
+    }
   }
 }
 
@@ -1060,7 +1072,16 @@ void ReplSession::Impl::PrintError(const std::exception& e, int line_number, int
     err << "  caused by: " << e.what() << "\n";
   }
   try {
-    std::rethrow_if_nested(e);
+    if (const auto* failure = dynamic_cast<const CommandFailure*>(&e); failure != nullptr) {
+      // The message already holds the original's; go on with what it wraps.
+      try {
+        std::rethrow_exception(failure->cause);
+      } catch (const std::exception& original) {
+        std::rethrow_if_nested(original);
+      }
+    } else {
+      std::rethrow_if_nested(e);
+    }
   } catch (const std::exception& cause) {
     PrintError(cause, line_number, depth + 1);
   } catch (...) {
@@ -1147,7 +1168,15 @@ int ReplSession::Impl::Dispatch(const std::vector<std::string>& words) {
     throw BadInput(CommandPath(command) + ": " + e.what() + SuggestOption(command, words, used) +
                    " (help " + CommandPath(command) + " shows the usage)");
   }
-  return handlers_.at(command)();
+  try {
+    return handlers_.at(command)();
+  } catch (const BadInput&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string path = CommandPath(command);
+    if (std::string(e.what()).rfind(path + ":", 0) == 0) throw;
+    throw CommandFailure(path, e);
+  }
 }
 
 int ReplSession::Impl::Execute(const std::string& line, int line_number) {

@@ -106,7 +106,8 @@ struct LineSyntaxError : std::runtime_error {
 /// comment. Throws LineSyntaxError on an unterminated quote or a trailing backslash.
 std::vector<std::string> SplitLine(const std::string& line);
 
-/// Levenshtein distance (insertions, deletions, substitutions; case-sensitive).
+/// Edit distance: insertions, deletions, substitutions and swaps of neighbours count one each
+/// (optimal string alignment; case-sensitive).
 int EditDistance(const std::string& a, const std::string& b);
 
 /// The candidates closest to `word` (at most 3, nearest first) within a distance that grows with

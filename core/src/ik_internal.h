@@ -72,13 +72,14 @@ bool DeriveOpw(const ZeroGeometry& zero, IkModel* model, std::string* why);
 /// Same for a UR-type arm.
 bool DeriveUr(const ZeroGeometry& zero, IkModel* model, std::string* why);
 
-/// Damped least squares from many deterministic seeds; appends base solutions (one per distinct
-/// configuration, wrapped into the limits when possible) to *out with their labels.
+/// A base solution of the numeric fallback: inside the limits, with its geometric label.
 struct NumericSolution {
   JointVector q;
   IkBranch branch;
 };
-/// Returns the number of base solutions written to out[0..capacity).
+/// Levenberg-Marquardt from the seed (if any), 8 sign patterns and 64 pseudo-random seeds (the
+/// same every call); writes the distinct converged solutions, sorted by label then q, to
+/// out[0..capacity) and returns their number.
 int NumericSolve(const Robot& robot, const Isometry3& X_BT, const JointVector* seed,
                  NumericSolution* out, int capacity);
 
@@ -87,7 +88,7 @@ int NumericSolve(const Robot& robot, const Isometry3& X_BT, const JointVector* s
 IkBranch GeometricBranch(const Robot& robot, const KinematicState& state,
                          const KinematicState& zero_state);
 
-/// Position (m) and rotation (rad, small-angle exact) error between two poses, the larger.
+/// Position (m) and rotation (rad, to first order) error between two poses, the larger.
 double PoseError(const Isometry3& X_a, const Isometry3& X_b);
 
 /// 6D error [p_target - p; log(R_target R^T)] of the TCP at `state` (base frame, linear first).

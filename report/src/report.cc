@@ -15,6 +15,46 @@ namespace roboplace::report {
 
 std::string HtmlEscape(std::string_view text) { return svg::Escape(text); }
 
+Heatmap HeatmapFromDexterityMap(const planner::Scene& scene, const planner::Placement& placement,
+                                const planner::DexterityMap& map) {
+  Heatmap heatmap;
+  heatmap.robot = map.robot;
+  const std::string robot = map.robot >= 0 && map.robot < static_cast<int>(scene.robots.size())
+                                ? scene.robots[map.robot].name
+                                : "robot " + std::to_string(map.robot);
+  heatmap.title = map.value == planner::DexterityValue::kObjective
+                      ? "Q with the other robots held"
+                      : "mean condition number c of " + robot;
+  heatmap.nx = map.nx;
+  heatmap.ny = map.ny;
+  heatmap.x0 = map.x_min;
+  heatmap.y0 = map.y_min;
+  heatmap.dx = map.nx > 1 ? (map.x_max - map.x_min) / (map.nx - 1) : 0.0;
+  heatmap.dy = map.ny > 1 ? (map.y_max - map.y_min) / (map.ny - 1) : 0.0;
+  heatmap.values = map.values;
+  for (size_t k = 0; k < heatmap.values.size(); ++k) {
+    if (k >= map.feasible.size() || !map.feasible[k]) {
+      heatmap.values[k] = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  if (map.robot >= 0 && map.robot < static_cast<int>(placement.base_xy.size())) {
+    heatmap.chosen = placement.base_xy[map.robot];
+  }
+  return heatmap;
+}
+
+std::vector<std::vector<std::vector<Vector2>>> WorkspaceRegions(
+    const planner::Scene& scene, const std::vector<planner::FloorRegion>& regions) {
+  std::vector<std::vector<std::vector<Vector2>>> out(scene.robots.size());
+  for (const planner::FloorRegion& region : regions) {
+    if (region.robot < 0 || region.robot >= static_cast<int>(out.size()) || region.empty()) {
+      continue;
+    }
+    out[region.robot].push_back(region.polygon);
+  }
+  return out;
+}
+
 namespace internal {
 namespace {
 

@@ -25,7 +25,6 @@ namespace roboplace::app {
 namespace {
 namespace fs = std::filesystem;
 using roboplace::testing::DataPath;
-using roboplace::testing::MakeTempDir;
 using roboplace::testing::ReadFile;
 using roboplace::testing::SourcePath;
 using roboplace::testing::WriteFile;
@@ -35,6 +34,33 @@ std::string ShellQuote(const std::string& text) {
   for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
 }
+
+// Temporary folders of this file, removed at exit. (Kept here rather than testing::MakeTempDir so
+// the list is built before, and so destroyed after, the object that removes the folders.)
+class TempFolders {
+ public:
+  static TempFolders& Get() {
+    static TempFolders folders;
+    return folders;
+  }
+  ~TempFolders() {
+    for (const std::string& folder : folders_) {
+      std::error_code ec;
+      fs::remove_all(folder, ec);  // Does not follow the data/ symbolic links.
+    }
+  }
+  std::string Make() {
+    std::string pattern = (fs::temp_directory_path() / "roboplace-repl-test-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    folders_.push_back(pattern);
+    return pattern;
+  }
+
+ private:
+  std::vector<std::string> folders_;
+};
+
+std::string MakeTempDir() { return TempFolders::Get().Make(); }
 
 std::string DefaultScene() { return DataPath("scenes/phantom_dual_kr6.yaml"); }
 bool HaveDefaultScene() { return fs::exists(DefaultScene()); }

@@ -506,20 +506,23 @@ TEST(InverseKinematics, GivesEveryCopyOfWideJointRanges) {
 }
 
 TEST(InverseKinematics, DoesNotAllocateAfterWarmUp) {
-  const Robot robot = LoadRobotFromUrdf(DataPath("robots/ur5.urdf"));
-  std::mt19937 rng{42};
-  std::vector<Isometry3> poses;
-  for (int i = 0; i < 100; ++i) poses.push_back(TcpPose(robot, RandomJoints(robot, rng)));
-  IkResult result;
-  IkOptions options;
-  for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);  // warm-up
-  g_allocations = 0;
-  g_count_allocations = true;
-  for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);
-  options.all_turns = false;
-  for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  for (const char* file : {"robots/ur5.urdf", "robots/kuka_kr6r900sixx.urdf"}) {
+    const Robot robot = LoadRobotFromUrdf(DataPath(file));
+    std::mt19937 rng{42};
+    std::vector<Isometry3> poses;
+    for (int i = 0; i < 100; ++i) poses.push_back(TcpPose(robot, RandomJoints(robot, rng)));
+    IkResult result;
+    IkOptions options;
+    for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);
+    g_allocations = 0;
+    g_count_allocations = true;
+    for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);
+    options.all_turns = false;
+    options.seed = JointVector::Constant(0.1);
+    for (const Isometry3& X_BT : poses) InverseKinematics(robot, X_BT, options, &result);
+    g_count_allocations = false;
+    EXPECT_EQ(g_allocations.load(), 0) << file;
+  }
 }
 
 // A KR6-like chain whose wrist axis 5 is offset sideways by 3 cm: axes 4, 5, 6 no longer meet.

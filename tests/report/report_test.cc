@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +29,7 @@
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/urdf_loader.h"
 #include "roboplace/planner/placement.h"
 #include "test_support.h"
 
@@ -699,6 +701,69 @@ TEST(PlanReport, RejectsMissingOrInconsistentInput) {
   f->plan.placement.base_xy.emplace_back(0.0, 0.0);
   f->input.dexterity[0].values.pop_back();
   EXPECT_THROW(RenderPlanReport(f->input), std::invalid_argument);
+}
+
+TEST(PlanReport, ConvertsPlannerDexterityMapsAndFloorRegions) {
+  const auto f = MakeFixture(1, 5);
+  planner::DexterityMap map;
+  map.robot = 1;
+  map.nx = 3;
+  map.ny = 2;
+  map.x_min = -1.0;
+  map.x_max = 0.0;
+  map.y_min = 0.2;
+  map.y_max = 0.6;
+  map.value = planner::DexterityValue::kMeanConditionNumber;
+  map.values = {1, 2, 3, 4, 5, 6};
+  map.feasible = {1, 1, 0, 1, 1, 1};
+  const Heatmap heatmap = HeatmapFromDexterityMap(f->scene, f->plan.placement, map);
+  EXPECT_EQ(heatmap.robot, 1);
+  EXPECT_DOUBLE_EQ(heatmap.x0, -1.0);
+  EXPECT_DOUBLE_EQ(heatmap.dx, 0.5);
+  EXPECT_DOUBLE_EQ(heatmap.dy, 0.4);
+  EXPECT_TRUE(std::isnan(heatmap.values[2]));
+  EXPECT_DOUBLE_EQ(heatmap.values[5], 6.0);
+  EXPECT_EQ(heatmap.chosen, f->plan.placement.base_xy[1]);
+  EXPECT_EQ(heatmap.title, "mean condition number c of instrument");
+
+  planner::FloorRegion region;
+  region.robot = 1;
+  region.polygon = {{0, 0}, {1, 0}, {0, 1}};
+  planner::FloorRegion empty;
+  empty.robot = 0;
+  const auto regions = WorkspaceRegions(f->scene, {region, empty});
+  ASSERT_EQ(regions.size(), 2u);
+  EXPECT_TRUE(regions[0].empty());
+  ASSERT_EQ(regions[1].size(), 1u);
+  EXPECT_EQ(regions[1][0].size(), 3u);
+}
+
+// The vendor's KR6 URDF with its collision meshes (../shared/vendor-urdf, skipped when absent):
+// mesh links are drawn as the hulls of their projected vertices; the page stays small and quick.
+TEST(PlanReport, DrawsVendorCollisionMeshes) {
+  const std::string dir = testing::VendorUrdfDir();
+  if (dir.empty()) GTEST_SKIP() << "../shared/vendor-urdf not present";
+  RobotLoadOptions options;
+  options.package_paths = {dir};
+  const Robot vendor = LoadRobotFromUrdf(dir + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options);
+  size_t meshes = 0;
+  for (const ChainLink& link : vendor.links()) {
+    for (const PlacedShape& shape : link.collision) meshes += shape.shape.kind == ShapeKind::kMesh;
+  }
+  ASSERT_GT(meshes, 0u);
+  auto f = MakeFixture(10, 41);
+  // Same kinematics as the fixture's arm, so the fixture's joint angles still hold.
+  f->scene.robots[0].robot = std::make_shared<const Robot>(vendor.WithTool(GuideTube()));
+  f->scene.robots[1].robot = std::make_shared<const Robot>(vendor.WithTool(Drill()));
+  const auto start = std::chrono::steady_clock::now();
+  const std::string html = RenderPlanReport(f->input);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("report with vendor meshes, 10 trajectories: %zu bytes in %.2f s\n", html.size(),
+              seconds);
+  EXPECT_LT(html.size(), 2u * 1024 * 1024);
+  EXPECT_FALSE(HasNonFiniteWord(html));
+  EXPECT_NE(html.find("class=\"r0 lk\""), std::string::npos);
 }
 
 // Opens the report in headless Chromium (Debian's package) and checks it renders without

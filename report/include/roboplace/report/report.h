@@ -24,8 +24,10 @@
 #include <string_view>
 #include <vector>
 
+#include "roboplace/planner/dexterity_map.h"
 #include "roboplace/planner/plan.h"
 #include "roboplace/planner/scene.h"
+#include "roboplace/planner/workspace_hull.h"
 
 namespace roboplace::report {
 
@@ -54,6 +56,15 @@ struct ReportInput {
   std::string version;             ///< Program version, e.g. "0.1.0".
   std::string generated_by;        ///< The command line that produced the report.
 };
+
+/// A planner dexterity map as a heat map: infeasible cells become NaN, the title names the
+/// value and the robot, and the planned base of that robot is marked.
+Heatmap HeatmapFromDexterityMap(const planner::Scene& scene, const planner::Placement& placement,
+                                const planner::DexterityMap& map);
+
+/// The planner's floor regions as ReportInput::workspace_regions ([robot][polygon][vertex]).
+std::vector<std::vector<std::vector<Vector2>>> WorkspaceRegions(
+    const planner::Scene& scene, const std::vector<planner::FloorRegion>& regions);
 
 /// The plan report as a complete HTML document (UTF-8). Throws std::invalid_argument when the
 /// scene or plan is missing or inconsistent (placement size versus robots, heat map sizes).

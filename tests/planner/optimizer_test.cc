@@ -1,0 +1,245 @@
+// The optimizer: it recovers the optimum of a small scene found by exhaustive search, reproduces
+// the paper's Fig. 2 trends, is deterministic for a seed whatever the threads, respects bounds,
+// reports infeasible scenes with their reason, and Ceres' numeric gradient matches finite
+// differences where Q is smooth.
+#include "roboplace/planner/optimizer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "roboplace/planner/plan.h"
+#include "test_support.h"
+
+namespace roboplace::planner {
+namespace {
+
+using ::testing::HasSubstr;
+
+const Scene& DefaultScene() {
+  static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  return scene;
+}
+
+// One KR6 with the guide tube and three trajectories: three variables (x, y, roll), small enough
+// for a dense grid search to give the optimum.
+Scene SmallScene() {
+  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  scene.trajectories.resize(3);
+  scene.robots[0].bounds = Bounds{-0.6, 0.4, -1.0, -0.45};
+  return scene;
+}
+
+TEST(Plan, RecoversTheOptimumOfAGridSearch) {
+  const Scene scene = SmallScene();
+  const CostModel model(scene);
+  auto ws = model.MakeWorkspace();
+  // Grid: 2 cm on the floor, 5 deg of roll.
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_x;
+  for (double x = -0.6; x <= 0.4 + 1e-9; x += 0.02) {
+    for (double y = -1.0; y <= -0.45 + 1e-9; y += 0.02) {
+      for (double a = -180; a < 180; a += 5) {
+        const std::vector<double> v = {x, y, DegToRad(a)};
+        const double Q = model.Evaluate(v.data(), ws.get());
+        if (Q < best) best = Q, best_x = v;
+      }
+    }
+  }
+  ASSERT_LT(best, model.infeasible_offset());
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_LE(plan.cost.Q, best + 1e-9);          // at least as good as the grid
+  EXPECT_GE(plan.cost.Q, best - 0.01 * best);   // and the grid is within 1 % of it
+  EXPECT_NEAR(plan.placement.base_xy[0].x(), best_x[0], 0.05);
+  EXPECT_NEAR(plan.placement.base_xy[0].y(), best_x[1], 0.05);
+}
+
+// Mean distance from each robot's shoulder (joint-2 height on the base axis) to its targets.
+double MeanReach(const Scene& scene, const PlanResult& plan) {
+  double sum = 0.0;
+  int count = 0;
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const Isometry3 X_WB = BasePose(scene, plan.placement, static_cast<int>(r));
+    for (const Trajectory& t : scene.trajectories) {
+      sum += (scene.X_WP * t.p_PG - X_WB.translation()).norm();
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
+TEST(Plan, ReproducesThePapersFigure2Trends) {
+  // Figure 2: condition number alone pulls the targets close to the base, joint-limit avoidance
+  // alone pushes them far out (stretched), the two balanced lie in between. Wide bounds so that
+  // they do not decide.
+  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  scene.robots[0].bounds = Bounds{-1.2, 1.2, -1.2, -0.3};
+  auto plan_with = [&](double k1, double k2) {
+    Scene s = scene;
+    s.weights.k1 = k1, s.weights.k2 = k2, s.weights.k3 = 0.0;
+    const PlanResult plan = Plan(s);
+    EXPECT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+    return MeanReach(s, plan);
+  };
+  const double near = plan_with(1.0, 0.0);
+  const double far = plan_with(0.0, 1.0);
+  const double balanced = plan_with(0.1, 0.6);
+  EXPECT_LT(near, balanced);
+  EXPECT_LT(balanced, far);
+  EXPECT_GT(far - near, 0.05);
+}
+
+std::string WithoutTiming(const Scene& scene, const PlanResult& plan) {
+  nlohmann::json j = PlanToJson(scene, plan);
+  j.erase("timing");
+  return j.dump(2);
+}
+
+TEST(Plan, IsDeterministicForASeedWhateverTheThreads) {
+  Scene scene = DefaultScene();
+  scene.options.threads = 1;
+  const std::string one = WithoutTiming(scene, Plan(scene));
+  EXPECT_EQ(WithoutTiming(scene, Plan(scene)), one);
+  scene.options.threads = 2;
+  EXPECT_EQ(WithoutTiming(scene, Plan(scene)), one);
+  scene.options.threads = 3;
+  EXPECT_EQ(WithoutTiming(scene, Plan(scene)), one);
+  scene.options.seed = 2;
+  scene.options.threads = 1;
+  EXPECT_NE(WithoutTiming(scene, Plan(scene)), one);
+}
+
+TEST(Plan, FillsTheResultAndRespectsTheBounds) {
+  const Scene& scene = DefaultScene();
+  std::vector<PlanProgress> progress;
+  const PlanResult plan = Plan(scene, [&](const PlanProgress& p) { progress.push_back(p); });
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_TRUE(plan.reason.empty());
+  for (int r = 0; r < 2; ++r) {
+    const Bounds& b = scene.RobotBounds(r);
+    EXPECT_GE(plan.placement.base_xy[r].x(), b.x_min);
+    EXPECT_LE(plan.placement.base_xy[r].x(), b.x_max);
+    EXPECT_GE(plan.placement.base_xy[r].y(), b.y_min);
+    EXPECT_LE(plan.placement.base_xy[r].y(), b.y_max);
+    EXPECT_GT(plan.placement.roll[r][0], -kPi - 1e-12);
+    EXPECT_LE(plan.placement.roll[r][0], kPi + 1e-12);
+  }
+  EXPECT_EQ(plan.solver.name, "auto");
+  EXPECT_EQ(plan.solver.starts, 8);
+  EXPECT_GT(plan.solver.evaluations, 100);
+  EXPECT_GT(plan.solver.seconds, 0.0);
+  ASSERT_FALSE(plan.solver.history.empty());
+  for (size_t k = 1; k < plan.solver.history.size(); ++k) {
+    EXPECT_GT(plan.solver.history[k].first, plan.solver.history[k - 1].first);
+    EXPECT_LT(plan.solver.history[k].second, plan.solver.history[k - 1].second);
+  }
+  EXPECT_NEAR(plan.solver.history.back().second, plan.cost.Q, 1e-9 * plan.cost.Q);
+  EXPECT_LE(plan.solver.history.back().first, plan.solver.evaluations);
+  ASSERT_EQ(plan.trajectories.size(), 10u);
+  for (const TrajectoryRecord& t : plan.trajectories) {
+    EXPECT_TRUE(t.reachable);
+    EXPECT_EQ(t.poses.size(), 3u);
+    EXPECT_GT(t.j5_distance, 0.05);
+  }
+  ASSERT_FALSE(progress.empty());
+  EXPECT_EQ(progress.back().stage, "done");
+  EXPECT_EQ(progress.back().starts_done, 8);
+  EXPECT_EQ(progress.back().evaluations, plan.solver.evaluations);
+}
+
+TEST(Plan, RunsEverySolver) {
+  Scene scene = DefaultScene();
+  const double best = Plan(scene).cost.Q;
+  for (SolverKind solver : {SolverKind::kNelderMead, SolverKind::kCeres}) {
+    scene.options.solver = solver;
+    scene.options.starts = 3;
+    const PlanResult plan = Plan(scene);
+    EXPECT_EQ(plan.solver.name, ToString(solver));
+    EXPECT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+    EXPECT_LT(plan.cost.Q, 1.1 * best) << ToString(solver);
+  }
+}
+
+TEST(Plan, ReportsAnUnreachableTrajectoryWithItsRobot) {
+  Scene scene = DefaultScene();
+  scene.trajectories[3].p_PE += Vector3(0, 0, 1.5);  // T4 entry 1.5 m above the head
+  scene.trajectories[3].p_PG += Vector3(0, 0, 1.5);
+  scene.options.starts = 2;
+  const PlanResult plan = Plan(scene);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_THAT(plan.reason, HasSubstr("trajectory T4: robot '"));
+  EXPECT_THAT(plan.reason, HasSubstr("cannot reach"));
+  EXPECT_FALSE(plan.trajectories[3].reachable);
+  EXPECT_TRUE(std::isfinite(plan.cost.Q));
+}
+
+TEST(Plan, StopsWhenCancelled) {
+  std::atomic<bool> cancel{true};
+  PlannerSettings settings;
+  settings.cancel = &cancel;
+  const PlanResult plan = Plan(DefaultScene(), settings);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(plan.reason, "cancelled");
+  EXPECT_LT(plan.solver.evaluations, 200);
+}
+
+TEST(Plan, RejectsAnInvalidScene) {
+  Scene scene = DefaultScene();
+  scene.weights = Weights{0, 0, 0, 0, 0};
+  EXPECT_THROW(Plan(scene), std::invalid_argument);
+}
+
+TEST(Plan, OptimisesOneRollPerTrajectory) {
+  Scene scene = DefaultScene();
+  scene.options.roll = RollMode::kPerTrajectory;
+  scene.options.starts = 4;
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  ASSERT_EQ(plan.placement.roll[0].size(), 10u);
+  // More freedom: no worse than one roll per robot with the same starts (up to the search).
+  Scene per_robot = DefaultScene();
+  per_robot.options.starts = 4;
+  EXPECT_LT(plan.cost.Q, Plan(per_robot).cost.Q * 1.01);
+}
+
+TEST(CeresGradient, MatchesFiniteDifferencesWhereQIsSmooth) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene);
+  auto ws = model.MakeWorkspace();
+  // Inside the feasible region, away from the bounds and branch switches.
+  const std::vector<double> x = {0.05, -0.55, -0.05, 0.55, DegToRad(160.0), DegToRad(10.0)};
+  ASSERT_LT(model.Evaluate(x.data(), ws.get()), model.infeasible_offset());
+  const std::vector<double> gradient = CeresGradient(model, x);
+  ASSERT_EQ(gradient.size(), x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double h = 1e-5;
+    std::vector<double> plus = x, minus = x;
+    plus[i] += h;
+    minus[i] -= h;
+    const double fd =
+        (model.Evaluate(plus.data(), ws.get()) - model.Evaluate(minus.data(), ws.get())) / (2 * h);
+    EXPECT_NEAR(gradient[i], fd, 1e-4 * std::max(1.0, std::abs(fd))) << "variable " << i;
+  }
+}
+
+TEST(LocalSearch, ImprovesOnItsStart) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene);
+  auto ws = model.MakeWorkspace();
+  const std::vector<double> x0 = {0.05, -0.55, -0.05, 0.55, DegToRad(160.0), DegToRad(10.0)};
+  const double Q0 = model.Evaluate(x0.data(), ws.get());
+  for (SolverKind solver : {SolverKind::kNelderMead, SolverKind::kCeres}) {
+    double Q = 0.0;
+    int evaluations = 0;
+    const std::vector<double> x = LocalSearch(model, solver, x0, 2000, &Q, &evaluations);
+    EXPECT_LT(Q, Q0) << ToString(solver);
+    EXPECT_LE(evaluations, 2100);
+    EXPECT_EQ(model.Evaluate(x.data(), ws.get()), Q);
+  }
+}
+
+}  // namespace
+}  // namespace roboplace::planner
