@@ -35,18 +35,20 @@ JointVector RandomJoints(const Robot& robot, std::mt19937& rng) {
 }
 
 namespace {
-std::vector<std::string>& TempDirs() {
-  static std::vector<std::string> dirs;
-  return dirs;
-}
-struct TempDirCleaner {
-  ~TempDirCleaner() {
-    for (const auto& d : TempDirs()) {
+// One static owns both the list and its clean-up, so the list cannot be destroyed first.
+struct TempDirRegistry {
+  std::vector<std::string> dirs;
+  ~TempDirRegistry() {
+    for (const auto& d : dirs) {
       std::error_code ec;
       fs::remove_all(d, ec);
     }
   }
-} temp_dir_cleaner;
+};
+std::vector<std::string>& TempDirs() {
+  static TempDirRegistry registry;
+  return registry.dirs;
+}
 }  // namespace
 
 std::string MakeTempDir() {

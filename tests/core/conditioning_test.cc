@@ -39,8 +39,10 @@ TEST(ConditionNumber, AgreesWithAnSvdOnRandomMatrices) {
     for (int k = 0; k < 36; ++k) J.data()[k] = n(rng);
     const Eigen::JacobiSVD<Jacobian> svd(J);
     const double expected = svd.singularValues()(0) / svd.singularValues()(5);
-    EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, 1e-8);
-    EXPECT_NEAR(InverseConditionNumber(J) * expected, 1.0, 1e-8);
+    // Through the Gram matrix the relative error is about epsilon * c^2.
+    const double tolerance = 1e-9 + 1e-14 * expected * expected;
+    EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, tolerance) << "c = " << expected;
+    EXPECT_NEAR(InverseConditionNumber(J) * expected, 1.0, tolerance) << "c = " << expected;
   }
 }
 

@@ -71,7 +71,8 @@ ClearanceRecord BruteForceClearance(const Scene& scene, const Placement& placeme
 }
 
 // A scene with the default scene's instrument robot alone (no environment), at base (0, 0.5)
-// facing -y, and one trajectory given in its base frame B (X_WP = identity).
+// facing -y, in posture front/up/noflip, and one trajectory given in its base frame B
+// (X_WP = identity).
 struct SingleRobotCase {
   Scene scene;
   Placement placement;
@@ -86,6 +87,9 @@ SingleRobotCase InstrumentAlone() {
   c.scene.allowed_contacts.clear();
   c.scene.X_WP = Isometry3::Identity();
   c.scene.verification.robustness_samples = 0;
+  // One posture throughout: the cost would otherwise pick the branch that avoids the trouble.
+  c.scene.robots[0].posture.automatic = false;
+  c.scene.robots[0].posture.branch = ParseIkBranch("front/up/noflip");
   c.placement.base_xy = {Vector2(0.0, 0.5)};
   c.placement.roll = {{0.0}};
   c.X_WB = BasePose(c.scene, c.placement, 0);
