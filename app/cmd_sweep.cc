@@ -903,6 +903,7 @@ void SetupSweepCommands(CLI::App& app, CommandRunner* runner) {
     CLI::App* cmd = study->add_subcommand(
         "montecarlo", "Plan and verify random patient heights and orientations (paper 3.2)");
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
+    AddStudyPlanOptions(cmd, &o->plan, &o->plan_seed);
     cmd->add_option("--samples", o->samples, "Number of random patient poses (default 200)");
     AddPoseOptions(cmd, &o->poses);
     cmd->add_option("--jobs", o->jobs, "Poses planned at once (default: the number of cores)");
@@ -912,7 +913,6 @@ void SetupSweepCommands(CLI::App& app, CommandRunner* runner) {
     cmd->add_option("--report", o->report, "Write the HTML study report to FILE.html");
     cmd->add_flag("--json", o->json, "Print the rows and the summary as JSON");
     cmd->add_flag("--fresh", o->fresh, "Ignore rows already in the output file (start over)");
-    AddStudyPlanOptions(cmd, &o->plan, &o->plan_seed);
     cmd->callback(
         [runner, o] { *runner = [o](const Io& io) { return RunMonteCarloCommand(*o, io); }; });
   }
@@ -921,6 +921,7 @@ void SetupSweepCommands(CLI::App& app, CommandRunner* runner) {
     CLI::App* cmd = study->add_subcommand(
         "fig4", "Condition number with and without the separation criterion (paper Fig. 4)");
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
+    AddStudyPlanOptions(cmd, &o->plan, &o->plan_seed);
     cmd->add_option("--samples", o->samples,
                     "Patient poses (default: enough for --min-trajectories; pose 0 is the "
                     "scene's own)");
@@ -931,7 +932,6 @@ void SetupSweepCommands(CLI::App& app, CommandRunner* runner) {
     cmd->add_option("-o,--output", o->output, "Write the result to FILE.json or FILE.csv");
     cmd->add_option("--report", o->report, "Write the HTML Fig. 4 report to FILE.html");
     cmd->add_flag("--json", o->json, "Print the result as JSON");
-    AddStudyPlanOptions(cmd, &o->plan, &o->plan_seed);
     cmd->callback([runner, o] { *runner = [o](const Io& io) { return RunFig4Command(*o, io); }; });
   }
   {

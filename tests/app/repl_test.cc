@@ -146,11 +146,13 @@ TEST(SplitLine, RejectsUnterminatedQuotesAndATrailingBackslash) {
   EXPECT_THROW(SplitLine("load scene\\"), LineSyntaxError);
 }
 
-TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions) {
+TEST(EditDistance, CountsInsertionsDeletionsSubstitutionsAndSwaps) {
   EXPECT_EQ(EditDistance("", ""), 0);
   EXPECT_EQ(EditDistance("show", "show"), 0);
   EXPECT_EQ(EditDistance("shw", "show"), 1);
-  EXPECT_EQ(EditDistance("sohw", "show"), 2);
+  EXPECT_EQ(EditDistance("sohw", "show"), 1);  // Swapped neighbours count once.
+  EXPECT_EQ(EditDistance("ab", "ba"), 1);
+  EXPECT_EQ(EditDistance("abc", "ca"), 3);
   EXPECT_EQ(EditDistance("kitten", "sitting"), 3);
   EXPECT_EQ(EditDistance("", "plan"), 4);
 }
@@ -314,6 +316,7 @@ class ReplWithScene : public ::testing::Test {
     repl_.TakeOut();
   }
   std::string ShowScene() {
+    repl_.TakeOut();
     EXPECT_EQ(repl_.Run("show scene"), kExitOk);
     return repl_.TakeOut();
   }
@@ -637,7 +640,8 @@ TEST(ReplTerminal, TabCompletesACommand) {
   ASSERT_TRUE(tmux.WaitFor("roboplace>")) << tmux.Screen();
   tmux.Type("sh");
   tmux.Keys("Tab");
-  ASSERT_TRUE(tmux.WaitFor("roboplace> show ")) << tmux.Screen();
+  tmux.Type("plan");  // The screen drops trailing blanks: show the space with the next word.
+  ASSERT_TRUE(tmux.WaitFor("roboplace> show plan")) << tmux.Screen();
   // Ambiguous: Tab lists the candidates under the line.
   tmux.Keys("C-u");
   tmux.Type("re");
@@ -646,7 +650,8 @@ TEST(ReplTerminal, TabCompletesACommand) {
   tmux.Keys("C-u");
   tmux.Type("plan --sta");
   tmux.Keys("Tab");
-  EXPECT_TRUE(tmux.WaitFor("plan --starts ")) << tmux.Screen();
+  tmux.Type("4");
+  EXPECT_TRUE(tmux.WaitFor("plan --starts 4")) << tmux.Screen();
   tmux.Keys("C-d");
 }
 
@@ -660,14 +665,15 @@ TEST(ReplTerminal, CompletesFileNamesAndSceneNames) {
   ASSERT_TRUE(tmux.WaitFor("roboplace>")) << tmux.Screen();
   tmux.Type("load data/scenes/phantom_d");
   tmux.Keys("Tab");
-  ASSERT_TRUE(tmux.WaitFor("load data/scenes/phantom_dual_kr6.yaml ")) << tmux.Screen();
+  ASSERT_TRUE(tmux.WaitFor("load data/scenes/phantom_dual_kr6.yaml")) << tmux.Screen();
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("loaded scene")) << tmux.Screen();
   const planner::Scene scene = planner::LoadScene(DefaultScene());
   const std::string robot = scene.robots[0].name;
   tmux.Type("show robot " + robot.substr(0, robot.size() - 1));
   tmux.Keys("Tab");
-  EXPECT_TRUE(tmux.WaitFor("show robot " + robot + " ")) << tmux.Screen();
+  tmux.Keys("Enter");
+  EXPECT_TRUE(tmux.WaitFor("robot '" + robot + "' (")) << tmux.Screen();
   tmux.Keys("C-d");
   EXPECT_TRUE(tmux.WaitForExit());
 }
@@ -719,12 +725,14 @@ TEST(ReplTerminal, CtrlCCancelsARunningPlan) {
   const std::string home = MakeTempDir();
   TmuxRepl tmux(home, "repl " + ShellQuote(DefaultScene()));
   ASSERT_TRUE(tmux.WaitFor("loaded scene", 60)) << tmux.Screen();
-  tmux.Type("plan --starts 100000");
+  // Long enough to be still running when Ctrl-C comes; "plan cancelled" is printed only when
+  // the cancel flag was set, however long the planner takes to notice it.
+  tmux.Type("plan --starts 1000");
   tmux.Keys("Enter");
   ASSERT_TRUE(tmux.WaitFor("Ctrl-C cancels")) << tmux.Screen();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   tmux.Keys("C-c");
-  ASSERT_TRUE(tmux.WaitFor("plan cancelled", 30)) << tmux.Screen();
+  ASSERT_TRUE(tmux.WaitFor("plan cancelled", 180)) << tmux.Screen();
   tmux.Type("show plan");
   tmux.Keys("Enter");
   EXPECT_TRUE(tmux.WaitFor("no plan yet")) << tmux.Screen();

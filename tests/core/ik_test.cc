@@ -578,6 +578,43 @@ TEST(InverseKinematics, FallsBackToNumericForANonOpwChain) {
   std::printf("numeric fallback found the sampled q in %d of %d poses\n", q_found, trials);
 }
 
+TEST(InverseKinematics, AgreesWithTheNumericFallbackOnTheShippedRobots) {
+  // Completeness: every solution the many-seeded numeric search finds is a closed-form one, and
+  // the closed form finds no more than the numeric search (given enough seeds it finds all).
+  for (const char* file : {"robots/kuka_kr6r900sixx.urdf", "robots/ur5.urdf"}) {
+    const Robot robot = LoadRobotFromUrdf(DataPath(file));
+    Robot numeric = robot;
+    numeric.set_ik_model(IkModel());
+    std::mt19937 rng{42};
+    IkOptions options;
+    options.all_turns = false;
+    IkResult closed, searched;
+    int matched = 0, total = 0;
+    for (int i = 0; i < 20; ++i) {
+      const Isometry3 X_BT = TcpPose(robot, RandomJoints(robot, rng));
+      InverseKinematics(robot, X_BT, options, &closed);
+      InverseKinematics(numeric, X_BT, options, &searched);
+      ASSERT_TRUE(searched.numeric);
+      for (const IkSolution& s : searched.solutions) {
+        EXPECT_LT(ClosestWrapped(closed, s.q), 1e-6) << file << " numeric q " << s.q.transpose();
+        // The numeric labels read the same rules off the chain; for the KR6 they coincide.
+        if (std::string(file).find("kuka") != std::string::npos) {
+          for (const IkSolution& c : closed.solutions) {
+            if (WrappedDistance(c.q, s.q) < 1e-6) EXPECT_EQ(c.branch, s.branch);
+          }
+        }
+      }
+      for (const IkSolution& c : closed.solutions) {
+        ++total;
+        if (ClosestWrapped(searched, c.q) < 1e-6) ++matched;
+      }
+    }
+    EXPECT_GE(matched, total * 9 / 10) << file;
+    std::printf("%s: the numeric search found %d of %d closed-form solutions\n", file, matched,
+                total);
+  }
+}
+
 TEST(IkBranch, RoundTripsThroughIndexAndText) {
   for (int i = 0; i < 8; ++i) {
     const IkBranch branch = IkBranch::FromIndex(i);
