@@ -442,7 +442,10 @@ int RunMergeCommand(const MergeCliOptions& o, const Io& io) {
     }
     RefuseOverwritingInput(o.output, o.inputs);
   }
-  if (!o.report.empty()) RefuseOverwritingInput(o.report, o.inputs);
+  if (!o.report.empty()) {
+    report::SweepMetricValue(planner::SweepRow{}, o.metric);
+    RefuseOverwritingInput(o.report, o.inputs);
+  }
   if (o.expect < 0)
     throw std::runtime_error(fmt::format("--expect: must be >= 0, got {}", o.expect));
 
@@ -771,8 +774,9 @@ int RunFig4Command(const Fig4CliOptions& o, const Io& io) {
                              result.raw_deterioration[r]);
     }
     *io.out << fmt::format(
-        "mean deterioration {:.1f} % (scaled 1 - 1/c), {:.1f} % (raw c); the paper: about 35 %\n",
-        result.mean_deterioration, result.mean_raw_deterioration);
+        "mean deterioration {:.1f} % (scaled 1 - 1/c), {:.1f} % (raw c), {:.1f} % (min-max "
+        "scaled); the paper: about 35 %\n",
+        result.mean_deterioration, result.mean_raw_deterioration, result.mean_minmax_deterioration);
     if (!result.mean_j5_without.empty()) {
       *io.out << fmt::format("mean J5 distance {} without separation, {} with\n",
                              Mm(result.mean_j5_without[0]), Mm(result.mean_j5_with[0]));

@@ -6,8 +6,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <csignal>
 #include <cctype>
+#include <csignal>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <functional>
@@ -193,8 +194,10 @@ void SplitForCompletion(const std::string& text, std::vector<std::string>* words
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quote != 0) {
-      if (c == quote) quote = 0;
-      else if (c == '\\' && quote == '"') ++i;
+      if (c == quote)
+        quote = 0;
+      else if (c == '\\' && quote == '"')
+        ++i;
       continue;
     }
     if (c == ' ' || c == '\t') {
@@ -263,8 +266,7 @@ class ReplSession::Impl {
 
   const SceneState& RequireScene(const std::string& what) const;
   int RequireRobot(const Scene& scene, const std::string& name, const std::string& what) const;
-  int RequireTrajectory(const Scene& scene, const std::string& name,
-                        const std::string& what) const;
+  int RequireTrajectory(const Scene& scene, const std::string& name, const std::string& what) const;
   bool PlanFresh() const { return plan_ && current_ && plan_->revision == current_->revision; }
   int ApplyEdit(const std::string& what, const std::function<std::string(Scene*)>& edit);
   std::string EditText() const;
@@ -367,8 +369,7 @@ void ReplSession::Impl::BuildCommands() {
   robot->add_option("property", args_.property, "base | start | posture | tool | bounds | role")
       ->required()
       ->type_name("PROPERTY");
-  robot->add_option("values", args_.values, "The new value(s), as below")
-      ->type_name("VALUE...");
+  robot->add_option("values", args_.values, "The new value(s), as below")->type_name("VALUE...");
   robot->footer(
       "  set robot NAME base Z YAW         base height (m) and yaw (deg)\n"
       "  set robot NAME start X Y | none   initial guess of the base position (m)\n"
@@ -377,11 +378,11 @@ void ReplSession::Impl::BuildCommands() {
       "  set robot NAME bounds XMIN XMAX YMIN YMAX | none   floor region of this base (m)\n"
       "  set robot NAME role guide | insert");
 
-  CLI::App* traj = Add(root, "traj", "Add, remove or edit a trajectory (patient frame, metres)",
-                       nullptr);
+  CLI::App* traj =
+      Add(root, "traj", "Add, remove or edit a trajectory (patient frame, metres)", nullptr);
   traj->require_subcommand(1, 1);
-  CLI::App* traj_add = Add(traj, "add", "Add a trajectory: NAME EX EY EZ TX TY TZ",
-                           [this] { return RunTrajAdd(); });
+  CLI::App* traj_add =
+      Add(traj, "add", "Add a trajectory: NAME EX EY EZ TX TY TZ", [this] { return RunTrajAdd(); });
   traj_add->add_option("name", args_.name, "New trajectory name")->required()->type_name("NAME");
   traj_add->add_option("points", args_.values, "Entry x y z, then target x y z (m, patient frame)")
       ->required()
@@ -410,8 +411,9 @@ void ReplSession::Impl::BuildCommands() {
   CLI::App* evaluate =
       Add(root, "evaluate", "Q and its terms for a placement of your own: X1 Y1 X2 Y2 A1 A2",
           [this] { return RunEvaluate(); });
-  evaluate->add_option("placement", args_.values,
-                       "Base x, y of each robot (m), then one roll per robot (deg)")
+  evaluate
+      ->add_option("placement", args_.values,
+                   "Base x, y of each robot (m), then one roll per robot (deg)")
       ->required()
       ->type_name("X1 Y1 X2 Y2 A1 A2");
 
@@ -586,11 +588,11 @@ int ReplSession::Impl::RunShowScene() {
   o << "floor bounds: " << BoundsText(s.bounds) << "\n";
   o << fmt::format("robots ({}):\n", s.robots.size());
   for (const SceneRobot& r : s.robots) {
-    o << fmt::format("  {:<12} {:<6} base z {:.4f} m yaw {:.2f} deg, start {}, posture {}, L {:.4f} m\n",
-                     r.name, planner::ToString(r.role), r.base_z, RadToDeg(r.base_yaw),
-                     r.start ? fmt::format("({:.4f}, {:.4f})", r.start->x(), r.start->y())
-                             : std::string("none"),
-                     PostureText(r.posture), r.characteristic_length);
+    o << fmt::format(
+        "  {:<12} {:<6} base z {:.4f} m yaw {:.2f} deg, start {}, posture {}, L {:.4f} m\n", r.name,
+        planner::ToString(r.role), r.base_z, RadToDeg(r.base_yaw),
+        r.start ? fmt::format("({:.4f}, {:.4f})", r.start->x(), r.start->y()) : std::string("none"),
+        PostureText(r.posture), r.characteristic_length);
   }
   o << fmt::format("trajectories ({}, patient frame, m):\n", s.trajectories.size());
   for (const Trajectory& t : s.trajectories) {
@@ -614,9 +616,10 @@ int ReplSession::Impl::RunShowPlan() {
   if (PlanFresh()) {
     o << fmt::format("plan: up to date (from: {})\n", plan_->command);
   } else {
-    o << fmt::format("plan: STALE, the scene changed since it was computed (last change: {}); "
-                     "plan again, or undo\n",
-                     current_ ? current_->edit : std::string("none"));
+    o << fmt::format(
+        "plan: STALE, the scene changed since it was computed (last change: {}); "
+        "plan again, or undo\n",
+        current_ ? current_->edit : std::string("none"));
   }
   PlanResult shown = plan_->result;
   if (options_.hide_times) shown.solver.seconds = 0.0;
@@ -687,11 +690,11 @@ int ReplSession::Impl::RunShowTrajectory() {
   if (plan_->result.verification) {
     for (const planner::TrajectoryCheck& check : plan_->result.verification->trajectories) {
       if (check.name != t.name) continue;
-      o << fmt::format("  check{}: {}{}, min clearance {:.4f} m ({} - {}), worst condition {:.2f}\n",
-                       note, check.ok ? "ok" : "FAILED: " + check.failure,
-                       check.detail.empty() ? "" : " (" + check.detail + ")",
-                       check.min_clearance.distance, check.min_clearance.body_a,
-                       check.min_clearance.body_b, check.worst_condition_number);
+      o << fmt::format(
+          "  check{}: {}{}, min clearance {:.4f} m ({} - {}), worst condition {:.2f}\n", note,
+          check.ok ? "ok" : "FAILED: " + check.failure,
+          check.detail.empty() ? "" : " (" + check.detail + ")", check.min_clearance.distance,
+          check.min_clearance.body_a, check.min_clearance.body_b, check.worst_condition_number);
     }
   }
   return kExitOk;
@@ -717,8 +720,8 @@ int ReplSession::Impl::RunSetPatient() {
   const std::vector<double> v =
       Numbers(args_.values, "set patient", {"X", "Y", "Z", "ROLL", "PITCH", "YAW"});
   return ApplyEdit("set patient", [&](Scene* scene) {
-    scene->X_WP =
-        MakePose(Vector3(v[0], v[1], v[2]), Vector3(DegToRad(v[3]), DegToRad(v[4]), DegToRad(v[5])));
+    scene->X_WP = MakePose(Vector3(v[0], v[1], v[2]),
+                           Vector3(DegToRad(v[3]), DegToRad(v[4]), DegToRad(v[5])));
     return "patient X_WP: " + PoseText(scene->X_WP);
   });
 }
@@ -726,7 +729,8 @@ int ReplSession::Impl::RunSetPatient() {
 int ReplSession::Impl::RunSetRobot() {
   const std::string what = "set robot " + args_.name + " " + args_.property;
   const int r = RequireRobot(RequireScene("set robot").scene, args_.name, "set robot");
-  const std::vector<std::string> properties = {"base", "start", "posture", "tool", "bounds", "role"};
+  const std::vector<std::string> properties = {"base", "start",  "posture",
+                                               "tool", "bounds", "role"};
   const std::string& property = args_.property;
   if (std::find(properties.begin(), properties.end(), property) == properties.end()) {
     throw BadInput(fmt::format("set robot: unknown property '{}'{} (expected {})", property,
@@ -755,9 +759,9 @@ int ReplSession::Impl::RunSetRobot() {
         robot.start.reset();
       }
       return fmt::format("robot {}: start {}", robot.name,
-                         robot.start ? fmt::format("({:.4f}, {:.4f}) m", robot.start->x(),
-                                                   robot.start->y())
-                                     : std::string("none"));
+                         robot.start
+                             ? fmt::format("({:.4f}, {:.4f}) m", robot.start->x(), robot.start->y())
+                             : std::string("none"));
     });
   }
   if (property == "bounds") {
@@ -837,8 +841,8 @@ int ReplSession::Impl::RunTrajAdd() {
       Numbers(args_.values, "traj add " + args_.name, {"EX", "EY", "EZ", "TX", "TY", "TZ"});
   const Scene& current = RequireScene("traj add").scene;
   if (current.FindTrajectory(args_.name) >= 0) {
-    throw BadInput(fmt::format("traj add: trajectory '{}' exists already (traj edit changes it)",
-                               args_.name));
+    throw BadInput(
+        fmt::format("traj add: trajectory '{}' exists already (traj edit changes it)", args_.name));
   }
   return ApplyEdit("traj add " + args_.name, [&](Scene* scene) {
     Trajectory t;
@@ -846,8 +850,9 @@ int ReplSession::Impl::RunTrajAdd() {
     t.p_PE = Vector3(v[0], v[1], v[2]);
     t.p_PG = Vector3(v[3], v[4], v[5]);
     scene->trajectories.push_back(t);
-    return fmt::format("added trajectory {}: entry {} target {} (patient frame, m), length {:.4f} m",
-                       t.name, Vec3(t.p_PE), Vec3(t.p_PG), (t.p_PG - t.p_PE).norm());
+    return fmt::format(
+        "added trajectory {}: entry {} target {} (patient frame, m), length {:.4f} m", t.name,
+        Vec3(t.p_PE), Vec3(t.p_PG), (t.p_PG - t.p_PE).norm());
   });
 }
 
@@ -906,8 +911,8 @@ int ReplSession::Impl::RunPlan() {
   }
   if (cancel_.load()) {
     cancel_.store(false);
-    out() << "plan cancelled; "
-          << (plan_ ? "the previous plan is kept" : "there is no plan") << "\n";
+    out() << "plan cancelled; " << (plan_ ? "the previous plan is kept" : "there is no plan")
+          << "\n";
     return kExitNegative;
   }
   plan_ = PlanState{std::move(planned), std::move(result), state.revision, EditText()};
@@ -953,8 +958,9 @@ int ReplSession::Impl::RunCheck() {
       fits = fits && (roll.size() == 1 || roll.size() == scene.trajectories.size());
     }
     if (!fits) {
-      throw BadInput("check: the plan no longer fits the scene (robots or per-trajectory rolls "
-                     "changed); plan again");
+      throw BadInput(
+          "check: the plan no longer fits the scene (robots or per-trajectory rolls "
+          "changed); plan again");
     }
     out() << "the scene changed since the plan: checking the planned placement on the current "
              "scene\n";
@@ -1064,7 +1070,9 @@ void ReplSession::Impl::PrintError(const std::exception& e, int line_number, int
   std::ostream& err = *io_.err;
   if (depth == 0) {
     io_.out->flush();
-    const bool colour = interactive_ && io_.err_is_terminal;
+    const char* no_colour = std::getenv("NO_COLOR");
+    const bool colour =
+        interactive_ && io_.err_is_terminal && (no_colour == nullptr || *no_colour == '\0');
     const std::string label = colour ? "\033[1;31merror:\033[0m " : "error: ";
     err << (line_number > 0 ? fmt::format("line {}: ", line_number) : "") << label << e.what()
         << "\n";
@@ -1122,10 +1130,9 @@ int ReplSession::Impl::Dispatch(const std::vector<std::string>& words) {
                                    DidYouMean(word, ChildNames(command, true))));
       }
       if (handlers_.count(command) > 0 && word.rfind('-', 0) == 0) break;
-      throw BadInput(fmt::format("{}: unknown subcommand '{}'{} (expected {})",
-                                 CommandPath(command), word,
-                                 DidYouMean(word, ChildNames(command, true)),
-                                 Join(ChildNames(command, false), ", ")));
+      throw BadInput(fmt::format(
+          "{}: unknown subcommand '{}'{} (expected {})", CommandPath(command), word,
+          DidYouMean(word, ChildNames(command, true)), Join(ChildNames(command, false), ", ")));
     }
     command = child;
     ++used;

@@ -1,5 +1,6 @@
 // The REPL's loops: libedit on a terminal (prompt, history, completion, Ctrl-C), plain lines
 // otherwise; and the `repl` subcommand.
+#include <fmt/format.h>
 #include <histedit.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -12,7 +13,6 @@
 #include <cstdlib>
 #include <cwchar>
 #include <filesystem>
-#include <fmt/format.h>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -117,8 +117,9 @@ int ReadCharacter(EditLine* editline, wchar_t* character) {
 }
 
 size_t CountCharacters(const std::string& utf8) {
-  return static_cast<size_t>(std::count_if(
-      utf8.begin(), utf8.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  return static_cast<size_t>(std::count_if(utf8.begin(), utf8.end(), [](char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  }));
 }
 
 std::string EscapeWord(const std::string& word) {

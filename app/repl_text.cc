@@ -121,7 +121,8 @@ double ParseFiniteNumber(const std::string& word, const std::string& what) {
   char* end = nullptr;
   errno = 0;
   const double value = std::strtod(begin, &end);
-  if (word.empty() || end != begin + word.size() || std::isspace(static_cast<unsigned char>(word[0]))) {
+  if (word.empty() || end != begin + word.size() ||
+      std::isspace(static_cast<unsigned char>(word[0]))) {
     throw std::runtime_error(fmt::format("{}: not a number: '{}'", what, word));
   }
   if (!std::isfinite(value) || errno == ERANGE) {

@@ -9,14 +9,14 @@ robots:
     tool: ../tools/guide_tube.yaml
     role: guide
     base: {z: 0.7, yaw_deg: 90}        # cart on the -y side, facing the head
-    bounds: {x: [-0.9, 0.6], y: [-1.2, -0.45]}
+    bounds: {x: [-0.9, 0.1], y: [-1.2, -0.35]}   # head end and beside it, clear of the table
     posture: auto
   - name: instrument
     urdf: ../robots/kuka_kr6r900sixx.urdf
     tool: ../tools/drill.yaml
     role: insert
     base: {z: 0.8, yaw_deg: -90}       # cart on the +y side, facing the head
-    bounds: {x: [-0.9, 0.6], y: [0.45, 1.2]}
+    bounds: {x: [-0.9, 0.1], y: [0.35, 1.2]}
     posture: auto
 patient:
   # Phantom frame P at the centre of the head (radius 90 mm), head resting at table height.

@@ -22,6 +22,17 @@ struct Tracker {
   int* evaluations = nullptr;
   std::vector<std::pair<int, double>>* history = nullptr;
   int base_evaluations = 0;
+
+  bool InsideBounds(const double* x) const {
+    for (int r = 0; r < model->num_robots(); ++r) {
+      const Bounds& b = model->scene().RobotBounds(r);
+      if (x[2 * r] < b.x_min || x[2 * r] > b.x_max || x[2 * r + 1] < b.y_min ||
+          x[2 * r + 1] > b.y_max) {
+        return false;
+      }
+    }
+    return true;
+  }
 };
 
 int NumResiduals(const CostModel& model) { return 2 * model.num_robots() + 2; }
@@ -35,7 +46,8 @@ class QResiduals {
     const double* x = parameters[0];
     const double Q = model.Evaluate(x, tracker_->workspace);
     ++*tracker_->evaluations;
-    if (Q < *tracker_->best_Q) {
+    // Numeric differentiation probes a little beyond the bounds: such points are not kept.
+    if (Q < *tracker_->best_Q && tracker_->InsideBounds(x)) {
       *tracker_->best_Q = Q;
       tracker_->best_x->assign(x, x + model.num_variables());
       if (tracker_->history) {

@@ -415,8 +415,13 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
     for (int b = 0; b < kBranches; ++b) {
       if (valid[b]) order[candidates++] = b;
     }
-    std::stable_sort(order.begin(), order.begin() + candidates,
-                     [&](int a, int b) { return phi_mean[a] < phi_mean[b]; });
+    // Insertion sort by phi (stable; std::stable_sort would allocate a buffer).
+    for (int o = 1; o < candidates; ++o) {
+      const int b = order[o];
+      int k = o;
+      for (; k > 0 && phi_mean[order[k - 1]] > phi_mean[b]; --k) order[k] = order[k - 1];
+      order[k] = b;
+    }
     for (int j = 0; j < points; ++j) ws->c[j].fill(-1.0);
     int best = -1;
     double best_score = std::numeric_limits<double>::infinity();

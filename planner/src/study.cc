@@ -125,13 +125,15 @@ void MonteCarloOptions::Validate(const Scene* scene) const {
     throw std::invalid_argument(fmt::format("--samples must be >= 1, got {}", samples));
   }
   const auto range = [](const char* name, double lo, double hi, double limit, bool degrees) {
-    const double show_lo = degrees ? RadToDeg(lo) : lo, show_hi = degrees ? RadToDeg(hi) : hi;
+    // Degrees back from radians carry rounding (30 -> 29.999999999999996): 6 significant digits.
+    const std::string show_lo = fmt::format("{:.6g}", degrees ? RadToDeg(lo) : lo);
+    const std::string show_hi = fmt::format("{:.6g}", degrees ? RadToDeg(hi) : hi);
     if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi) {
       throw std::invalid_argument(
           fmt::format("{}: expected MIN:MAX with MIN <= MAX, got {}:{}", name, show_lo, show_hi));
     }
     if (lo < -limit || hi > limit) {
-      throw std::invalid_argument(fmt::format("{}: must lie within +-{}, got {}:{}", name,
+      throw std::invalid_argument(fmt::format("{}: must lie within +-{:.6g}, got {}:{}", name,
                                               degrees ? RadToDeg(limit) : limit, show_lo, show_hi));
     }
   };
@@ -685,65 +687,78 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
   for (const SceneRobot& robot : scene.robots) result.robots.push_back(robot.name);
   const int robots = static_cast<int>(scene.robots.size());
 
-  // Item 2 s + w: sample s planned without (w = 0) or with (w = 1) separation.
-  std::vector<std::optional<PlanResult>> plans(2 * samples);
+  // Plans of pose s: item 2 s without separation, 2 s + 1 with it. With an automatic pose count
+  // the study adds poses in rounds until enough trajectories have both plans feasible (at most
+  // kMaxRounds rounds of the first round's size).
+  constexpr int kMaxRounds = 10;
+  std::vector<std::optional<PlanResult>> plans;
   std::mutex mutex;
   int done = 0;
   const auto start = std::chrono::steady_clock::now();
-  RunInParallel(
-      2 * samples, options.jobs,
-      [&](int item, int) {
-        const int sample = item / 2;
-        const Weights& w = item % 2 == 0 ? result.without : result.with;
-        const PatientOffset offset =
-            sample == 0 ? PatientOffset{} : SamplePatientOffset(options.poses, sample);
-        const Scene moved =
-            MovePatient(SceneForWeights(scene, w.k1, w.k2, w.k3), offset, options.poses.carried);
-        PlannerSettings settings;
-        settings.cancel = cancel;
-        PlanResult plan = Plan(moved, settings);
-        const std::lock_guard<std::mutex> lock(mutex);
-        plans[item] = std::move(plan);
-        ++done;
-        if (progress) progress(SweepProgress{done, 2 * samples, Seconds(start)});
-      },
-      cancel);
-  if (cancel != nullptr && cancel->load()) {
-    throw std::runtime_error("the Fig. 4 study was cancelled");
-  }
-
   std::vector<std::vector<double>> scaled_without(robots), scaled_with(robots), raw_without(robots),
       raw_with(robots);
   std::vector<double> j5_without, j5_with;
-  for (int sample = 0; sample < samples; ++sample) {
-    const PlanResult& without = *plans[2 * sample];
-    const PlanResult& with = *plans[2 * sample + 1];
-    result.infeasible_plans += without.status == PlanStatus::kFeasible ? 0 : 1;
-    result.infeasible_plans += with.status == PlanStatus::kFeasible ? 0 : 1;
-    if (without.status != PlanStatus::kFeasible || with.status != PlanStatus::kFeasible) continue;
-    for (std::size_t i = 0; i < scene.trajectories.size(); ++i) {
-      if (i >= without.trajectories.size() || i >= with.trajectories.size()) break;
-      Fig4Trajectory t;
-      t.sample = sample;
-      t.trajectory = scene.trajectories[i].name;
-      bool valid = true;
-      for (int r = 0; r < robots; ++r) {
-        t.c_without.push_back(TrajectoryConditionNumber(without.trajectories[i], r));
-        t.c_with.push_back(TrajectoryConditionNumber(with.trajectories[i], r));
-        valid = valid && std::isfinite(t.c_without.back()) && std::isfinite(t.c_with.back());
-      }
-      if (!valid) continue;
-      for (int r = 0; r < robots; ++r) {
-        scaled_without[r].push_back(ScaledConditionNumber(t.c_without[r]));
-        scaled_with[r].push_back(ScaledConditionNumber(t.c_with[r]));
-        raw_without[r].push_back(t.c_without[r]);
-        raw_with[r].push_back(t.c_with[r]);
-      }
-      j5_without.push_back(without.trajectories[i].j5_distance);
-      j5_with.push_back(with.trajectories[i].j5_distance);
-      result.trajectories.push_back(std::move(t));
+  int planned = 0;  // poses planned so far
+  for (int round = 0; round < (options.samples > 0 ? 1 : kMaxRounds); ++round) {
+    const int first = planned;
+    const int count = samples;
+    planned += count;
+    plans.resize(2 * planned);
+    RunInParallel(
+        2 * count, options.jobs,
+        [&](int item, int) {
+          const int sample = first + item / 2;
+          const Weights& w = item % 2 == 0 ? result.without : result.with;
+          const PatientOffset offset =
+              sample == 0 ? PatientOffset{} : SamplePatientOffset(options.poses, sample);
+          const Scene moved =
+              MovePatient(SceneForWeights(scene, w.k1, w.k2, w.k3), offset, options.poses.carried);
+          PlannerSettings settings;
+          settings.cancel = cancel;
+          PlanResult plan = Plan(moved, settings);
+          const std::lock_guard<std::mutex> lock(mutex);
+          plans[2 * first + item] = std::move(plan);
+          ++done;
+          if (progress) progress(SweepProgress{done, 2 * planned, Seconds(start)});
+        },
+        cancel);
+    if (cancel != nullptr && cancel->load()) {
+      throw std::runtime_error("the Fig. 4 study was cancelled");
     }
+    for (int sample = first; sample < planned; ++sample) {
+      const PlanResult& without = *plans[2 * sample];
+      const PlanResult& with = *plans[2 * sample + 1];
+      result.infeasible_plans += without.status == PlanStatus::kFeasible ? 0 : 1;
+      result.infeasible_plans += with.status == PlanStatus::kFeasible ? 0 : 1;
+      if (without.status != PlanStatus::kFeasible || with.status != PlanStatus::kFeasible) {
+        continue;
+      }
+      for (std::size_t i = 0; i < scene.trajectories.size(); ++i) {
+        if (i >= without.trajectories.size() || i >= with.trajectories.size()) break;
+        Fig4Trajectory t;
+        t.sample = sample;
+        t.trajectory = scene.trajectories[i].name;
+        bool valid = true;
+        for (int r = 0; r < robots; ++r) {
+          t.c_without.push_back(TrajectoryConditionNumber(without.trajectories[i], r));
+          t.c_with.push_back(TrajectoryConditionNumber(with.trajectories[i], r));
+          valid = valid && std::isfinite(t.c_without.back()) && std::isfinite(t.c_with.back());
+        }
+        if (!valid) continue;
+        for (int r = 0; r < robots; ++r) {
+          scaled_without[r].push_back(ScaledConditionNumber(t.c_without[r]));
+          scaled_with[r].push_back(ScaledConditionNumber(t.c_with[r]));
+          raw_without[r].push_back(t.c_without[r]);
+          raw_with[r].push_back(t.c_with[r]);
+        }
+        j5_without.push_back(without.trajectories[i].j5_distance);
+        j5_with.push_back(with.trajectories[i].j5_distance);
+        result.trajectories.push_back(std::move(t));
+      }
+    }
+    if (static_cast<int>(result.trajectories.size()) >= options.min_trajectories) break;
   }
+  result.samples = planned;
   double sum = 0.0, raw_sum = 0.0;
   for (int r = 0; r < robots; ++r) {
     result.scaled_without.push_back(Mean(scaled_without[r]));
@@ -759,6 +774,26 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
   }
   result.mean_deterioration = robots > 0 ? sum / robots : kNaN;
   result.mean_raw_deterioration = robots > 0 ? raw_sum / robots : kNaN;
+  // The other reading of "scaled to 0..1": min-max over the study's values of each robot (both
+  // weightings pooled), s = (c - min) / (max - min).
+  double minmax_sum = 0.0;
+  for (int r = 0; r < robots; ++r) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (double c : raw_without[r]) lo = std::min(lo, c), hi = std::max(hi, c);
+    for (double c : raw_with[r]) lo = std::min(lo, c), hi = std::max(hi, c);
+    const double span = hi - lo;
+    const auto scaled_mean = [&](const std::vector<double>& values) {
+      std::vector<double> scaled;
+      for (double c : values) scaled.push_back(span > 0.0 ? (c - lo) / span : 0.0);
+      return Mean(scaled);
+    };
+    result.minmax_without.push_back(scaled_mean(raw_without[r]));
+    result.minmax_with.push_back(scaled_mean(raw_with[r]));
+    result.minmax_deterioration.push_back(
+        PercentChange(result.minmax_without.back(), result.minmax_with.back()));
+    minmax_sum += result.minmax_deterioration.back();
+  }
+  result.mean_minmax_deterioration = robots > 0 ? minmax_sum / robots : kNaN;
   result.mean_j5_without = {Mean(j5_without)};
   result.mean_j5_with = {Mean(j5_with)};
   return result;
@@ -797,6 +832,10 @@ json Fig4ToJson(const Fig4Result& r) {
           {"raw_deterioration_percent", VectorJson(r.raw_deterioration)},
           {"mean_deterioration_percent", NumberJson(r.mean_deterioration)},
           {"mean_raw_deterioration_percent", NumberJson(r.mean_raw_deterioration)},
+          {"minmax_without", VectorJson(r.minmax_without)},
+          {"minmax_with", VectorJson(r.minmax_with)},
+          {"minmax_deterioration_percent", VectorJson(r.minmax_deterioration)},
+          {"mean_minmax_deterioration_percent", NumberJson(r.mean_minmax_deterioration)},
           {"mean_j5_distance_without", VectorJson(r.mean_j5_without)},
           {"mean_j5_distance_with", VectorJson(r.mean_j5_with)},
           {"paper_mean_deterioration_percent", 35}};

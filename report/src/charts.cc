@@ -109,8 +109,7 @@ std::string ConvergenceSection(const PlanContext& ctx) {
 
 std::string ClearanceSection(const PlanContext& ctx) {
   const planner::Scene& scene = ctx.scene;
-  std::string h =
-      "<section id=\"clearance\"><h2>Clearance along each insertion</h2>";
+  std::string h = "<section id=\"clearance\"><h2>Clearance along each insertion</h2>";
   if (!ctx.plan.verification) {
     return h + NotComputed("verification was not run, so there is no clearance profile.") +
            "</section>";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "roboplace/core/kinematics.h"
 #include "roboplace/report/svg.h"
@@ -51,11 +52,12 @@ void AddSilhouetteCircle(View view, const Vector3& centre, double radius,
 }
 
 void AddBodies(const std::vector<PlacedShape>& shapes, const Isometry3& X_WL, View view,
-               const std::string& css_class, const std::string& name, std::vector<Body>* out) {
+               const std::string& css_class, const std::string& name, MeshCache* cache,
+               std::vector<Body>* out) {
   for (const PlacedShape& placed : shapes) {
     const Isometry3 X_WS = X_WL * placed.X_LS;
     Body body;
-    body.outline = ShapeOutline(placed.shape, X_WS, view);
+    body.outline = ShapeOutline(placed.shape, X_WS, view, cache);
     if (body.outline.size() < 2) continue;
     body.depth = Depth(view, X_WS.translation());
     body.css_class = css_class;
@@ -105,7 +107,37 @@ double Depth(View view, const Vector3& p) {
   return 0.0;
 }
 
-std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, View view) {
+const std::vector<Vector3>& MeshCache::SupportPoints(const TriangleMesh& mesh) {
+  auto found = points_.find(&mesh);
+  if (found != points_.end()) return found->second;
+  std::vector<Vector3> support;
+  // Directions on a Fibonacci sphere; the vertex farthest along each is a hull vertex.
+  constexpr int kDirections = 600;
+  std::vector<char> taken(mesh.vertices.size(), 0);
+  for (int k = 0; k < kDirections && !mesh.vertices.empty(); ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / kDirections;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = k * 2.399963229728653;  // golden angle
+    const Vector3 u(r * std::cos(phi), r * std::sin(phi), z);
+    size_t best = 0;
+    double best_dot = -std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+      const double dot = u.dot(mesh.vertices[i]);
+      if (dot > best_dot) {
+        best_dot = dot;
+        best = i;
+      }
+    }
+    if (!taken[best]) {
+      taken[best] = 1;
+      support.push_back(mesh.vertices[best]);
+    }
+  }
+  return points_.emplace(&mesh, std::move(support)).first->second;
+}
+
+std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, View view,
+                                  MeshCache* cache) {
   std::vector<Vector2> points;
   switch (shape.kind) {
     case ShapeKind::kBox:
@@ -135,8 +167,12 @@ std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, Vie
       break;
     case ShapeKind::kMesh:
       if (shape.mesh) {
-        points.reserve(shape.mesh->vertices.size());
-        for (const Vector3& v : shape.mesh->vertices) points.push_back(Project(view, X_WS * v));
+        const std::vector<Vector3>& vertices =
+            cache != nullptr && shape.mesh->vertices.size() > 1000
+                ? cache->SupportPoints(*shape.mesh)
+                : shape.mesh->vertices;
+        points.reserve(vertices.size());
+        for (const Vector3& v : vertices) points.push_back(Project(view, X_WS * v));
       }
       break;
   }
@@ -145,7 +181,7 @@ std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, Vie
 
 RobotFigure PoseFigure(const Robot& robot, const std::string& robot_name, const Isometry3& X_WB,
                        const JointVector& q, View view, const std::string& link_class,
-                       const std::string& tool_class) {
+                       const std::string& tool_class, MeshCache* cache) {
   RobotFigure figure;
   KinematicState state;
   ForwardKinematics(robot, q, &state);
@@ -153,10 +189,10 @@ RobotFigure PoseFigure(const Robot& robot, const std::string& robot_name, const 
   LinkPoses(robot, state, &X_BL);
   for (size_t i = 0; i < robot.links().size(); ++i) {
     const ChainLink& link = robot.links()[i];
-    AddBodies(link.collision, X_WB * X_BL[i], view, link_class, robot_name + "/" + link.name,
+    AddBodies(link.collision, X_WB * X_BL[i], view, link_class, robot_name + "/" + link.name, cache,
               &figure.bodies);
   }
-  AddBodies(robot.tool().geometry, X_WB * state.X_BF, view, tool_class, robot_name + "/tool",
+  AddBodies(robot.tool().geometry, X_WB * state.X_BF, view, tool_class, robot_name + "/tool", cache,
             &figure.bodies);
   figure.skeleton.push_back(Project(view, X_WB.translation()));
   for (int k = 0; k < kNumJoints; ++k)
@@ -169,20 +205,21 @@ RobotFigure PoseFigure(const Robot& robot, const std::string& robot_name, const 
 }
 
 std::vector<Body> BaseBodies(const Robot& robot, const std::string& robot_name,
-                             const Isometry3& X_WB, View view, const std::string& css_class) {
+                             const Isometry3& X_WB, View view, const std::string& css_class,
+                             MeshCache* cache) {
   std::vector<Body> bodies;
   for (const ChainLink& link : robot.links()) {
     if (link.frame != 0) continue;
     AddBodies(link.collision, X_WB * link.X_AL, view, css_class, robot_name + "/" + link.name,
-              &bodies);
+              cache, &bodies);
   }
   return bodies;
 }
 
-std::vector<Body> EnvironmentBodies(const planner::Scene& scene, View view) {
+std::vector<Body> EnvironmentBodies(const planner::Scene& scene, View view, MeshCache* cache) {
   std::vector<Body> bodies;
   for (const planner::EnvironmentObject& object : scene.environment) {
-    AddBodies({object.shape}, Isometry3::Identity(), view, "env", object.name, &bodies);
+    AddBodies({object.shape}, Isometry3::Identity(), view, "env", object.name, cache, &bodies);
   }
   return bodies;
 }

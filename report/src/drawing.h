@@ -9,6 +9,7 @@
 // A larger depth is nearer the viewer and is painted later.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,9 +33,22 @@ Vector2 Project(View view, const Vector3& p_W);
 /// Depth of a world point along the view direction (larger = nearer the viewer).
 double Depth(View view, const Vector3& p_W);
 
-/// Projected outline (convex hull) of a shape placed at X_WS: exact for boxes and meshes (their
-/// vertices), sampled for spheres, cylinders and capsules.
-std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, View view);
+/// Per-render cache of reduced mesh vertex sets: a mesh with many vertices is replaced, for
+/// drawing, by its support points along about 600 directions (hull vertices; the projected
+/// outline is then within 0.3 % of the mesh's radius), computed once per mesh.
+class MeshCache {
+ public:
+  const std::vector<Vector3>& SupportPoints(const TriangleMesh& mesh);
+
+ private:
+  std::map<const TriangleMesh*, std::vector<Vector3>> points_;
+};
+
+/// Projected outline (convex hull) of a shape placed at X_WS: exact for boxes and small meshes
+/// (their vertices), sampled for spheres, cylinders and capsules, and from the cached support
+/// points for large meshes when a cache is given.
+std::vector<Vector2> ShapeOutline(const Shape& shape, const Isometry3& X_WS, View view,
+                                  MeshCache* cache = nullptr);
 
 /// One filled outline to paint.
 struct Body {
@@ -55,14 +69,16 @@ struct RobotFigure {
 /// The robot at q with base pose X_WB; `css_class` is added to every body ("r0 link" etc.).
 RobotFigure PoseFigure(const Robot& robot, const std::string& robot_name, const Isometry3& X_WB,
                        const JointVector& q, View view, const std::string& link_class,
-                       const std::string& tool_class);
+                       const std::string& tool_class, MeshCache* cache = nullptr);
 
 /// Only the links attached to the base frame (the robot's footprint), at X_WB.
 std::vector<Body> BaseBodies(const Robot& robot, const std::string& robot_name,
-                             const Isometry3& X_WB, View view, const std::string& css_class);
+                             const Isometry3& X_WB, View view, const std::string& css_class,
+                             MeshCache* cache = nullptr);
 
 /// Environment objects of the scene, projected.
-std::vector<Body> EnvironmentBodies(const planner::Scene& scene, View view);
+std::vector<Body> EnvironmentBodies(const planner::Scene& scene, View view,
+                                    MeshCache* cache = nullptr);
 
 /// Outer bound of the distance from the base z axis that the TCP can reach at height z_W
 /// (triangle inequality over the chain from joint 2 on); 0 when the height is out of reach.

@@ -416,7 +416,8 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
        std::string(ViewName(View::kSide)) + " and " + ViewName(View::kFront) +
        ". Filled outlines are the collision shapes of links and tools at the entry; dashed "
        "outlines are the inserting robot at the target. Thin lines join the joint origins; rings "
-       "mark joint 5, dotted lines the J5 distance.</p>";
+       "mark joint 5, dotted lines the J5 distance. When two bodies come closer than the clearance "
+       "margin, both are outlined in thick black where they come closest.</p>";
 
   const Bounds2 side = TrajectoryViewExtent(ctx, View::kSide);
   const Bounds2 front = TrajectoryViewExtent(ctx, View::kFront);
@@ -625,6 +626,7 @@ svg .lbl{fill:#222}
 .j5d{stroke:#111;stroke-width:1;stroke-dasharray:1.5 2.5}
 .jt{fill:#eee}.jm{fill:#f4c7a8}
 .hatch{stroke:#b5b5b5;stroke-width:1}
+.hit{fill:none;stroke:#000;stroke-width:2.2}
 image.px{image-rendering:crisp-edges;image-rendering:pixelated}
 svg.zoom .env{fill:#efefef}
 article.trajcard{border-top:1px solid var(--line);padding-top:4px;margin-top:18px}
@@ -681,7 +683,8 @@ std::string RenderPlanReport(const ReportInput& input) {
   }
 
   IdSource ids;
-  PlanContext ctx{scene, plan, input, {}, &ids};
+  MeshCache meshes;
+  PlanContext ctx{scene, plan, input, {}, &ids, &meshes};
   for (size_t r = 0; r < scene.robots.size(); ++r) {
     ctx.X_WB.push_back(planner::BasePose(scene, plan.placement, static_cast<int>(r)));
   }

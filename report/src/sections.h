@@ -20,6 +20,7 @@ struct PlanContext {
   const ReportInput& input;
   std::vector<Isometry3> X_WB;  ///< Planned base pose of every robot.
   IdSource* ids;                ///< Unique SVG ids for this page.
+  MeshCache* meshes;            ///< Reduced mesh vertex sets, computed once per render.
 
   int num_robots() const { return static_cast<int>(scene.robots.size()); }
   /// Robot name, escaped for HTML.

@@ -285,6 +285,25 @@ Viewport::Viewport(double x_min, double x_max, double y_min, double y_max, doubl
   y0_ = top_ + sy_ * y_max_;
 }
 
+std::vector<Point> SimplifyPolygon(std::span<const Point> points, double tolerance) {
+  std::vector<Point> kept(points.begin(), points.end());
+  if (kept.size() <= 3 || !(tolerance > 0.0)) return kept;
+  auto distance = [](const Point& p, const Point& a, const Point& b) {
+    const double dx = b.x - a.x, dy = b.y - a.y, n = std::hypot(dx, dy);
+    if (n < 1e-12) return std::hypot(p.x - a.x, p.y - a.y);
+    return std::abs((p.x - a.x) * dy - (p.y - a.y) * dx) / n;
+  };
+  std::vector<Point> out;
+  out.reserve(kept.size());
+  out.push_back(kept[0]);
+  for (size_t i = 1; i < kept.size(); ++i) {
+    const Point& next = i + 1 < kept.size() ? kept[i + 1] : kept[0];
+    if (distance(kept[i], out.back(), next) < tolerance) continue;
+    out.push_back(kept[i]);
+  }
+  return out.size() >= 3 ? out : kept;
+}
+
 std::vector<Point> ConvexHull(std::vector<Point> points) {
   points.erase(
       std::remove_if(points.begin(), points.end(),

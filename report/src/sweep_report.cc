@@ -724,6 +724,8 @@ std::string RenderFig4Report(const Fig4ReportInput& input) {
   html += Kpi(Fixed(r.mean_deterioration, 1) + " %",
               "mean deterioration of the scaled condition number (paper: about 35 %)");
   html += Kpi(Fixed(r.mean_raw_deterioration, 1) + " %", "same on the raw condition number c");
+  html += Kpi(Fixed(r.mean_minmax_deterioration, 1) + " %",
+              "same with min-max scaling over the study's values");
   html += Kpi(std::to_string(r.trajectories.size()), "trajectories compared",
               r.trajectories.size() >= 30 ? "ok" : "bad");
   html += Kpi(std::to_string(r.infeasible_plans), "infeasible plans (left out)",

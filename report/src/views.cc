@@ -29,7 +29,8 @@ void DrawBodies(svg::Builder* b, const svg::Viewport& vp, std::vector<Body> bodi
   std::stable_sort(bodies.begin(), bodies.end(),
                    [](const Body& a, const Body& c) { return a.depth < c.depth; });
   for (const Body& body : bodies) {
-    const std::vector<svg::Point> pts = MapAll(vp, body.outline);
+    // A third of a pixel is below what the eye (or the printer) resolves.
+    const std::vector<svg::Point> pts = svg::SimplifyPolygon(MapAll(vp, body.outline), 0.35);
     b->Polygon(pts, svg::Style().Class(body.css_class));
   }
 }
@@ -193,7 +194,7 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   Bounds2 ext;
   ext.Add(Vector2(scene.bounds.x_min, scene.bounds.y_min));
   ext.Add(Vector2(scene.bounds.x_max, scene.bounds.y_max));
-  std::vector<Body> bodies = EnvironmentBodies(scene, View::kTop);
+  std::vector<Body> bodies = EnvironmentBodies(scene, View::kTop, ctx.meshes);
   for (const Body& body : bodies) ext.Add(body.outline);
   std::vector<double> reach(ctx.num_robots(), 0.0);
   for (int r = 0; r < ctx.num_robots(); ++r) {
@@ -248,11 +249,11 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     if (showcase >= 0) {
       const PoseRecord* pose = ctx.EntryPose(showcase, r);
       const RobotFigure f = PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], pose->q, View::kTop,
-                                       cls, fmt::format("r{} tl", r));
+                                       cls, fmt::format("r{} tl", r), ctx.meshes);
       bodies.insert(bodies.end(), f.bodies.begin(), f.bodies.end());
     } else {
       const std::vector<Body> base =
-          BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], View::kTop, cls);
+          BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], View::kTop, cls, ctx.meshes);
       bodies.insert(bodies.end(), base.begin(), base.end());
     }
   }
@@ -289,7 +290,7 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   }
   for (const planner::EnvironmentObject& object : scene.environment) {
     const std::vector<svg::Point> outline =
-        MapAll(vp, ShapeOutline(object.shape.shape, object.shape.X_LS, View::kTop));
+        MapAll(vp, ShapeOutline(object.shape.shape, object.shape.X_LS, View::kTop, ctx.meshes));
     if (outline.empty()) continue;
     LabelPlacer::Box box{1e300, 1e300, -1e300, -1e300};
     for (const svg::Point& q : outline) {
@@ -324,7 +325,7 @@ std::string ZoomSvg(const PlanContext& ctx) {
   b.ClipRect(clip, vp.left(), vp.top(), vp.width(), vp.height());
   b.BeginClippedGroup(clip);
   DrawFloorGrid(&b, vp, "x", "y", false);
-  DrawBodies(&b, vp, EnvironmentBodies(scene, View::kTop));
+  DrawBodies(&b, vp, EnvironmentBodies(scene, View::kTop, ctx.meshes));
   DrawPatientAxes(&b, vp, scene, View::kTop, 0.03);
 
   const double tick = 0.1 * half;  // roll indicator length, m
@@ -404,7 +405,7 @@ Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
   // The robots, the trajectories and the environment near the patient; the rest is clipped
   // (the floor plan shows all of it).
   Bounds2 ext;
-  for (const Body& body : EnvironmentBodies(scene, view)) {
+  for (const Body& body : EnvironmentBodies(scene, view, ctx.meshes)) {
     Bounds2 b;
     b.Add(body.outline);
     const Vector2 centre(0.5 * (b.u_min + b.u_max), 0.5 * (b.v_min + b.v_max));
@@ -420,7 +421,7 @@ Bounds2 TrajectoryViewExtent(const PlanContext& ctx, View view) {
       for (const PoseRecord* pose : {ctx.EntryPose(i, r), ctx.TargetPose(i, r)}) {
         if (pose == nullptr || !pose->reachable) continue;
         const RobotFigure f = PoseFigure(*scene.robots[r].robot, scene.robots[r].name, ctx.X_WB[r],
-                                         pose->q, view, "", "");
+                                         pose->q, view, "", "", ctx.meshes);
         for (const Body& body : f.bodies) ext.Add(body.outline);
         ext.Add(f.skeleton);
       }
@@ -464,7 +465,7 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
   b.BeginClippedGroup(clip);
   DrawFloorGrid(&b, vp, ViewAxisU(view), ViewAxisV(view), !close_up);
 
-  std::vector<Body> bodies = EnvironmentBodies(scene, view);
+  std::vector<Body> bodies = EnvironmentBodies(scene, view, ctx.meshes);
   std::vector<RobotFigure> entry(ctx.num_robots());
   std::vector<bool> has_entry(ctx.num_robots(), false);
   std::vector<Body> ghosts;
@@ -475,24 +476,51 @@ std::string TrajectoryViewSvg(const PlanContext& ctx, int i, View view, const Bo
     const PoseRecord* pose = ctx.EntryPose(i, r);
     if (pose != nullptr && pose->reachable) {
       entry[r] = PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], pose->q, view,
-                            fmt::format("r{} lk", r), fmt::format("r{} tl", r));
+                            fmt::format("r{} lk", r), fmt::format("r{} tl", r), ctx.meshes);
       has_entry[r] = true;
       j5[r] = pose->p_WJ5;
       bodies.insert(bodies.end(), entry[r].bodies.begin(), entry[r].bodies.end());
     } else {
-      const std::vector<Body> base =
-          BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], view, fmt::format("r{} lk", r));
+      const std::vector<Body> base = BaseBodies(*robot.robot, robot.name, ctx.X_WB[r], view,
+                                                fmt::format("r{} lk", r), ctx.meshes);
       bodies.insert(bodies.end(), base.begin(), base.end());
     }
     const PoseRecord* target = ctx.TargetPose(i, r);
     if (target != nullptr && target->reachable) {
-      const RobotFigure f = PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], target->q, view,
-                                       fmt::format("r{} gh", r), fmt::format("r{} gh", r));
+      const RobotFigure f =
+          PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], target->q, view,
+                     fmt::format("r{} gh", r), fmt::format("r{} gh", r), ctx.meshes);
       ghosts.insert(ghosts.end(), f.bodies.begin(), f.bodies.end());
     }
   }
   DrawBodies(&b, vp, bodies);
   DrawBodies(&b, vp, ghosts);
+
+  // The two bodies that come closest, outlined where they do, when closer than the margin.
+  const planner::TrajectoryCheck* check = ctx.Check(i);
+  if (check != nullptr && check->min_clearance.distance < scene.verification.clearance_margin) {
+    std::vector<Body> closest;
+    const bool have_q = static_cast<int>(check->min_clearance_q.size()) == ctx.num_robots();
+    for (int r = 0; r < ctx.num_robots(); ++r) {
+      const planner::SceneRobot& robot = scene.robots[r];
+      if (!robot.robot) continue;
+      const PoseRecord* pose = ctx.EntryPose(i, r);
+      const JointVector* q = have_q ? &check->min_clearance_q[r]
+                                    : (pose != nullptr && pose->reachable ? &pose->q : nullptr);
+      if (q == nullptr) continue;
+      const RobotFigure f =
+          PoseFigure(*robot.robot, robot.name, ctx.X_WB[r], *q, view, "hit", "hit", ctx.meshes);
+      closest.insert(closest.end(), f.bodies.begin(), f.bodies.end());
+    }
+    for (const Body& body : EnvironmentBodies(scene, view, ctx.meshes)) {
+      closest.push_back(body);
+      closest.back().css_class = "hit";
+    }
+    std::erase_if(closest, [&](const Body& body) {
+      return body.name != check->min_clearance.body_a && body.name != check->min_clearance.body_b;
+    });
+    DrawBodies(&b, vp, closest);
+  }
 
   // The trajectory, with its axis extended outwards.
   const Vector3 e = ctx.EntryW(i), g = ctx.TargetW(i), d = ctx.AxisW(i);

@@ -25,6 +25,7 @@ namespace roboplace::app {
 namespace {
 namespace fs = std::filesystem;
 using roboplace::testing::DataPath;
+using roboplace::testing::MakeTempDir;
 using roboplace::testing::ReadFile;
 using roboplace::testing::SourcePath;
 using roboplace::testing::WriteFile;
@@ -34,33 +35,6 @@ std::string ShellQuote(const std::string& text) {
   for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
 }
-
-// Temporary folders of this file, removed at exit. (Kept here rather than testing::MakeTempDir so
-// the list is built before, and so destroyed after, the object that removes the folders.)
-class TempFolders {
- public:
-  static TempFolders& Get() {
-    static TempFolders folders;
-    return folders;
-  }
-  ~TempFolders() {
-    for (const std::string& folder : folders_) {
-      std::error_code ec;
-      fs::remove_all(folder, ec);  // Does not follow the data/ symbolic links.
-    }
-  }
-  std::string Make() {
-    std::string pattern = (fs::temp_directory_path() / "roboplace-repl-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    folders_.push_back(pattern);
-    return pattern;
-  }
-
- private:
-  std::vector<std::string> folders_;
-};
-
-std::string MakeTempDir() { return TempFolders::Get().Make(); }
 
 std::string DefaultScene() { return DataPath("scenes/phantom_dual_kr6.yaml"); }
 bool HaveDefaultScene() { return fs::exists(DefaultScene()); }
@@ -109,7 +83,8 @@ ScriptRun RunScript(const std::string& args, const std::string& input,
 std::string Normalize(std::string text, const std::string& folder) {
   auto replace_all = [&](const std::string& from, const std::string& to) {
     if (from.empty()) return;
-    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size())) {
+    for (size_t at = text.find(from); at != std::string::npos;
+         at = text.find(from, at + to.size())) {
       text.replace(at, from.size(), to);
     }
   };
@@ -129,7 +104,8 @@ TEST(SplitLine, SplitsAtBlanksAndKeepsQuotedTextTogether) {
             (std::vector<std::string>{"set", "weights", "1", "2", "3"}));
   EXPECT_EQ(SplitLine("load 'my scene.yaml'"), (std::vector<std::string>{"load", "my scene.yaml"}));
   EXPECT_EQ(SplitLine(R"(load "a \"b\" c")"), (std::vector<std::string>{"load", "a \"b\" c"}));
-  EXPECT_EQ(SplitLine(R"(load my\ scene.yaml)"), (std::vector<std::string>{"load", "my scene.yaml"}));
+  EXPECT_EQ(SplitLine(R"(load my\ scene.yaml)"),
+            (std::vector<std::string>{"load", "my scene.yaml"}));
   EXPECT_EQ(SplitLine("a''b"), (std::vector<std::string>{"ab"}));
   EXPECT_EQ(SplitLine("''"), (std::vector<std::string>{""}));
 }
@@ -193,8 +169,9 @@ TEST(CompleteFileName, ListsMatchingFilesAndMarksFolders) {
   WriteFile(dir + "/scene_a.yaml", "");
   WriteFile(dir + "/scene_b.yaml", "");
   WriteFile(dir + "/.hidden", "");
-  EXPECT_EQ(CompleteFileName(dir + "/sc"),
-            (std::vector<std::string>{dir + "/scene_a.yaml", dir + "/scene_b.yaml", dir + "/scenes/"}));
+  EXPECT_EQ(
+      CompleteFileName(dir + "/sc"),
+      (std::vector<std::string>{dir + "/scene_a.yaml", dir + "/scene_b.yaml", dir + "/scenes/"}));
   EXPECT_EQ(CompleteFileName(dir + "/."), (std::vector<std::string>{dir + "/.hidden"}));
   EXPECT_TRUE(CompleteFileName(dir + "/nothing").empty());
   EXPECT_TRUE(CompleteFileName("/no/such/folder/x").empty());
@@ -272,8 +249,7 @@ TEST(ReplSession, IgnoresBlankLinesAndCommentsAndQuits) {
 TEST(ReplSession, CompletesCommandsSubcommandsAndOptions) {
   InProcess repl;
   EXPECT_EQ(repl.session.Complete("sh").candidates, std::vector<std::string>{"show"});
-  EXPECT_EQ(repl.session.Complete("re").candidates,
-            (std::vector<std::string>{"redo", "report"}));
+  EXPECT_EQ(repl.session.Complete("re").candidates, (std::vector<std::string>{"redo", "report"}));
   EXPECT_EQ(repl.session.Complete("show ").candidates,
             (std::vector<std::string>{"plan", "robot", "scene", "trajectory"}));
   EXPECT_EQ(repl.session.Complete("set ").candidates,
@@ -438,12 +414,52 @@ TEST_F(ReplWithScene, SavesASceneThatLoadsBackTheSame) {
 TEST_F(ReplWithScene, SurvivesRandomLines) {
   // Words that make up valid and invalid commands, shuffled: nothing may throw or crash, and the
   // session must still answer afterwards.
-  const std::vector<std::string> vocabulary = {
-      "show", "set", "traj", "weights", "patient", "robot", "add", "remove", "edit", "undo",
-      "redo", "help", "scene", "plan", "trajectory", "--entry", "--target", "--name", "0", "-1",
-      "0.05", "1e9", "nan", "-inf", "'", "\"", "\\", "#", ",", "base", "start", "posture", "tool",
-      "bounds", "role", "none", "auto", "front/up/noflip", scene_.robots[0].name,
-      scene_.trajectories[0].name, "--", "-h", "=", "\t", "é", std::string(300, 'x')};
+  const std::vector<std::string> vocabulary = {"show",
+                                               "set",
+                                               "traj",
+                                               "weights",
+                                               "patient",
+                                               "robot",
+                                               "add",
+                                               "remove",
+                                               "edit",
+                                               "undo",
+                                               "redo",
+                                               "help",
+                                               "scene",
+                                               "plan",
+                                               "trajectory",
+                                               "--entry",
+                                               "--target",
+                                               "--name",
+                                               "0",
+                                               "-1",
+                                               "0.05",
+                                               "1e9",
+                                               "nan",
+                                               "-inf",
+                                               "'",
+                                               "\"",
+                                               "\\",
+                                               "#",
+                                               ",",
+                                               "base",
+                                               "start",
+                                               "posture",
+                                               "tool",
+                                               "bounds",
+                                               "role",
+                                               "none",
+                                               "auto",
+                                               "front/up/noflip",
+                                               scene_.robots[0].name,
+                                               scene_.trajectories[0].name,
+                                               "--",
+                                               "-h",
+                                               "=",
+                                               "\t",
+                                               "é",
+                                               std::string(300, 'x')};
   std::mt19937 rng{42};
   std::uniform_int_distribution<size_t> pick(0, vocabulary.size() - 1), length(0, 9);
   for (int line = 0; line < 3000; ++line) {
@@ -524,8 +540,8 @@ TEST(ReplScript, NegativeEvaluationExitsOne) {
     placement += fmt::format("{} {} ", b.x_max, b.y_max);
   }
   for (size_t r = 0; r < scene.robots.size(); ++r) placement += "0 ";
-  const ScriptRun run = RunScript("repl data/scenes/phantom_dual_kr6.yaml",
-                                  "evaluate " + placement + "\n");
+  const ScriptRun run =
+      RunScript("repl data/scenes/phantom_dual_kr6.yaml", "evaluate " + placement + "\n");
   EXPECT_EQ(run.exit_code, 1) << run.output;
 }
 
@@ -603,7 +619,8 @@ class TmuxRepl {
   void Type(const std::string& text) const { Tmux("send-keys -t repl -l " + ShellQuote(text)); }
   std::string Screen() const {
     std::string screen;
-    FILE* pipe = ::popen(("tmux -L " + socket_ + " capture-pane -p -t repl 2>/dev/null").c_str(), "r");
+    FILE* pipe =
+        ::popen(("tmux -L " + socket_ + " capture-pane -p -t repl 2>/dev/null").c_str(), "r");
     if (pipe == nullptr) return screen;
     char buffer[4096];
     while (size_t n = std::fread(buffer, 1, sizeof(buffer), pipe)) screen.append(buffer, n);
@@ -646,7 +663,7 @@ TEST(ReplTerminal, TabCompletesACommand) {
   tmux.Keys("C-u");
   tmux.Type("re");
   tmux.Keys("Tab");
-  ASSERT_TRUE(tmux.WaitFor("redo  report")) << tmux.Screen();
+  ASSERT_TRUE(tmux.WaitFor("redo    report")) << tmux.Screen();
   tmux.Keys("C-u");
   tmux.Type("plan --sta");
   tmux.Keys("Tab");

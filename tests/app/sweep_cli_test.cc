@@ -224,24 +224,27 @@ TEST_F(SweepCli, BadRangesAndShardsAreRejectedWithExitCodeTwo) {
 }
 
 TEST_F(SweepCli, ReportsAreSelfContainedAndDeterministic) {
-  const auto r = RunRoboplace("sweep '" + scene_ + "' --k-step 0.5 -o '" + Path("s.csv") +
+  const auto r = RunRoboplace("sweep '" + scene_ + "' --k-step 0.5 -o '" + Path("s.json") +
                               "' --report '" + Path("a.html") + "' --metric min_j5_distance");
   ASSERT_NE(r.exit_code, 2) << r.err;
   const std::string html = ReadFile(Path("a.html"));
   EXPECT_THAT(html, HasSubstr("Content-Security-Policy"));
   EXPECT_THAT(html, HasSubstr("Weight simplex"));
   EXPECT_THAT(html, HasSubstr("Dexterity versus separation"));
+  EXPECT_THAT(html, HasSubstr("c guide"));
   EXPECT_THAT(html, Not(HasSubstr("<script")));
   EXPECT_THAT(html, Not(HasSubstr("nan")));
-  // The merge of the file renders the same page but for the command line.
-  const auto m = RunRoboplace("merge '" + Path("s.csv") + "' -o '" + Path("m.csv") +
+  // The report of the merged file is the sweep's report, the command line in the footer aside.
+  const auto m = RunRoboplace("merge '" + Path("s.json") + "' -o '" + Path("m.json") +
                               "' --report '" + Path("b.html") + "' --metric min_j5_distance");
   EXPECT_EQ(m.exit_code, 0) << m.err;
-  const auto body = [](const std::string& page) {
-    const std::size_t begin = page.find("<section");
-    return page.substr(begin, page.find("<footer") - begin);
-  };
+  const auto body = [](const std::string& page) { return page.substr(0, page.find("<footer")); };
   EXPECT_EQ(body(ReadFile(Path("b.html"))), body(html));
+  // An unknown metric is refused before any planning.
+  const auto bad = RunRoboplace("merge '" + Path("s.json") + "' --report '" + Path("c.html") +
+                                "' --metric speed");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--metric: unknown metric 'speed' (expected one of Q, c, phi"));
 }
 
 TEST_F(SweepCli, MonteCarloRunsShardsAndReports) {

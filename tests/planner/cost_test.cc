@@ -42,7 +42,7 @@ const Scene& DefaultScene() {
 
 // A feasible point of the default scene (the plan's placement, rounded).
 std::vector<double> FeasiblePoint() {
-  return {0.1333, -0.4500, -0.0063, 0.4500, DegToRad(166.5), DegToRad(5.2)};
+  return {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
 }
 
 TEST(CostModel, IsFeasibleAndBelowTheOffsetAtAGoodPlacement) {

@@ -36,25 +36,36 @@ TEST(Plan, RecoversTheOptimumOfAGridSearch) {
   const Scene scene = SmallScene();
   const CostModel model(scene);
   auto ws = model.MakeWorkspace();
-  // Grid: 2 cm on the floor, 5 deg of roll.
+  // The optimum by exhaustive search: a 2 cm / 5 deg grid, then a 2 mm / 0.5 deg grid around
+  // its best cell.
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;
-  for (double x = -0.6; x <= 0.4 + 1e-9; x += 0.02) {
-    for (double y = -1.0; y <= -0.45 + 1e-9; y += 0.02) {
-      for (double a = -180; a < 180; a += 5) {
-        const std::vector<double> v = {x, y, DegToRad(a)};
-        const double Q = model.Evaluate(v.data(), ws.get());
-        if (Q < best) best = Q, best_x = v;
+  auto search = [&](double x0, double x1, double dx, double y0, double y1, double dy, double a0,
+                    double a1, double da) {
+    for (double x = x0; x <= x1 + 1e-9; x += dx) {
+      for (double y = y0; y <= y1 + 1e-9; y += dy) {
+        for (double a = a0; a <= a1 + 1e-9; a += da) {
+          const std::vector<double> v = {x, y, DegToRad(a)};
+          const double Q = model.Evaluate(v.data(), ws.get());
+          if (Q < best) best = Q, best_x = v;
+        }
       }
     }
-  }
+  };
+  search(-0.6, 0.4, 0.02, -1.0, -0.45, 0.02, -180, 175, 5);
   ASSERT_LT(best, model.infeasible_offset());
+  const std::vector<double> coarse = best_x;
+  const double a = RadToDeg(coarse[2]);
+  search(std::max(-0.6, coarse[0] - 0.02), std::min(0.4, coarse[0] + 0.02), 0.002,
+         std::max(-1.0, coarse[1] - 0.02), std::min(-0.45, coarse[1] + 0.02), 0.002, a - 5, a + 5,
+         0.5);
   const PlanResult plan = Plan(scene);
   ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
   EXPECT_LE(plan.cost.Q, best + 1e-9);          // at least as good as the grid
-  EXPECT_GE(plan.cost.Q, best - 0.01 * best);   // and the grid is within 1 % of it
-  EXPECT_NEAR(plan.placement.base_xy[0].x(), best_x[0], 0.05);
-  EXPECT_NEAR(plan.placement.base_xy[0].y(), best_x[1], 0.05);
+  EXPECT_GE(plan.cost.Q, best - 0.002 * best);  // which is within 0.2 % of it
+  EXPECT_NEAR(plan.placement.base_xy[0].x(), best_x[0], 0.01);
+  EXPECT_NEAR(plan.placement.base_xy[0].y(), best_x[1], 0.01);
+  EXPECT_NEAR(WrapToPi(plan.placement.roll[0][0] - best_x[2]), 0.0, DegToRad(2.0));
 }
 
 // Mean distance from each robot's shoulder (joint-2 height on the base axis) to its targets.
@@ -210,7 +221,7 @@ TEST(CeresGradient, MatchesFiniteDifferencesWhereQIsSmooth) {
   const CostModel model(scene);
   auto ws = model.MakeWorkspace();
   // Inside the feasible region, away from the bounds and branch switches.
-  const std::vector<double> x = {0.05, -0.55, -0.05, 0.55, DegToRad(160.0), DegToRad(10.0)};
+  const std::vector<double> x = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
   ASSERT_LT(model.Evaluate(x.data(), ws.get()), model.infeasible_offset());
   const std::vector<double> gradient = CeresGradient(model, x);
   ASSERT_EQ(gradient.size(), x.size());
@@ -229,7 +240,7 @@ TEST(LocalSearch, ImprovesOnItsStart) {
   const Scene& scene = DefaultScene();
   const CostModel model(scene);
   auto ws = model.MakeWorkspace();
-  const std::vector<double> x0 = {0.05, -0.55, -0.05, 0.55, DegToRad(160.0), DegToRad(10.0)};
+  const std::vector<double> x0 = {0.0, -0.45, -0.05, 0.45, 2.6, 0.3};
   const double Q0 = model.Evaluate(x0.data(), ws.get());
   for (SolverKind solver : {SolverKind::kNelderMead, SolverKind::kCeres}) {
     double Q = 0.0;

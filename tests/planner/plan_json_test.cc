@@ -23,7 +23,7 @@ const Scene& DefaultScene() {
 
 PlanResult SamplePlan() {
   const Scene& scene = DefaultScene();
-  const std::vector<double> x = {0.1333, -0.45, -0.0063, 0.45, DegToRad(166.5), DegToRad(5.2)};
+  const std::vector<double> x = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
   PlanResult plan = EvaluateScenePlacement(scene, Unpack(scene, x.data()));
   plan.solver.name = "auto";
   plan.solver.starts = 8;
@@ -78,7 +78,7 @@ TEST(PlanToJson, WritesTheDocumentedKeys) {
   EXPECT_EQ(guide["name"], "guide");
   EXPECT_DOUBLE_EQ(guide["X_WB"]["xyz"][2].get<double>(), 0.7);
   EXPECT_NEAR(guide["X_WB"]["rpy_deg"][2].get<double>(), 90.0, 1e-12);
-  EXPECT_NEAR(guide["roll_deg"].get<double>(), 166.5, 1e-12);
+  EXPECT_NEAR(guide["roll_deg"].get<double>(), RadToDeg(2.83), 1e-12);
   EXPECT_GT(guide["characteristic_length"].get<double>(), 0.0);
   EXPECT_TRUE(j["cost"]["Q"].is_number());
   EXPECT_EQ(j["cost"]["c"].size(), 2u);
@@ -142,8 +142,8 @@ TEST(PlanToJson, WritesPerTrajectoryRollsAsLists) {
   Scene scene = DefaultScene();
   scene.options.roll = RollMode::kPerTrajectory;
   std::vector<double> x(2 * 2 + 2 * 10, 0.0);
-  x[0] = 0.1333, x[1] = -0.45, x[2] = -0.0063, x[3] = 0.45;
-  for (int i = 0; i < 10; ++i) x[4 + i] = DegToRad(166.5), x[14 + i] = DegToRad(5.2 + i);
+  x[0] = 0.05, x[1] = -0.40, x[2] = -0.02, x[3] = 0.40;
+  for (int i = 0; i < 10; ++i) x[4 + i] = 2.83, x[14 + i] = DegToRad(5.2 + i);
   const PlanResult plan = EvaluateScenePlacement(scene, Unpack(scene, x.data()));
   const json j = PlanToJson(scene, plan);
   ASSERT_TRUE(j["robots"][1]["roll_deg"].is_array());

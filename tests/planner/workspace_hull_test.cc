@@ -66,33 +66,30 @@ TEST(FloorRegions, HoldEveryFeasibleBase) {
       EXPECT_LE(p.y(), b.y_max + 1e-12);
     }
   }
-  // Random placements: whenever every trajectory is executable, each base lies in its region
-  // (up to the hull's sampling fringe).
+  // Every base position of a grid over the bounds from which the robot executes all its
+  // trajectories (the other robot and the rolls held at a good placement) lies in its region, up
+  // to the hull's sampling fringe.
   const CostModel model(scene);
   auto ws = model.MakeWorkspace();
-  std::mt19937 rng{42};
+  const std::vector<double> good = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
   int feasible = 0;
-  for (int trial = 0; trial < 3000 && feasible < 30; ++trial) {
-    std::vector<double> x(6);
-    for (int r = 0; r < 2; ++r) {
-      const Bounds& b = scene.RobotBounds(r);
-      x[2 * r] = std::uniform_real_distribution<double>(b.x_min, b.x_max)(rng);
-      x[2 * r + 1] = std::uniform_real_distribution<double>(b.y_min, b.y_max)(rng);
-    }
-    x[4] = std::uniform_real_distribution<double>(-kPi, kPi)(rng);
-    x[5] = std::uniform_real_distribution<double>(-kPi, kPi)(rng);
-    model.Evaluate(x.data(), ws.get());
-    if (!model.LastBreakdown(*ws).feasible) continue;
-    ++feasible;
-    for (int r = 0; r < 2; ++r) {
-      const Vector2 p(x[2 * r], x[2 * r + 1]);
-      FloorRegion grown = regions[r];
-      const Vector2 c = grown.Centroid();
-      for (Vector2& v : grown.polygon) v = c + (v - c) * 1.1;
-      EXPECT_TRUE(grown.Contains(p)) << "robot " << r << " at " << p.transpose();
+  for (int r = 0; r < 2; ++r) {
+    FloorRegion grown = regions[r];
+    const Vector2 c = grown.Centroid();
+    for (Vector2& v : grown.polygon) v = c + (v - c) * 1.05 + (v - c).normalized() * 0.01;
+    const Bounds& b = scene.RobotBounds(r);
+    for (double x = b.x_min; x <= b.x_max; x += 0.03) {
+      for (double y = b.y_min; y <= b.y_max; y += 0.03) {
+        std::vector<double> v = good;
+        v[2 * r] = x, v[2 * r + 1] = y;
+        model.Evaluate(v.data(), ws.get());
+        if (!model.LastBreakdown(*ws).feasible) continue;
+        ++feasible;
+        EXPECT_TRUE(grown.Contains(Vector2(x, y))) << "robot " << r << " at " << x << ", " << y;
+      }
     }
   }
-  EXPECT_GT(feasible, 5);
+  EXPECT_GT(feasible, 20);
 }
 
 TEST(FloorRegions, MakeFeasibleStartsLikelierThanUniformOnes) {

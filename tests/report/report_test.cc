@@ -11,7 +11,8 @@
 // regenerate it with
 //   ROBOPLACE_UPDATE_GOLDEN=1 ./roboplace_report_tests --gtest_filter='PlanReport.MatchesGolden*'
 // and review the diff (open the file in a browser) before committing it.
-// ROBOPLACE_REPORT_SCREENSHOT=/path/shot.png keeps the Chromium screenshot.
+// ROBOPLACE_REPORT_SCREENSHOT=/path/shot.png keeps the Chromium screenshot, and
+// ROBOPLACE_REPORT_KEEP=/some/folder keeps the page drawn with the vendor meshes.
 #include "roboplace/report/report.h"
 
 #include <gtest/gtest.h>
@@ -654,6 +655,7 @@ TEST(PlanReport, ShowsFailuresAndTheInfeasibleReason) {
   check.failure = "collision";
   check.detail = "instrument/link_4 and table at 0.4 mm";
   check.failure_s = 0.62;
+  check.min_clearance = {-0.0004, "instrument/link_4", "table", 0.62};
   f->plan.verification->execution_rate = 2.0 / 3.0;
   auto& pose = f->plan.trajectories[2].poses[0];
   pose.reachable = false;
@@ -663,6 +665,8 @@ TEST(PlanReport, ShowsFailuresAndTheInfeasibleReason) {
   EXPECT_NE(html.find("instrument/link_4 and table at 0.4 mm"), std::string::npos);
   EXPECT_NE(html.find("2 of 3 trajectories"), std::string::npos);
   EXPECT_NE(html.find("NO IK SOLUTION"), std::string::npos);
+  // The colliding link and the table are outlined.
+  EXPECT_NE(html.find("class=\"hit\""), std::string::npos);
   EXPECT_FALSE(HasNonFiniteWord(html));
 }
 
@@ -764,6 +768,9 @@ TEST(PlanReport, DrawsVendorCollisionMeshes) {
   EXPECT_LT(html.size(), 2u * 1024 * 1024);
   EXPECT_FALSE(HasNonFiniteWord(html));
   EXPECT_NE(html.find("class=\"r0 lk\""), std::string::npos);
+  if (const char* keep = std::getenv("ROBOPLACE_REPORT_KEEP")) {
+    testing::WriteFile(std::string(keep) + "/plan_report_vendor_meshes.html", html);
+  }
 }
 
 // Opens the report in headless Chromium (Debian's package) and checks it renders without

@@ -105,6 +105,16 @@ TEST(SvgConvexHull, ReturnsTheCornersOfASquareWithInteriorAndNonFinitePointsDrop
   EXPECT_DOUBLE_EQ(hull[2].y, 1.0);
 }
 
+TEST(SvgSimplifyPolygon, DropsNearlyCollinearVerticesAndKeepsCorners) {
+  const std::vector<Point> square = {{0, 0}, {0.5, 0.01}, {1, 0}, {1, 1}, {0.5, 1.2}, {0, 1}};
+  const std::vector<Point> simple = SimplifyPolygon(square, 0.05);
+  ASSERT_EQ(simple.size(), 5u);  // (0.5, 0.01) goes, the 0.2 bump stays
+  EXPECT_DOUBLE_EQ(simple[1].x, 1.0);
+  EXPECT_DOUBLE_EQ(simple[3].y, 1.2);
+  const std::vector<Point> triangle = {{0, 0}, {1, 0}, {0.5, 1e-9}};
+  EXPECT_EQ(SimplifyPolygon(triangle, 0.1).size(), 3u);
+}
+
 TEST(SvgEscape, ReplacesControlCharacters) {
   EXPECT_EQ(Escape("a\x01"
                    "b\x7f"),

@@ -10,6 +10,7 @@
 #include <CGAL/convex_hull_3.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -69,29 +70,44 @@ WristHull ComputeWristHull(const Robot& robot, const WorkspaceHullOptions& optio
   }
   Mesh mesh;
   CGAL::convex_hull_3(points.begin(), points.end(), mesh);
+  // CGAL's output order depends on memory addresses; everything below is made canonical (sorted
+  // vertices, faces from their sorted corners, sorted planes) so that the hull, and the regions
+  // and starts built from it, are bit-for-bit the same in every run.
+  using Key = std::array<double, 3>;
+  auto key = [](const Point3& p) { return Key{p.x(), p.y(), p.z()}; };
   WristHull hull;
   hull.samples = options.samples;
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    const Point3& p = mesh.point(v);
-    hull.vertices.emplace_back(p.x(), p.y(), p.z());
+  std::vector<Key> vertices;
+  for (Mesh::Vertex_index v : mesh.vertices()) vertices.push_back(key(mesh.point(v)));
+  std::sort(vertices.begin(), vertices.end());
+  Vector3 interior = Vector3::Zero();
+  for (const Key& v : vertices) {
+    hull.vertices.emplace_back(v[0], v[1], v[2]);
+    interior += hull.vertices.back();
   }
+  interior /= std::max<size_t>(1, vertices.size());
+  std::vector<std::array<double, 4>> planes;
   for (Mesh::Face_index f : mesh.faces()) {
-    std::array<Vector3, 3> corner;
-    int k = 0;
+    std::vector<Key> corners;
     for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      if (k < 3) {
-        const Point3& p = mesh.point(v);
-        corner[k] = Vector3(p.x(), p.y(), p.z());
-      }
-      ++k;
+      corners.push_back(key(mesh.point(v)));
     }
-    if (k < 3) continue;
-    Vector3 normal = (corner[1] - corner[0]).cross(corner[2] - corner[0]);
+    if (corners.size() < 3) continue;
+    std::sort(corners.begin(), corners.end());
+    const Vector3 a(corners[0][0], corners[0][1], corners[0][2]);
+    const Vector3 b(corners[1][0], corners[1][1], corners[1][2]);
+    const Vector3 c(corners[2][0], corners[2][1], corners[2][2]);
+    Vector3 normal = (b - a).cross(c - a);
     const double length = normal.norm();
     if (!(length > 1e-15)) continue;  // sliver face: its neighbours bound the hull
     normal /= length;
-    hull.normals.push_back(normal);
-    hull.offsets.push_back(normal.dot(corner[0]));
+    if (normal.dot(a - interior) < 0.0) normal = -normal;  // outward
+    planes.push_back({normal.x(), normal.y(), normal.z(), normal.dot(a)});
+  }
+  std::sort(planes.begin(), planes.end());
+  for (const auto& plane : planes) {
+    hull.normals.emplace_back(plane[0], plane[1], plane[2]);
+    hull.offsets.push_back(plane[3]);
   }
   return hull;
 }

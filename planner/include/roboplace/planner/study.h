@@ -159,7 +159,9 @@ nlohmann::json MonteCarloSummaryToJson(const MonteCarloSummary& summary);
 double ScaledConditionNumber(double c);
 
 struct Fig4Options {
-  /// Patient poses; 0 = as many as needed for min_trajectories (at least 1).
+  /// Patient poses; 0 = as many as needed: rounds of ceil(min_trajectories / trajectories)
+  /// poses are planned until min_trajectories trajectories have both plans feasible (at most
+  /// 10 rounds).
   int samples = 0;
   int min_trajectories = 30;
   MonteCarloOptions poses;  ///< Ranges and seed of the poses (samples field unused).
@@ -185,6 +187,10 @@ struct Fig4Result {
   std::vector<double> raw_deterioration;            ///< [robot] % change of the mean c.
   double mean_deterioration = 0.0;      ///< % over robots (scaled) — the paper's ~35 %.
   double mean_raw_deterioration = 0.0;  ///< % over robots (raw c).
+  /// The same with min-max scaling over the study's values of each robot (both weightings
+  /// pooled): s = (c - min) / (max - min), the other reading of the paper's "scaled to 0..1".
+  std::vector<double> minmax_without, minmax_with, minmax_deterioration;  ///< [robot]
+  double mean_minmax_deterioration = 0.0;             ///< % over robots (min-max scaled).
   std::vector<double> mean_j5_without, mean_j5_with;  ///< m, mean over trajectories.
 };
 

@@ -222,6 +222,11 @@ class Viewport {
   double sx_ = 1.0, sy_ = 1.0, x0_ = 0.0, y0_ = 0.0;
 };
 
+/// A closed polygon with the vertices dropped that lie within `tolerance` of the segment joining
+/// their kept neighbours (one greedy pass); keeps at least three vertices. Shrinks the outlines
+/// of finely tessellated shapes to what is visible at the drawing's scale.
+std::vector<Point> SimplifyPolygon(std::span<const Point> points, double tolerance);
+
 /// Convex hull (counter-clockwise in data coordinates, Andrew's monotone chain) of the finite
 /// points; deterministic for a given input order.
 std::vector<Point> ConvexHull(std::vector<Point> points);
