@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "ceres_cost.h"
+#include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/workspace_hull.h"
 
 namespace roboplace::planner {
@@ -164,7 +165,12 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   const auto started = std::chrono::steady_clock::now();
   const PlanOptions& options = scene.options;
-  const CostModel model(scene, settings.clearance);
+  // The clearance term: the caller's, else FCL's when the scene weights it.
+  std::shared_ptr<const ClearanceTerm> clearance = settings.clearance;
+  if (clearance == nullptr && scene.weights.k_clearance > 0.0) {
+    clearance = MakeClearanceTerm(scene);
+  }
+  const CostModel model(scene, clearance);
   const int n_robots = static_cast<int>(scene.robots.size());
   const int n_vars = model.num_variables();
   const int rolls_per_robot = (n_vars - 2 * n_robots) / n_robots;

@@ -49,7 +49,8 @@ enum class StartStrategy {
 /// What a caller can set beyond the scene's options.
 struct PlannerSettings {
   StartStrategy start_strategy = StartStrategy::kWorkspaceRegions;
-  /// Optional clearance term of Q (used when scene.weights.k_clearance > 0).
+  /// Clearance term of Q, used when scene.weights.k_clearance > 0; null = FCL full-link clearance
+  /// (MakeClearanceTerm).
   std::shared_ptr<const ClearanceTerm> clearance;
   /// When set and true, every search stops at its next evaluation; the plan then holds the best
   /// point found so far with status infeasible and reason "cancelled".
