@@ -120,10 +120,10 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
                        "y m", "z m", "roll deg", "c", "phi");
     for (size_t r = 0; r < scene.robots.size(); ++r) {
       const auto& robot = scene.robots[r];
-      std::string roll;
-      for (size_t i = 0; i < plan.placement.roll[r].size(); ++i) {
-        roll += (i ? "," : "") + fmt::format("{:.1f}", RadToDeg(plan.placement.roll[r][i]));
-      }
+      // One roll per robot fits the column; per-trajectory rolls are listed below the table.
+      const auto& rolls = plan.placement.roll[r];
+      const std::string roll =
+          rolls.size() == 1 ? fmt::format("{:.1f}", RadToDeg(rolls[0])) : std::string("per traj");
       const double c = r < plan.cost.c.size() ? plan.cost.c[r] : NAN;
       const double phi = r < plan.cost.phi.size() ? plan.cost.phi[r] : NAN;
       out << fmt::format("{:<14}{:<8}{:>9.3f}{:>9.3f}{:>8.3f}{:>10}{:>9}{:>9}\n", robot.name,
@@ -131,6 +131,17 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
                          plan.placement.base_xy[r].y(), robot.base_z, roll,
                          std::isfinite(c) ? fmt::format("{:.3f}", c) : "-",
                          std::isfinite(phi) ? fmt::format("{:.3f}", phi) : "-");
+    }
+    for (size_t r = 0; r < scene.robots.size(); ++r) {
+      const auto& rolls = plan.placement.roll[r];
+      if (rolls.size() <= 1) continue;
+      std::string line = fmt::format("roll deg   {:<11}", scene.robots[r].name);
+      for (size_t i = 0; i < rolls.size(); ++i) {
+        const std::string name =
+            i < scene.trajectories.size() ? scene.trajectories[i].name : fmt::format("#{}", i + 1);
+        line += fmt::format(" {} {:.1f}", name, RadToDeg(rolls[i]));
+      }
+      out << line << "\n";
     }
   }
   const planner::Weights& k = scene.weights;

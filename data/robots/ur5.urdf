@@ -47,9 +47,10 @@
       <geometry><cylinder radius="0.05" length="0.2"/></geometry>
     </collision>
     <collision>
-      <!-- forearm tube, elbow to wrist 1 -->
-      <origin xyz="-0.196125 0 0.0165" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.045" length="0.39225"/></geometry>
+      <!-- forearm tube, from the elbow to where it enters the wrist 1 housing (0.04 m short of the
+           wrist 1 axis; the housing itself is wrist_1_link's) -->
+      <origin xyz="-0.17613 0 0.0165" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.045" length="0.35225"/></geometry>
     </collision>
   </link>
   <link name="wrist_1_link">

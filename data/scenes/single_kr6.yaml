@@ -7,8 +7,8 @@ robots:
     urdf: ../robots/kuka_kr6r900sixx.urdf
     tool: ../tools/guide_tube.yaml
     role: guide
-    base: {z: 0.7, yaw_deg: 90}
-    bounds: {x: [-0.9, 0.6], y: [-1.2, -0.45]}
+    base: {z: 0.8, yaw_deg: 90}
+    bounds: {x: [-0.9, -0.15], y: [-1.2, -0.45]}
 patient:
   X_WP: {xyz: [0.0, 0.0, 1.10], rpy_deg: [0, 0, 15]}
 trajectories:                        # in P, metres; depth = |target - entry|
@@ -22,9 +22,9 @@ trajectories:                        # in P, metres; depth = |target - entry|
   - {name: T8, entry: [0.0693, 0.0252, 0.0516], target: [-0.0247, 0.0034, -0.0011]}   # 110 mm
   - {name: T9, entry: [-0.0332, 0.0395, 0.0737], target: [-0.0040, 0.0058, 0.0337]}   # 60 mm
   - {name: T10, entry: [-0.0598, -0.0218, 0.0636], target: [0.0041, -0.0009, -0.0104]} # 100 mm
-weights: {k1: 0.1, k2: 0.6, k3: 0.3}
+weights: {k1: 0.1, k2: 0.6, k3: 0.3, k_clearance: 100, clearance_margin: 0.02}
 bounds: {x: [-1.2, 1.2], y: [-1.2, 1.2]}
-options: {solver: auto, starts: 8, seed: 1, roll: per-robot}
+options: {solver: auto, starts: 8, seed: 1, roll: per-trajectory}
 environment:
   - {name: head, sphere: {radius: 0.09}, pose: {xyz: [0.0, 0.0, 1.10], rpy_deg: [0, 0, 0]}}
   - {name: table, box: {size: [1.9, 0.55, 0.06]}, pose: {xyz: [1.06, 0.0, 0.97], rpy_deg: [0, 0, 0]}}
