@@ -1,0 +1,98 @@
+// The planner's hot path and whole plans on the shipped scenes: one evaluation of Q (what the
+// optimizer calls thousands of times per plan), with and without the FCL clearance term, one
+// full plan, and the verification of a plan.
+//
+//   roboplace_bench --benchmark_filter='Cost|Plan|Verify'
+// Figures go to docs/benchmarks.md, never into assertions.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/cost.h"
+#include "roboplace/planner/optimizer.h"
+#include "roboplace/planner/placement.h"
+#include "roboplace/planner/scene.h"
+#include "roboplace/planner/verify.h"
+
+namespace roboplace::planner {
+namespace {
+
+const Scene& ShippedScene(const std::string& name) {
+  static std::map<std::string, Scene> scenes;
+  auto it = scenes.find(name);
+  if (it == scenes.end()) {
+    it = scenes
+             .emplace(name, LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/data/scenes/" + name +
+                                      ".yaml"))
+             .first;
+  }
+  return it->second;
+}
+
+// The scene as the paper poses it: one roll per robot and no clearance term.
+Scene PaperScene(const std::string& name) {
+  Scene scene = ShippedScene(name);
+  scene.options.roll = RollMode::kPerRobot;
+  scene.weights.k_clearance = 0.0;
+  return scene;
+}
+
+// The plan of a scene, computed once per process (the point every evaluation starts from).
+const PlanResult& PlanOf(const std::string& key, const Scene& scene) {
+  static std::map<std::string, PlanResult> plans;
+  auto it = plans.find(key);
+  if (it == plans.end()) it = plans.emplace(key, Plan(scene)).first;
+  return it->second;
+}
+
+// Q at the planned placement: IK, FK, Jacobian, condition number, phi and e at every pose (the
+// paper's cost). Range(0) = 1 adds the FCL clearance term at every insertion pose.
+void BM_CostEvaluation(benchmark::State& state) {
+  const bool clearance = state.range(0) != 0;
+  Scene scene = PaperScene("phantom_dual_kr6");
+  if (clearance) scene.weights.k_clearance = 100.0;
+  const PlanResult& plan = PlanOf(clearance ? "paper+clearance" : "paper", scene);
+  const CostModel model(scene, clearance ? MakeClearanceTerm(scene) : nullptr);
+  auto workspace = model.MakeWorkspace();
+  const std::vector<double> x = Pack(plan.placement);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(model.Evaluate(x.data(), workspace.get()));
+  }
+  state.counters["poses"] = model.num_poses();
+  state.SetLabel(clearance ? "6 variables, with FCL clearance" : "6 variables, paper's Q");
+}
+BENCHMARK(BM_CostEvaluation)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// A whole plan (regions, multi-start, local searches), single scene, default options.
+// Range(0): 0 = the paper's problem (6 variables, no clearance), 1 = the shipped default scene
+// (per-trajectory rolls, clearance term).
+void BM_Plan(benchmark::State& state) {
+  const Scene scene =
+      state.range(0) == 0 ? PaperScene("phantom_dual_kr6") : ShippedScene("phantom_dual_kr6");
+  int evaluations = 0;
+  for (auto _ : state) {
+    const PlanResult plan = Plan(scene);
+    evaluations = plan.evaluations;
+    benchmark::DoNotOptimize(plan.cost.Q);
+  }
+  state.counters["evaluations"] = evaluations;
+  state.SetLabel(state.range(0) == 0 ? "paper's problem" : "shipped default scene");
+}
+BENCHMARK(BM_Plan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
+
+// Verification of the default plan: every trajectory, insertion sampled at 1 mm, full-link FCL
+// clearance, plus the robustness samples of the scene.
+void BM_VerifyPlan(benchmark::State& state) {
+  const Scene& scene = ShippedScene("phantom_dual_kr6");
+  const PlanResult& plan = PlanOf("default", scene);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(VerifyPlan(scene, plan).execution_rate);
+  }
+}
+BENCHMARK(BM_VerifyPlan)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+}  // namespace roboplace::planner
