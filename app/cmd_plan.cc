@@ -244,13 +244,18 @@ void PrintEvaluation(const Scene& scene, const PlanResult& evaluation, std::ostr
 }
 
 void PrintVerification(const Scene& scene, const planner::VerificationResult& v, std::ostream& out) {
-  out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>10}\n", "traj", "result",
+  // A trajectory that fails before its first sample has no clearance, condition or margin yet.
+  const auto fixed = [](double value, int decimals) {
+    return std::isfinite(value) ? fmt::format("{:.{}f}", value, decimals) : std::string("-");
+  };
+  out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>12}\n", "traj", "result",
                      "clearance", "closest pair", "J5 m", "worst c", "margin deg");
   for (const auto& t : v.trajectories) {
-    out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8.3f}{:>9.2f}{:>10.1f}\n", t.name,
+    out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>12}\n", t.name,
                        t.ok ? "pass" : "FAIL", Millimetres(t.min_clearance.distance),
-                       t.min_clearance.body_a + " - " + t.min_clearance.body_b, t.j5_distance,
-                       t.worst_condition_number, RadToDeg(t.min_joint_margin));
+                       t.min_clearance.body_a + " - " + t.min_clearance.body_b,
+                       fixed(t.j5_distance, 3), fixed(t.worst_condition_number, 2),
+                       fixed(RadToDeg(t.min_joint_margin), 1));
     if (!t.ok) {
       out << fmt::format("{:<10}{} at s = {:.3f}: {}\n", "", t.failure, t.failure_s, t.detail);
     }

@@ -11,6 +11,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/criteria.h"
 
 namespace roboplace::planner {
@@ -691,7 +692,9 @@ CostBreakdown CostModel::Evaluate(const Placement& placement,
 namespace roboplace::planner {
 
 PlanResult EvaluateScenePlacement(const Scene& scene, const Placement& placement) {
-  const CostModel model(scene);
+  // The same Q as Plan(): with the FCL clearance term when the scene weights it.
+  const CostModel model(scene,
+                        scene.weights.k_clearance > 0.0 ? MakeClearanceTerm(scene) : nullptr);
   PlanResult result;
   result.placement = placement;
   result.cost = model.Evaluate(placement, &result.trajectories);

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 
+#include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
 
 namespace roboplace::planner {
@@ -40,7 +41,9 @@ DexterityMap ComputeDexterityMap(const Scene& scene, const Placement& placement,
     const Bounds& b = scene.RobotBounds(options.robot);
     map.x_min = b.x_min, map.x_max = b.x_max, map.y_min = b.y_min, map.y_max = b.y_max;
   }
-  const CostModel model(scene);
+  // The objective the planner minimises: with the FCL clearance term when the scene weights it.
+  const CostModel model(scene,
+                        scene.weights.k_clearance > 0.0 ? MakeClearanceTerm(scene) : nullptr);
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
   std::vector<double> x = Pack(placement);
   map.values.resize(static_cast<size_t>(map.nx) * map.ny);

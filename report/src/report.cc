@@ -337,9 +337,14 @@ std::string SummarySection(const PlanContext& ctx) {
   h += "</table>";
   h += "<p class=\"note\">Solver: " + E(plan.solver.name.empty() ? "—" : plan.solver.name) +
        fmt::format(", {} start(s), {} evaluations, ", plan.solver.starts, plan.solver.evaluations) +
-       Fixed(plan.solver.seconds, 3) + " s wall time. Bounds for the bases: x " +
-       Fixed(scene.bounds.x_min, 2) + " … " + Fixed(scene.bounds.x_max, 2) + " m, y " +
-       Fixed(scene.bounds.y_min, 2) + " … " + Fixed(scene.bounds.y_max, 2) + " m.</p>";
+       Fixed(plan.solver.seconds, 3) + " s wall time. Floor bounds of the bases:";
+  for (size_t r = 0; r < scene.robots.size(); ++r) {
+    const planner::Bounds& bounds = scene.RobotBounds(static_cast<int>(r));
+    h += std::string(r == 0 ? " " : "; ") + E(scene.robots[r].name) + " x " +
+         Fixed(bounds.x_min, 2) + " … " + Fixed(bounds.x_max, 2) + " m, y " +
+         Fixed(bounds.y_min, 2) + " … " + Fixed(bounds.y_max, 2) + " m";
+  }
+  h += ".</p>";
   h += "</section>";
   return h;
 }

@@ -192,8 +192,11 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   const planner::Scene& scene = ctx.scene;
   const double z_patient = PatientHeight(ctx);
   Bounds2 ext;
-  ext.Add(Vector2(scene.bounds.x_min, scene.bounds.y_min));
-  ext.Add(Vector2(scene.bounds.x_max, scene.bounds.y_max));
+  for (int r = 0; r < ctx.num_robots(); ++r) {
+    const planner::Bounds& bounds = scene.RobotBounds(r);
+    ext.Add(Vector2(bounds.x_min, bounds.y_min));
+    ext.Add(Vector2(bounds.x_max, bounds.y_max));
+  }
   std::vector<Body> bodies = EnvironmentBodies(scene, View::kTop, ctx.meshes);
   for (const Body& body : bodies) ext.Add(body.outline);
   std::vector<double> reach(ctx.num_robots(), 0.0);
@@ -220,10 +223,14 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
   b.Rect(vp.left(), vp.top(), vp.width(), vp.height(), svg::Style().Fill("#fcfcfc").Stroke("#999"));
   DrawFloorGrid(&b, vp, "x (m)", "y (m)", true);
 
-  // Allowed base region.
-  const svg::Point b0 = vp.Map(scene.bounds.x_min, scene.bounds.y_max);
-  const svg::Point b1 = vp.Map(scene.bounds.x_max, scene.bounds.y_min);
-  b.Rect(b0.x, b0.y, b1.x - b0.x, b1.y - b0.y, svg::Style().Class("bounds"));
+  // Allowed base region of each robot (its own bounds, else the scene's).
+  for (int r = 0; r < ctx.num_robots(); ++r) {
+    const planner::Bounds& bounds = scene.RobotBounds(r);
+    const svg::Point b0 = vp.Map(bounds.x_min, bounds.y_max);
+    const svg::Point b1 = vp.Map(bounds.x_max, bounds.y_min);
+    b.Rect(b0.x, b0.y, b1.x - b0.x, b1.y - b0.y,
+           svg::Style().Class("bounds").Stroke(RobotColour(r)));
+  }
 
   // Workspace regions used for the initial guesses.
   for (size_t r = 0; r < ctx.input.workspace_regions.size(); ++r) {
@@ -389,7 +396,7 @@ std::string TopViewSection(const PlanContext& ctx) {
          ctx.RobotLabel(r) + " · ";
   }
   h += "Dashed circle: outer bound of the reach at the patient's height (z = " +
-       Fixed(PatientHeight(ctx), 3) + " m). Dashed rectangle: the bounds allowed for the bases. ";
+       Fixed(PatientHeight(ctx), 3) + " m). Dashed rectangles: the floor region allowed for each base, in the robot's colour. ";
   if (ctx.input.workspace_regions.empty()) {
     h += "Workspace regions for the initial guesses: not computed. ";
   } else {

@@ -41,7 +41,9 @@ std::string WriteTool(const std::string& yaml) {
 
 // The shipped tools are checked for what the planner relies on, not for their exact sizes: the
 // TCP's z axis is the approach axis, and the working shape (tube, bit) lies on that axis and ends
-// at the TCP.
+// at the TCP. Both tools are mounted across the flange: the approach axis is tool0's +x, some way
+// out from the flange face, and the TCP's x axis (roll 0) points from the axis back towards the
+// flange, so the roll decides on which side of the trajectory the wrist stands.
 const PlacedShape* ShapeEndingAtTcp(const Tool& tool) {
   for (const PlacedShape& placed : tool.geometry) {
     if (placed.shape.kind != ShapeKind::kCylinder) {
@@ -57,14 +59,25 @@ const PlacedShape* ShapeEndingAtTcp(const Tool& tool) {
   return nullptr;
 }
 
-TEST(ToolYaml, GuideTubeEndsAtItsTcpAheadOfTheFlange) {
+// The approach axis crosses in front of the flange: perpendicular to the flange axis (tool0 z),
+// along tool0's +x, at a height above the flange face that clears the flange; the TCP's x axis
+// is tool0's -z.
+void ExpectMountedAcrossTheFlange(const Tool& tool) {
+  EXPECT_TRUE(tool.X_FT.linear().col(2).isApprox(Vector3::UnitX(), 1e-12));
+  EXPECT_TRUE(tool.X_FT.linear().col(0).isApprox(-Vector3::UnitZ(), 1e-12));
+  EXPECT_NEAR(tool.X_FT.translation().y(), 0.0, 1e-15);  // The axis meets the flange axis.
+  EXPECT_GT(tool.X_FT.translation().z(), 0.05);
+  EXPECT_LT(tool.X_FT.translation().z(), 0.2);
+}
+
+TEST(ToolYaml, GuideTubeEndsAtItsTcpAcrossTheFlange) {
   const Tool tool = LoadToolYaml(DataPath("tools/guide_tube.yaml"));
   EXPECT_EQ(tool.name, "guide tube");
   EXPECT_EQ(tool.source, DataPath("tools/guide_tube.yaml"));
-  // Approach axis parallel to the flange axis, ahead of the flange.
-  EXPECT_TRUE(tool.X_FT.linear().col(2).isApprox(Vector3::UnitZ(), 1e-15));
-  EXPECT_GT(tool.X_FT.translation().z(), 0.05);
-  EXPECT_LT(tool.X_FT.translation().norm(), 0.3);
+  ExpectMountedAcrossTheFlange(tool);
+  // The tube straddles the flange axis: its tip is just ahead of it, on tool0's +x side.
+  EXPECT_GT(tool.X_FT.translation().x(), 0.0);
+  EXPECT_LT(tool.X_FT.translation().x(), 0.1);
   const PlacedShape* tube = ShapeEndingAtTcp(tool);
   ASSERT_NE(tube, nullptr);
   EXPECT_DOUBLE_EQ(tube->shape.radius, 0.012);
@@ -73,11 +86,13 @@ TEST(ToolYaml, GuideTubeEndsAtItsTcpAheadOfTheFlange) {
 TEST(ToolYaml, DrillHasAMotorBodyAndAThinBitEndingAtTheTcp) {
   const Tool tool = LoadToolYaml(DataPath("tools/drill.yaml"));
   EXPECT_EQ(tool.name, "drill");
-  EXPECT_TRUE(tool.X_FT.linear().col(2).isApprox(Vector3::UnitZ(), 1e-15));
-  EXPECT_GT(tool.X_FT.translation().z(), 0.2);
+  ExpectMountedAcrossTheFlange(tool);
+  // The bit reaches far ahead along the axis: through the tube (0.08 m) and 0.12 m deeper.
+  EXPECT_GT(tool.X_FT.translation().x(), 0.2);
   const PlacedShape* bit = ShapeEndingAtTcp(tool);
   ASSERT_NE(bit, nullptr);
   EXPECT_LT(bit->shape.radius, 0.012);  // Fits through the guide tube.
+  EXPECT_GT(bit->shape.length, 0.08 + 0.12);
   double widest = 0.0;
   for (const PlacedShape& placed : tool.geometry) {
     widest = std::max(widest, placed.shape.kind == ShapeKind::kBox ? placed.shape.size.x() / 2

@@ -216,8 +216,11 @@ TEST(CollisionWorld, HonoursAllowedContacts) {
   EXPECT_FALSE(world.IsPairChecked("instrument/tool", "guide/tool"));
   EXPECT_TRUE(world.IsPairChecked("instrument/tool", "head"));
   const ClearanceRecord record = world.MinimumClearance();
+  // The allowed pair is skipped; the head is still checked against the rest of the guide (the
+  // tool is mounted across the flange, so the wrist is the next-nearest body, a few cm away).
   EXPECT_GT(record.distance, 0.0);
-  EXPECT_NE(record.body_b, "head");
+  EXPECT_NE(record.body_a, "guide/tool");
+  EXPECT_EQ(record.body_b, "head");
   EXPECT_LT(world.Distance("guide/tool", "head"), 0.0);  // Still measurable on demand.
 }
 
@@ -272,10 +275,13 @@ TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   CollisionWorld world(scene);
-  // Both arms stretched along x (q = 0), both tools pointing along their base's x axis. The
-  // instrument faces the guide (yaw 180 deg), raised so that the two tool axes coincide.
-  const Isometry3 X_BT_guide = TcpPose(*scene.robots[0].robot, JointVector::Zero());
-  const Isometry3 X_BT_drill = TcpPose(*scene.robots[1].robot, JointVector::Zero());
+  // Both arms stretched along x with the wrist bent by -90 deg (q5): the flange then faces up
+  // and the tools, mounted across it, point along their base's x axis. The instrument faces the
+  // guide (yaw 180 deg), raised so that the two tool axes coincide.
+  JointVector q = JointVector::Zero();
+  q[4] = -kPi / 2;
+  const Isometry3 X_BT_guide = TcpPose(*scene.robots[0].robot, q);
+  const Isometry3 X_BT_drill = TcpPose(*scene.robots[1].robot, q);
   ASSERT_TRUE(X_BT_guide.linear().col(2).isApprox(Vector3::UnitX(), 1e-12));
   ASSERT_TRUE(X_BT_drill.linear().col(2).isApprox(Vector3::UnitX(), 1e-12));
   ASSERT_NEAR(X_BT_guide.translation().y(), 0.0, 1e-12);
@@ -283,13 +289,14 @@ TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
     return At(X_BT_guide.translation().x() + X_BT_drill.translation().x() + gap, 0.0,
               X_BT_guide.translation().z() - X_BT_drill.translation().z(), Vector3(0, 0, kPi));
   };
-  world.SetConfiguration(1, facing(-0.01), JointVector::Zero());  // Tips 1 cm into each other.
+  world.SetConfiguration(0, Isometry3::Identity(), q);
+  world.SetConfiguration(1, facing(-0.01), q);  // Tips 1 cm into each other.
   const ClearanceRecord record = world.MinimumClearance();
   EXPECT_EQ(record.body_a, "guide/tool");
   EXPECT_EQ(record.body_b, "instrument/tool");
   EXPECT_LT(record.distance, 0.0);
   EXPECT_GT(record.distance, -0.011);
-  world.SetConfiguration(1, facing(0.04), JointVector::Zero());  // 4 cm apart.
+  world.SetConfiguration(1, facing(0.04), q);  // 4 cm apart.
   const ClearanceRecord apart = world.MinimumClearance();
   EXPECT_EQ(apart.body_a, "guide/tool");
   EXPECT_EQ(apart.body_b, "instrument/tool");

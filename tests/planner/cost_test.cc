@@ -11,10 +11,13 @@
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <set>
+#include <string>
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
 #include "test_support.h"
 
@@ -35,18 +38,24 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const Scene& DefaultScene() {
-  static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+// The paper's setting on the shipped phantom, robots and tools: one roll per robot (6 variables:
+// guide x, y, instrument x, y, guide roll, instrument roll), no clearance term. A test scene, so
+// that these tests do not change whenever the shipped default is tuned.
+const Scene& PaperScene() {
+  static const Scene scene =
+      LoadScene(testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"));
   return scene;
 }
 
-// A feasible point of the default scene (the plan's placement, rounded).
+// A feasible point of the paper scene: Plan(PaperScene()) (solver auto, 8 starts, seed 1) gives
+// guide (-0.249, -0.700) roll 0.610 rad, instrument (-0.193, 0.670) roll 0.790 rad, Q 2.777;
+// rounded. IsFeasibleAndBelowTheOffsetAtAGoodPlacement checks that it still is feasible.
 std::vector<double> FeasiblePoint() {
-  return {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
+  return {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79};
 }
 
 TEST(CostModel, IsFeasibleAndBelowTheOffsetAtAGoodPlacement) {
-  const CostModel model(DefaultScene());
+  const CostModel model(PaperScene());
   auto ws = model.MakeWorkspace();
   const double Q = model.Evaluate(FeasiblePoint().data(), ws.get());
   EXPECT_TRUE(model.LastBreakdown(*ws).feasible);
@@ -57,7 +66,7 @@ TEST(CostModel, IsFeasibleAndBelowTheOffsetAtAGoodPlacement) {
 }
 
 TEST(CostModel, StaysFiniteOnInfeasibleVariables) {
-  const CostModel model(DefaultScene());
+  const CostModel model(PaperScene());
   auto ws = model.MakeWorkspace();
   std::mt19937 rng{42};
   std::uniform_real_distribution<double> far(-20.0, 20.0), roll(-100.0, 100.0);
@@ -80,12 +89,12 @@ TEST(CostModel, StaysFiniteOnInfeasibleVariables) {
 TEST(CostModel, PointsBackTowardsFeasibility) {
   // The instrument walked away from its good position along +y: Q grows with the distance once
   // the trajectories leave its reach, and never jumps back down.
-  const CostModel model(DefaultScene());
+  const CostModel model(PaperScene());
   auto ws = model.MakeWorkspace();
   std::vector<double> x = FeasiblePoint();
   double previous = model.Evaluate(x.data(), ws.get());
   int increases = 0;
-  for (double y = 0.50; y <= 2.5; y += 0.05) {
+  for (double y = x[3] + 0.05; y <= 2.5; y += 0.05) {
     x[3] = y;
     const double Q = model.Evaluate(x.data(), ws.get());
     if (model.LastBreakdown(*ws).feasible) continue;
@@ -102,10 +111,43 @@ TEST(CostModel, PointsBackTowardsFeasibility) {
   EXPECT_GT(Q_far, Q_near);
 }
 
+// The clearance term of Q recomputed from the plan's poses with a CollisionWorld of its own: per
+// trajectory, at each insertion point s, every robot at its last pose at or before s (the guides
+// hold their entry pose), the hinge penalty of collision_world.h; the mean over trajectories.
+double RecomputedClearance(const Scene& scene, const PlanResult& plan) {
+  CollisionWorld world(scene);
+  const int n = static_cast<int>(scene.robots.size());
+  std::vector<Isometry3> X_WB;
+  for (int r = 0; r < n; ++r) X_WB.push_back(BasePose(scene, plan.placement, r));
+  double total = 0.0;
+  for (const TrajectoryRecord& t : plan.trajectories) {
+    std::set<double> samples;
+    for (const PoseRecord& pose : t.poses) {
+      if (scene.robots[pose.robot].role == RobotRole::kInsert) samples.insert(pose.s);
+    }
+    if (samples.empty()) samples.insert(0.0);
+    for (const double s : samples) {
+      std::vector<JointVector> q(n, JointVector::Zero());
+      std::vector<double> at(n, -1.0);
+      for (const PoseRecord& pose : t.poses) {
+        if (pose.s <= s && pose.s > at[pose.robot]) at[pose.robot] = pose.s, q[pose.robot] = pose.q;
+      }
+      total += ClearancePenalty(&world, X_WB, q, scene.weights.clearance_margin);
+    }
+  }
+  return total / static_cast<double>(plan.trajectories.size());
+}
+
 TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
-  for (const char* name : {"phantom_dual_kr6", "three_robots", "phantom_kr6_ur5"}) {
-    SCOPED_TRACE(name);
-    Scene scene = LoadScene(testing::DataPath(std::string("scenes/") + name + ".yaml"));
+  // The paper scene (one roll per robot, no clearance term) and the shipped scenes (one roll per
+  // trajectory, the FCL clearance term on).
+  for (const std::string path :
+       {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
+        testing::DataPath("scenes/phantom_dual_kr6.yaml"),
+        testing::DataPath("scenes/three_robots.yaml"),
+        testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
+    SCOPED_TRACE(path);
+    Scene scene = LoadScene(path);
     const PlanResult plan = Plan(scene);
     ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
     const int n = static_cast<int>(scene.robots.size());
@@ -167,6 +209,13 @@ TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
     }
     EXPECT_NEAR(plan.cost.e, e, 1e-10 * e);
     Q += scene.weights.k3 * e;
+    if (scene.weights.k_clearance > 0.0) {
+      const double clearance = RecomputedClearance(scene, plan);
+      EXPECT_NEAR(plan.cost.clearance, clearance, 1e-9 * std::max(1.0, clearance));
+      Q += scene.weights.k_clearance * clearance;
+    } else {
+      EXPECT_EQ(plan.cost.clearance, 0.0);
+    }
     EXPECT_NEAR(plan.cost.Q, Q, 1e-10 * Q);
   }
 }
@@ -174,7 +223,7 @@ TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
 TEST(CostModel, PicksTheBestBranchAndTheTurnNearestMidRange) {
   // The guide robot has one pose per trajectory: its branch must minimise k1 c + k2 phi among
   // every IK solution (all branches and 2 pi copies) inside the limits less the margin.
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const CostModel model(scene);
   const Placement placement = Unpack(scene, FeasiblePoint().data());
   std::vector<TrajectoryRecord> records;
@@ -189,7 +238,7 @@ TEST(CostModel, PicksTheBestBranchAndTheTurnNearestMidRange) {
     const Vector3 p_WE = scene.X_WP * scene.trajectories[i].p_PE;
     const Vector3 d = (scene.X_WP * scene.trajectories[i].p_PG - p_WE).normalized();
     const Isometry3 X_BT =
-        X_WB.inverse() * ToolPose(p_WE, d, X_WB.translation(), placement.RollAt(0, 0));
+        X_WB.inverse() * ToolPose(p_WE, d, X_WB.translation(), placement.RollAt(0, i));
     IkResult ik;
     InverseKinematics(robot, X_BT, IkOptions{}, &ik);
     auto score = [&](const JointVector& q) {
@@ -218,7 +267,7 @@ TEST(CostModel, PicksTheBestBranchAndTheTurnNearestMidRange) {
 }
 
 TEST(CostModel, HonoursAFixedPosture) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   scene.robots[1].posture.automatic = false;
   scene.robots[1].posture.branch = IkBranch::FromIndex(1);  // front/up/flip
   const CostModel model(scene);
@@ -238,7 +287,7 @@ TEST(CostModel, HonoursAFixedPosture) {
 }
 
 TEST(CostModel, IsAPureFunctionOfTheVariables) {
-  const CostModel model(DefaultScene());
+  const CostModel model(PaperScene());
   auto a = model.MakeWorkspace(), b = model.MakeWorkspace();
   const std::vector<double> x1 = FeasiblePoint();
   std::vector<double> x2 = x1;
@@ -248,13 +297,13 @@ TEST(CostModel, IsAPureFunctionOfTheVariables) {
   model.Evaluate(std::vector<double>{5, 5, 5, 5, 0, 0}.data(), a.get());
   EXPECT_EQ(model.Evaluate(x1.data(), a.get()), Q1);  // bit for bit
   EXPECT_EQ(model.Evaluate(x1.data(), b.get()), Q1);
-  const CostModel other(DefaultScene());
+  const CostModel other(PaperScene());
   auto c = other.MakeWorkspace();
   EXPECT_EQ(other.Evaluate(x1.data(), c.get()), Q1);
 }
 
 TEST(CostModel, DoesNotAllocateAfterWarmUp) {
-  const CostModel model(DefaultScene());
+  const CostModel model(PaperScene());
   auto ws = model.MakeWorkspace();
   std::vector<double> x = FeasiblePoint();
   const std::vector<double> infeasible = {3, 3, 3, 3, 0, 0};
@@ -270,7 +319,7 @@ TEST(CostModel, DoesNotAllocateAfterWarmUp) {
 }
 
 TEST(CostModel, SamplesTheInsertionWhenAsked) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   scene.options.insertion_samples = 3;
   const CostModel model(scene);
   EXPECT_EQ(model.num_poses(), 10 + 10 * 5);
@@ -282,7 +331,7 @@ TEST(CostModel, SamplesTheInsertionWhenAsked) {
 }
 
 TEST(CostModel, KeepsTheWristCentreFixedInTheToolFrame) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const CostModel model(scene);
   std::mt19937 rng{42};
   for (int r = 0; r < 2; ++r) {
@@ -293,7 +342,7 @@ TEST(CostModel, KeepsTheWristCentreFixedInTheToolFrame) {
       EXPECT_NEAR((state.X_BT.inverse() * state.p_BJ[4] - model.p_TJ5(r)).norm(), 0.0, 1e-12);
     }
   }
-  // The guide tube is held beside the flange: its wrist centre is off the trajectory axis.
+  // The guide tube is mounted across the flange: its wrist centre is off the trajectory axis.
   EXPECT_GT(model.p_TJ5(0).head<2>().norm(), 0.1);
 }
 
@@ -307,7 +356,7 @@ class ConstantClearance : public ClearanceTerm {
 };
 
 TEST(CostModel, AddsTheClearanceTermThroughItsExtensionPoint) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   const double base = [&] {
     const CostModel model(scene);
     auto ws = model.MakeWorkspace();
@@ -326,13 +375,13 @@ TEST(CostModel, AddsTheClearanceTermThroughItsExtensionPoint) {
 }
 
 TEST(CostModel, NamesTheTrajectoryAndRobotThatFail) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const CostModel model(scene);
   std::vector<TrajectoryRecord> records;
-  // The instrument far away: out of reach everywhere.
-  const CostBreakdown b =
-      model.Evaluate(Unpack(scene, std::vector<double>{0.13, -0.45, 0.0, 1.2, 2.9, 0.0}.data()),
-                     &records);
+  // The guide where it works, the instrument far away: out of reach everywhere.
+  std::vector<double> x = FeasiblePoint();
+  x[3] = 1.2;
+  const CostBreakdown b = model.Evaluate(Unpack(scene, x.data()), &records);
   ASSERT_FALSE(b.feasible);
   EXPECT_THAT(b.infeasible_reason, HasSubstr("trajectory T1: robot 'instrument' cannot reach"));
   EXPECT_THAT(b.infeasible_reason, HasSubstr("beyond its reach"));
@@ -340,8 +389,20 @@ TEST(CostModel, NamesTheTrajectoryAndRobotThatFail) {
   EXPECT_THAT(records[0].failure, HasSubstr("robot 'instrument'"));
 }
 
+// `roboplace evaluate` of a plan's own placement must report the plan's Q, the clearance term
+// included when the scene weights it (the shipped default does).
+TEST(EvaluateScenePlacement, ReproducesThePlansCostWithTheClearanceTerm) {
+  const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  ASSERT_GT(scene.weights.k_clearance, 0.0);
+  const PlanResult plan = Plan(scene);
+  const PlanResult evaluation = EvaluateScenePlacement(scene, plan.placement);
+  EXPECT_EQ(evaluation.status, plan.status);
+  EXPECT_NEAR(evaluation.cost.clearance, plan.cost.clearance, 1e-12);
+  EXPECT_NEAR(evaluation.cost.Q, plan.cost.Q, 1e-12 * plan.cost.Q);
+}
+
 TEST(EvaluateScenePlacement, ReportsAWhatIf) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const PlanResult result = EvaluateScenePlacement(scene, Unpack(scene, FeasiblePoint().data()));
   EXPECT_EQ(result.status, PlanStatus::kFeasible);
   EXPECT_EQ(result.trajectories.size(), 10u);

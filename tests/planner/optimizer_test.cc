@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -18,23 +19,43 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// The shipped default: one roll per trajectory and robot, the FCL clearance term on.
 const Scene& DefaultScene() {
   static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
   return scene;
 }
 
-// One KR6 with the guide tube and three trajectories: three variables (x, y, roll), small enough
-// for a dense grid search to give the optimum.
-Scene SmallScene() {
+// The paper's setting on the same phantom, robots and tools: one roll per robot (6 variables),
+// no clearance term (tests/planner/data/dual_kr6_per_robot.yaml).
+const Scene& PaperScene() {
+  static const Scene scene =
+      LoadScene(testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"));
+  return scene;
+}
+
+// The shipped single-KR6 scene with the paper's objective: one roll, no clearance term.
+Scene SingleKr6PaperObjective() {
   Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  scene.options.roll = RollMode::kPerRobot;
+  scene.weights.k_clearance = 0.0;
+  return scene;
+}
+
+// One KR6 with the guide tube and three trajectories: three variables (x, y, roll), small enough
+// for a dense grid search to give the optimum. Q has two basins here, rolls near -40 and 140 deg
+// (Q 0.773 and 0.740); the 8 starts of seed 1 all end in the worse one, 16 find the better.
+Scene SmallScene() {
+  Scene scene = SingleKr6PaperObjective();
   scene.trajectories.resize(3);
   scene.robots[0].bounds = Bounds{-0.6, 0.4, -1.0, -0.45};
+  scene.options.starts = 16;
   return scene;
 }
 
 TEST(Plan, RecoversTheOptimumOfAGridSearch) {
   const Scene scene = SmallScene();
   const CostModel model(scene);
+  ASSERT_EQ(model.num_variables(), 3);
   auto ws = model.MakeWorkspace();
   // The optimum by exhaustive search: a 2 cm / 5 deg grid, then a 2 mm / 0.5 deg grid around
   // its best cell.
@@ -83,24 +104,33 @@ double MeanReach(const Scene& scene, const PlanResult& plan) {
 }
 
 TEST(Plan, ReproducesThePapersFigure2Trends) {
-  // Figure 2: condition number alone pulls the targets close to the base, joint-limit avoidance
-  // alone pushes them far out (stretched), the two balanced lie in between. Wide bounds so that
-  // they do not decide.
-  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  // Figure 2: joint-limit avoidance alone pushes the targets far out (the arm stretched); the
+  // condition number alone and the two balanced keep them much nearer. Wide bounds so that they
+  // do not decide. The paper also has the balanced plan between the two in reach; with the tools
+  // mounted across the flange (the wrist 0.18 m beside the trajectory) the best-conditioned
+  // placement is no longer the nearest one (k1 only: 0.71 m, balanced: 0.67 m on this scene), so
+  // the balance is checked on the two criteria themselves: each weight gets the plan that is best
+  // in its own criterion, and the balanced plan lies between them in both.
+  Scene scene = SingleKr6PaperObjective();
   scene.robots[0].bounds = Bounds{-1.2, 1.2, -1.2, -0.3};
+  struct Outcome {
+    double reach, c, phi;
+  };
   auto plan_with = [&](double k1, double k2) {
     Scene s = scene;
     s.weights.k1 = k1, s.weights.k2 = k2, s.weights.k3 = 0.0;
     const PlanResult plan = Plan(s);
     EXPECT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
-    return MeanReach(s, plan);
+    return Outcome{MeanReach(s, plan), plan.cost.c[0], plan.cost.phi[0]};
   };
-  const double near = plan_with(1.0, 0.0);
-  const double far = plan_with(0.0, 1.0);
-  const double balanced = plan_with(0.1, 0.6);
-  EXPECT_LT(near, balanced);
-  EXPECT_LT(balanced, far);
-  EXPECT_GT(far - near, 0.05);
+  const Outcome near = plan_with(1.0, 0.0);
+  const Outcome far = plan_with(0.0, 1.0);
+  const Outcome balanced = plan_with(0.1, 0.6);
+  EXPECT_GT(far.reach - std::max(near.reach, balanced.reach), 0.05);
+  EXPECT_LT(near.c, balanced.c);
+  EXPECT_LT(balanced.c, far.c);
+  EXPECT_LT(far.phi, balanced.phi);
+  EXPECT_LT(balanced.phi, near.phi);
 }
 
 std::string WithoutTiming(const Scene& scene, const PlanResult& plan) {
@@ -135,8 +165,11 @@ TEST(Plan, FillsTheResultAndRespectsTheBounds) {
     EXPECT_LE(plan.placement.base_xy[r].x(), b.x_max);
     EXPECT_GE(plan.placement.base_xy[r].y(), b.y_min);
     EXPECT_LE(plan.placement.base_xy[r].y(), b.y_max);
-    EXPECT_GT(plan.placement.roll[r][0], -kPi - 1e-12);
-    EXPECT_LE(plan.placement.roll[r][0], kPi + 1e-12);
+    ASSERT_EQ(plan.placement.roll[r].size(), scene.trajectories.size());  // per-trajectory
+    for (const double roll : plan.placement.roll[r]) {
+      EXPECT_GT(roll, -kPi - 1e-12);
+      EXPECT_LE(roll, kPi + 1e-12);
+    }
   }
   EXPECT_EQ(plan.solver.name, "auto");
   EXPECT_EQ(plan.solver.starts, 8);
@@ -162,7 +195,7 @@ TEST(Plan, FillsTheResultAndRespectsTheBounds) {
 }
 
 TEST(Plan, RunsEverySolver) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   const double best = Plan(scene).cost.Q;
   for (SolverKind solver : {SolverKind::kNelderMead, SolverKind::kCeres}) {
     scene.options.solver = solver;
@@ -204,24 +237,27 @@ TEST(Plan, RejectsAnInvalidScene) {
 }
 
 TEST(Plan, OptimisesOneRollPerTrajectory) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   scene.options.roll = RollMode::kPerTrajectory;
   scene.options.starts = 4;
   const PlanResult plan = Plan(scene);
   ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
   ASSERT_EQ(plan.placement.roll[0].size(), 10u);
   // More freedom: no worse than one roll per robot with the same starts (up to the search).
-  Scene per_robot = DefaultScene();
+  Scene per_robot = PaperScene();
+  ASSERT_EQ(per_robot.options.roll, RollMode::kPerRobot);
   per_robot.options.starts = 4;
   EXPECT_LT(plan.cost.Q, Plan(per_robot).cost.Q * 1.01);
 }
 
 TEST(CeresGradient, MatchesFiniteDifferencesWhereQIsSmooth) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const CostModel model(scene);
+  ASSERT_EQ(model.num_variables(), 6);
   auto ws = model.MakeWorkspace();
-  // Inside the feasible region, away from the bounds and branch switches.
-  const std::vector<double> x = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
+  // Inside the feasible region, away from the bounds and branch switches: the paper scene's plan
+  // (seed 1), rounded (as FeasiblePoint() in cost_test.cc).
+  const std::vector<double> x = {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79};
   ASSERT_LT(model.Evaluate(x.data(), ws.get()), model.infeasible_offset());
   const std::vector<double> gradient = CeresGradient(model, x);
   ASSERT_EQ(gradient.size(), x.size());
@@ -237,10 +273,12 @@ TEST(CeresGradient, MatchesFiniteDifferencesWhereQIsSmooth) {
 }
 
 TEST(LocalSearch, ImprovesOnItsStart) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const CostModel model(scene);
+  ASSERT_EQ(model.num_variables(), 6);
   auto ws = model.MakeWorkspace();
-  const std::vector<double> x0 = {0.0, -0.45, -0.05, 0.45, 2.6, 0.3};
+  // Some 5-10 cm and 0.3 rad away from the paper scene's plan.
+  const std::vector<double> x0 = {-0.30, -0.80, -0.25, 0.75, 0.3, 0.5};
   const double Q0 = model.Evaluate(x0.data(), ws.get());
   for (SolverKind solver : {SolverKind::kNelderMead, SolverKind::kCeres}) {
     double Q = 0.0;

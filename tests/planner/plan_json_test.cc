@@ -16,14 +16,19 @@ namespace {
 using ::testing::HasSubstr;
 using nlohmann::json;
 
-const Scene& DefaultScene() {
-  static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+// The paper's setting on the shipped phantom, robots and tools: one roll per robot (written as a
+// number; WritesPerTrajectoryRollsAsLists covers the lists of the shipped scenes), no clearance.
+const Scene& PaperScene() {
+  static const Scene scene =
+      LoadScene(testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"));
   return scene;
 }
 
+// A feasible plan of the paper scene: its planned placement (seed 1), rounded, as in
+// cost_test.cc's FeasiblePoint().
 PlanResult SamplePlan() {
-  const Scene& scene = DefaultScene();
-  const std::vector<double> x = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
+  const Scene& scene = PaperScene();
+  const std::vector<double> x = {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79};
   PlanResult plan = EvaluateScenePlacement(scene, Unpack(scene, x.data()));
   plan.solver.name = "auto";
   plan.solver.starts = 8;
@@ -65,20 +70,20 @@ VerificationResult SampleVerification() {
 }
 
 TEST(PlanToJson, WritesTheDocumentedKeys) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const json j = PlanToJson(scene, SamplePlan());
   EXPECT_EQ(j["status"], "feasible");
   EXPECT_EQ(j["reason"], "");
-  EXPECT_EQ(j["scene"]["name"], "Phantom A, dual KR6");
-  EXPECT_EQ(j["scene"]["checksums"].size(), 4u);
-  EXPECT_EQ(j["scene"]["checksums"]["phantom_dual_kr6.yaml"].get<std::string>().size(), 64u);
+  EXPECT_EQ(j["scene"]["name"], "Phantom A, dual KR6, per-robot roll (test)");
+  EXPECT_EQ(j["scene"]["checksums"].size(), 4u);  // The scene, the URDF, the two tools.
+  EXPECT_EQ(j["scene"]["checksums"]["dual_kr6_per_robot.yaml"].get<std::string>().size(), 64u);
   EXPECT_DOUBLE_EQ(j["weights"]["k2"].get<double>(), 0.6);
   ASSERT_EQ(j["robots"].size(), 2u);
   const json& guide = j["robots"][0];
   EXPECT_EQ(guide["name"], "guide");
-  EXPECT_DOUBLE_EQ(guide["X_WB"]["xyz"][2].get<double>(), 0.7);
+  EXPECT_DOUBLE_EQ(guide["X_WB"]["xyz"][2].get<double>(), 0.8);
   EXPECT_NEAR(guide["X_WB"]["rpy_deg"][2].get<double>(), 90.0, 1e-12);
-  EXPECT_NEAR(guide["roll_deg"].get<double>(), RadToDeg(2.83), 1e-12);
+  EXPECT_NEAR(guide["roll_deg"].get<double>(), RadToDeg(0.61), 1e-12);
   EXPECT_GT(guide["characteristic_length"].get<double>(), 0.0);
   EXPECT_TRUE(j["cost"]["Q"].is_number());
   EXPECT_EQ(j["cost"]["c"].size(), 2u);
@@ -107,7 +112,7 @@ TEST(PlanToJson, WritesTheDocumentedKeys) {
 }
 
 TEST(PlanToJson, ReadsBackToTheSameDocument) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   PlanResult plan = SamplePlan();
   plan.verification = SampleVerification();
   const json j = PlanToJson(scene, plan);
@@ -125,7 +130,7 @@ TEST(PlanToJson, ReadsBackToTheSameDocument) {
 }
 
 TEST(PlanToJson, WritesNonFiniteNumbersAsNullAndFlagsThem) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   PlanResult plan = SamplePlan();
   plan.cost.Q = std::numeric_limits<double>::quiet_NaN();
   plan.trajectories[2].poses[1].condition_number = std::numeric_limits<double>::infinity();
@@ -139,11 +144,11 @@ TEST(PlanToJson, WritesNonFiniteNumbersAsNullAndFlagsThem) {
 }
 
 TEST(PlanToJson, WritesPerTrajectoryRollsAsLists) {
-  Scene scene = DefaultScene();
+  Scene scene = PaperScene();
   scene.options.roll = RollMode::kPerTrajectory;
   std::vector<double> x(2 * 2 + 2 * 10, 0.0);
-  x[0] = 0.05, x[1] = -0.40, x[2] = -0.02, x[3] = 0.40;
-  for (int i = 0; i < 10; ++i) x[4 + i] = 2.83, x[14 + i] = DegToRad(5.2 + i);
+  x[0] = -0.25, x[1] = -0.70, x[2] = -0.19, x[3] = 0.67;
+  for (int i = 0; i < 10; ++i) x[4 + i] = 0.61, x[14 + i] = DegToRad(5.2 + i);
   const PlanResult plan = EvaluateScenePlacement(scene, Unpack(scene, x.data()));
   const json j = PlanToJson(scene, plan);
   ASSERT_TRUE(j["robots"][1]["roll_deg"].is_array());
@@ -153,7 +158,7 @@ TEST(PlanToJson, WritesPerTrajectoryRollsAsLists) {
 }
 
 TEST(PlanFromJson, NamesTheBadKey) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const json good = PlanToJson(scene, SamplePlan());
   auto error = [&](const json& j) {
     try {
@@ -178,7 +183,8 @@ TEST(PlanFromJson, NamesTheBadKey) {
   EXPECT_THAT(error(j), HasSubstr("status: expected 'feasible' or 'infeasible', got 'maybe'"));
   j = good;
   j["robots"].erase(1);
-  EXPECT_THAT(error(j), HasSubstr("the plan has 1 robots, the scene 'Phantom A, dual KR6' has 2"));
+  EXPECT_THAT(error(j), HasSubstr("the plan has 1 robots, the scene 'Phantom A, dual KR6, per-robot roll (test)' "
+                                  "has 2"));
   EXPECT_THAT(error(json::array()), HasSubstr("expected a JSON object"));
 }
 

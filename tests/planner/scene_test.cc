@@ -50,7 +50,8 @@ TEST(LoadScene, ReadsTheDefaultScene) {
   EXPECT_EQ(scene.robots[0].name, "guide");
   EXPECT_EQ(scene.robots[0].role, RobotRole::kGuide);
   EXPECT_EQ(scene.robots[1].role, RobotRole::kInsert);
-  EXPECT_NEAR(scene.robots[0].base_z, 0.7, 1e-15);
+  EXPECT_NEAR(scene.robots[0].base_z, 0.8, 1e-15);
+  EXPECT_NEAR(scene.robots[1].base_z, 1.0, 1e-15);
   EXPECT_NEAR(scene.robots[0].base_yaw, kPi / 2, 1e-15);
   EXPECT_TRUE(scene.robots[0].posture.automatic);
   ASSERT_TRUE(scene.robots[0].bounds.has_value());
@@ -73,9 +74,11 @@ TEST(LoadScene, ReadsTheDefaultScene) {
   EXPECT_DOUBLE_EQ(scene.weights.k1, 0.1);
   EXPECT_DOUBLE_EQ(scene.weights.k2, 0.6);
   EXPECT_DOUBLE_EQ(scene.weights.k3, 0.3);
+  EXPECT_DOUBLE_EQ(scene.weights.k_clearance, 100.0);
+  EXPECT_DOUBLE_EQ(scene.weights.clearance_margin, 0.02);
   EXPECT_EQ(scene.options.solver, SolverKind::kAuto);
   EXPECT_EQ(scene.options.starts, 8);
-  EXPECT_EQ(scene.options.roll, RollMode::kPerRobot);
+  EXPECT_EQ(scene.options.roll, RollMode::kPerTrajectory);
   ASSERT_EQ(scene.environment.size(), 2u);
   EXPECT_EQ(scene.environment[0].name, "head");
   EXPECT_EQ(scene.environment[0].shape.shape.kind, ShapeKind::kSphere);

@@ -26,7 +26,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// data/scenes/clearance_demo.yaml: the head phantom, two KR6 and trajectories T2, T4, T6.
+// data/scenes/clearance_demo.yaml: the head phantom, two KR6 and trajectories T4, T6, T10.
 const Scene& DemoScene() {
   static const Scene scene = [] {
     Scene loaded = LoadScene(roboplace::testing::DataPath("scenes/clearance_demo.yaml"));
@@ -36,22 +36,29 @@ const Scene& DemoScene() {
   return scene;
 }
 
-Placement MakePlacement(Vector2 guide, double guide_roll_deg, Vector2 instrument,
-                        double instrument_roll_deg) {
-  Placement placement;
-  placement.base_xy = {guide, instrument};
-  placement.roll = {{DegToRad(guide_roll_deg)}, {DegToRad(instrument_roll_deg)}};
+// Where the planner puts the robots with the clearance term on (the scene as shipped): every
+// link >= 15 mm clear. Planned once per test binary; ClearanceDemo checks what it verifies to.
+Placement CleanPlacement() {
+  static const Placement placement = Plan(DemoScene()).placement;
   return placement;
 }
 
-// Where the planner puts the robots with the clearance term on: every link >= 14 mm clear.
-Placement CleanPlacement() {
-  return MakePlacement({-0.1336, -0.4672}, 83.00, {0.0542, 0.4503}, -60.20);
+// Where it puts them on the J5 separation alone (k_clearance = 0): on T10 the drill runs through
+// the guide's upper arm.
+Placement CollidingPlacement() {
+  static const Placement placement = [] {
+    Scene j5_only = DemoScene();
+    j5_only.weights.k_clearance = 0.0;
+    return Plan(j5_only).placement;
+  }();
+  return placement;
 }
 
-// Where it puts them on the J5 separation alone: the guide's forearm across the drill on T6.
-Placement CollidingPlacement() {
-  return MakePlacement({-0.0105, -0.4500}, -172.99, {0.0359, 0.4500}, -3.66);
+// A trajectory check that failed on a collision between a guide link and an instrument link.
+bool CollidesBetweenRobots(const TrajectoryCheck& c) {
+  return c.failure == kFailureCollision && c.failure_bodies.size() == 2 &&
+         c.failure_bodies[0].substr(0, 6) == "guide/" &&
+         c.failure_bodies[1].substr(0, 11) == "instrument/";
 }
 
 // The smallest distance over the checked pairs of a fresh world at the given configurations.
@@ -100,6 +107,17 @@ void SetTrajectory(SingleRobotCase* c, const Vector3& p_BE, const Vector3& p_BG)
   c->scene.trajectories = {Trajectory{"line", c->X_WB * p_BE, c->X_WB * p_BG}};
 }
 
+// The tool roll (placement.h's ToolPose convention) that gives the TCP the orientation of X_BT
+// about its own z axis, the trajectory axis. With the tools mounted across the flange the roll
+// turns the flange axis, so a test that needs a given wrist configuration must set it.
+double RollOf(const SingleRobotCase& c, const Isometry3& X_BT) {
+  const Isometry3 X_WT = c.X_WB * X_BT;
+  const Isometry3 X_WT0 =
+      ToolPose(X_WT.translation(), X_WT.linear().col(2), c.X_WB.translation(), 0.0);
+  const Vector3 x_W = X_WT.linear().col(0);
+  return std::atan2(x_W.dot(X_WT0.linear().col(1)), x_W.dot(X_WT0.linear().col(0)));
+}
+
 // --- Passing and failing plans. ----------------------------------------------------------------
 
 TEST(VerifyPlan, PassesACleanPlanWithExecutionRateOne) {
@@ -146,20 +164,35 @@ TEST(VerifyPlan, NamesTheLinksOfACollidingPlan) {
   ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;  // Feasible for the J5 cost.
   const VerificationResult v = VerifyPlan(scene, plan);
   EXPECT_LT(v.execution_rate, 1.0);
-  const TrajectoryCheck& t6 = v.trajectories[scene.FindTrajectory("T6")];
-  EXPECT_FALSE(t6.ok);
-  EXPECT_EQ(t6.failure, kFailureCollision);
-  EXPECT_EQ(t6.failure_s, 0.0);
-  EXPECT_THAT(t6.failure_bodies, ::testing::ElementsAre("guide/link_4", "instrument/tool"));
-  EXPECT_LT(t6.failure_value, -0.02);  // Centimetres deep.
-  EXPECT_THAT(t6.detail, HasSubstr("collision between guide/link_4 and instrument/tool"));
-  EXPECT_THAT(t6.detail, HasSubstr("at s = 0.000"));
-  EXPECT_EQ(v.min_clearance.body_a, t6.min_clearance.body_a);
-  // The deepest overlap along T6 is where the fresh world says.
-  const ClearanceRecord brute = BruteForceClearance(scene, plan.placement, t6.min_clearance_q);
-  EXPECT_NEAR(t6.min_clearance.distance, brute.distance, 1e-9);
-  EXPECT_EQ(t6.min_clearance.body_a, brute.body_a);
-  EXPECT_EQ(t6.min_clearance.body_b, brute.body_b);
+  // The trajectory where one robot runs into the other (T10 as shipped).
+  const auto found = std::find_if(v.trajectories.begin(), v.trajectories.end(),
+                                  CollidesBetweenRobots);
+  ASSERT_NE(found, v.trajectories.end());
+  const TrajectoryCheck& hit = *found;
+  EXPECT_FALSE(hit.ok);
+  EXPECT_EQ(hit.failure_s, 0.0);  // Already at the entry, where the guide holds the tube.
+  EXPECT_LT(hit.failure_value, 0.0);
+  const std::string pair = hit.failure_bodies[0] + " and " + hit.failure_bodies[1];
+  EXPECT_THAT(hit.detail, HasSubstr("collision between " + pair));
+  EXPECT_THAT(hit.detail, HasSubstr("at s = 0.000"));
+  // The first overlap is the nearest pair of a fresh world at the entry configuration.
+  std::vector<JointVector> q_entry;
+  for (int r = 0; r < 2; ++r) {
+    for (const PoseRecord& pose : plan.trajectories[scene.FindTrajectory(hit.name)].poses) {
+      if (pose.robot == r && pose.s == 0.0) q_entry.push_back(pose.q);
+    }
+  }
+  ASSERT_EQ(q_entry.size(), 2u);
+  const ClearanceRecord at_entry = BruteForceClearance(scene, plan.placement, q_entry);
+  EXPECT_EQ(at_entry.body_a, hit.failure_bodies[0]);
+  EXPECT_EQ(at_entry.body_b, hit.failure_bodies[1]);
+  EXPECT_NEAR(at_entry.distance, hit.failure_value, 1e-9);
+  EXPECT_LE(v.min_clearance.distance, hit.min_clearance.distance);
+  // The deepest overlap along it is where the fresh world says.
+  const ClearanceRecord brute = BruteForceClearance(scene, plan.placement, hit.min_clearance_q);
+  EXPECT_NEAR(hit.min_clearance.distance, brute.distance, 1e-9);
+  EXPECT_EQ(hit.min_clearance.body_a, brute.body_a);
+  EXPECT_EQ(hit.min_clearance.body_b, brute.body_b);
 }
 
 TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
@@ -177,12 +210,20 @@ TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
   const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);
   EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
 
-  // Where the wrist centre (0.425 m behind the drill tip) leaves the sphere the upper arm and
-  // forearm can span around the shoulder (A2 axis: 0.4 m up, 0.025 m towards the wrist):
-  // |p_C - p_S| = c2 + sqrt(c3^2 + a2^2) (DESIGN.md's OPW parameters).
+  // Where the wrist centre leaves the sphere the upper arm and forearm can span around the
+  // shoulder (A2 axis: 0.4 m up, 0.025 m towards the wrist): |p_C - p_S| = c2 + sqrt(c3^2 + a2^2)
+  // (DESIGN.md's OPW parameters). The wrist centre is fixed in the TCP frame (p_TJ5: with the
+  // drill mounted across the flange, 0.30 m behind the bit tip and 0.18 m beside the axis), and
+  // the TCP frame along the line is ToolPose's at the placement's roll.
+  const Vector3 p_TC = CostModel(c.scene).p_TJ5(0);
+  ASSERT_NEAR(p_TC.z(), -0.30, 1e-9);
+  ASSERT_NEAR(p_TC.head<2>().norm(), 0.18, 1e-9);
   const double reach = 0.455 + std::hypot(0.42, 0.035);
   const auto excess = [&](double s) {
-    const Vector3 p_BC = p_BE + s * length * d_B - 0.425 * d_B;
+    const Vector3 p_WQ = c.X_WB * (p_BE + s * length * d_B);
+    const Isometry3 X_WT = ToolPose(p_WQ, c.X_WB.linear() * d_B, c.X_WB.translation(),
+                                    c.placement.RollAt(0, 0));
+    const Vector3 p_BC = c.X_WB.inverse() * (X_WT * p_TC);
     const Vector3 horizontal(p_BC.x(), p_BC.y(), 0.0);
     const Vector3 p_BS = 0.025 * horizontal.normalized() + Vector3(0, 0, 0.4);
     return (p_BC - p_BS).norm() - reach;
@@ -209,13 +250,20 @@ TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
 
 TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
   SingleRobotCase c = InstrumentAlone();
-  // A pose with A5 = 0 (tool axis along the forearm: the wrist singularity); a 60 mm line along
-  // that tool axis crosses it halfway, between two samples.
+  // A pose with A5 = 0 (flange axis along the forearm: the wrist singularity); a 60 mm line
+  // along its tool axis (across the flange, so across the forearm) moves the wrist centre across
+  // the forearm and the forearm's direction through the flange axis's: it crosses the
+  // singularity halfway, between two samples. The roll keeps the tool's orientation of q_mid.
   JointVector q_mid;
   q_mid << 0.2, -1.3, 1.2, 0.4, 0.0, 0.3;
   const Isometry3 X_BT = TcpPose(*c.scene.robots[0].robot, q_mid);
   const Vector3 d_B = X_BT.linear().col(2);
   const Vector3 p_BM = X_BT.translation() + 0.0004 * d_B;
+  c.placement.roll = {{RollOf(c, X_BT)}};
+  ASSERT_TRUE(ToolPose(c.X_WB * p_BM, c.X_WB.linear() * d_B, c.X_WB.translation(),
+                       c.placement.RollAt(0, 0))
+                  .linear()
+                  .isApprox(c.X_WB.linear() * X_BT.linear(), 1e-12));
   c.scene.verification.max_condition_number = 1e12;  // Let the jump, not the conditioning, fail.
   SetTrajectory(&c, p_BM - 0.03 * d_B, p_BM + 0.03 * d_B);
   const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);
@@ -228,9 +276,15 @@ TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
   EXPECT_GT(flip.failure_value, DegToRad(90.0));  // Half a turn of the wrist, not a wobble.
   EXPECT_THAT(flip.detail, HasSubstr("is not continuous"));
 
-  // Tilted 40 deg off the forearm, the same 60 mm through the same point keep the wrist bent.
-  const Vector3 tilted = AxisAngleRotation(X_BT.linear().col(1), DegToRad(40.0)) * d_B;
-  SetTrajectory(&c, p_BM - 0.03 * tilted, p_BM + 0.03 * tilted);
+  // The same arm with the wrist bent 40 deg (A5), the same 60 mm along its tool axis keep the
+  // wrist bent: no flip.
+  JointVector q_bent = q_mid;
+  q_bent[4] = DegToRad(40.0);
+  const Isometry3 X_BT_bent = TcpPose(*c.scene.robots[0].robot, q_bent);
+  const Vector3 tilted = X_BT_bent.linear().col(2);
+  const Vector3 p_BN = X_BT_bent.translation() + 0.0004 * tilted;
+  c.placement.roll = {{RollOf(c, X_BT_bent)}};
+  SetTrajectory(&c, p_BN - 0.03 * tilted, p_BN + 0.03 * tilted);
   const PlanResult tilted_plan = EvaluateScenePlacement(c.scene, c.placement);
   EXPECT_EQ(tilted_plan.status, PlanStatus::kFeasible) << tilted_plan.reason;
   const TrajectoryCheck smooth = VerifyPlan(c.scene, tilted_plan).trajectories[0];
@@ -270,7 +324,7 @@ TEST(VerifyPlan, EveryThresholdIsASceneOption) {
   check = VerifyPlan(strict, plan).trajectories[0];
   EXPECT_TRUE(check.ok);
   const double length = (scene.trajectories[0].p_PG - scene.trajectories[0].p_PE).norm();
-  EXPECT_EQ(check.samples, static_cast<int>(std::ceil(length / 0.005)) + 1);  // 35 mm, 5 mm steps.
+  EXPECT_EQ(check.samples, static_cast<int>(std::ceil(length / 0.005 - 1e-9)) + 1);  // 5 mm steps.
 }
 
 TEST(VerifyPlan, RejectsBadOptionsAndPlansOfAnotherScene) {
@@ -398,13 +452,8 @@ TEST(ClearanceDemo, J5SeparationAloneLeavesALinkCollisionThatTheClearanceTermRem
   RecordProperty("clearance_plan", Summary(plan, check));
 
   // J5 alone: some trajectory has one robot's link inside the other robot.
-  const auto between_robots = [](const TrajectoryCheck& c) {
-    return c.failure == kFailureCollision && c.failure_bodies.size() == 2 &&
-           c.failure_bodies[0].substr(0, 6) == "guide/" &&
-           c.failure_bodies[1].substr(0, 11) == "instrument/";
-  };
-  EXPECT_TRUE(
-      std::any_of(j5_check.trajectories.begin(), j5_check.trajectories.end(), between_robots));
+  EXPECT_TRUE(std::any_of(j5_check.trajectories.begin(), j5_check.trajectories.end(),
+                          CollidesBetweenRobots));
   EXPECT_LT(j5_check.min_clearance.distance, 0.0);
   // With the clearance term every trajectory executes with room to spare.
   EXPECT_EQ(check.execution_rate, 1.0);

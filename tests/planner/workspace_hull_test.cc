@@ -14,13 +14,17 @@
 namespace roboplace::planner {
 namespace {
 
-const Scene& DefaultScene() {
-  static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+// The paper's setting on the shipped phantom, robots and tools (one roll per robot, 6 variables,
+// no clearance term): tests/planner/data/dual_kr6_per_robot.yaml. Its floor regions are the
+// shipped default's (same robots, bases, bounds and trajectories).
+const Scene& PaperScene() {
+  static const Scene scene =
+      LoadScene(testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"));
   return scene;
 }
 
 TEST(WristHull, ContainsTheWristCentresOfRandomConfigurations) {
-  const Robot& robot = *DefaultScene().robots[0].robot;
+  const Robot& robot = *PaperScene().robots[0].robot;
   const WristHull hull = ComputeWristHull(robot);
   EXPECT_GT(hull.normals.size(), 100u);
   EXPECT_EQ(hull.normals.size(), hull.offsets.size());
@@ -53,7 +57,7 @@ TEST(FloorRegion, HasAreaCentroidAndSamplesInside) {
 }
 
 TEST(FloorRegions, HoldEveryFeasibleBase) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const std::vector<FloorRegion> regions = ComputeFloorRegions(scene);
   ASSERT_EQ(regions.size(), 2u);
   for (const FloorRegion& region : regions) {
@@ -71,7 +75,8 @@ TEST(FloorRegions, HoldEveryFeasibleBase) {
   // to the hull's sampling fringe.
   const CostModel model(scene);
   auto ws = model.MakeWorkspace();
-  const std::vector<double> good = {0.05, -0.40, -0.02, 0.40, 2.83, 0.09};
+  // The scene's plan (seed 1), rounded, as FeasiblePoint() in cost_test.cc.
+  const std::vector<double> good = {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79};
   int feasible = 0;
   for (int r = 0; r < 2; ++r) {
     FloorRegion grown = regions[r];
@@ -93,9 +98,10 @@ TEST(FloorRegions, HoldEveryFeasibleBase) {
 }
 
 TEST(FloorRegions, MakeFeasibleStartsLikelierThanUniformOnes) {
-  const Scene& scene = DefaultScene();
+  const Scene& scene = PaperScene();
   const std::vector<FloorRegion> regions = ComputeFloorRegions(scene);
   const CostModel model(scene);
+  ASSERT_EQ(model.num_variables(), 6);
   auto ws = model.MakeWorkspace();
   std::mt19937_64 rng(7);
   int region_hits = 0, uniform_hits = 0;

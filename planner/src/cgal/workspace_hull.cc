@@ -194,27 +194,37 @@ std::vector<FloorRegion> ComputeFloorRegions(const Scene& scene,
                       Vector2(b.x_max, b.y_max), Vector2(b.x_min, b.y_max)};
 
     // The wrist centre of a pose: the TCP point moved along the tool axis by the axial offset
-    // of the joint-5 origin in T (its lateral offset, zero for tools along the flange axis,
-    // would make it roll-dependent and is left out).
+    // of the joint-5 origin in T, then by its lateral offset (tools mounted across the flange)
+    // in a direction the roll decides. So it lies on a circle of that radius about the axis,
+    // and the base can serve the pose only if some point of the circle is inside the hull:
+    // per face, the circle's lowest point, m . w - lateral |m x d|, must be below the plane.
     KinematicState state;
     JointVector mid = 0.5 * (robot.robot->lower_limits() + robot.robot->upper_limits());
     ForwardKinematics(*robot.robot, mid, &state);
-    const double axial = (state.X_BT.inverse() * state.p_BJ[4]).z();
-    std::vector<Vector3> wrists;
+    const Vector3 p_TC = state.X_BT.inverse() * state.p_BJ[4];
+    const double axial = p_TC.z();
+    const double lateral = p_TC.head<2>().norm();
+    std::vector<Vector3> wrists, axes;  // Circle centres and the tool axis there.
     for (const Trajectory& t : scene.trajectories) {
       const Vector3 p_WE = scene.X_WP * t.p_PE, p_WG = scene.X_WP * t.p_PG;
       const Vector3 d = (p_WG - p_WE).normalized();
       wrists.push_back(p_WE + axial * d);
+      axes.push_back(d);
       // The hull is convex: entry and target enclose every point of the insertion between.
-      if (robot.role == RobotRole::kInsert) wrists.push_back(p_WG + axial * d);
+      if (robot.role == RobotRole::kInsert) {
+        wrists.push_back(p_WG + axial * d);
+        axes.push_back(d);
+      }
     }
     const Matrix3 R_WB = AxisAngleRotation(Vector3::UnitZ(), robot.base_yaw);
     for (size_t f = 0; f < hull.normals.size() && !region.empty(); ++f) {
       // w - p_WB in R H  <=>  m . (w - p_WB) <= offset with m = R n; p_WB = (x, y, z_b).
       const Vector3 m = R_WB * hull.normals[f];
       const Vector2 a(-m.x(), -m.y());
-      for (const Vector3& w : wrists) {
-        const double c = hull.offsets[f] - m.dot(w) + m.z() * robot.base_z;
+      for (size_t k = 0; k < wrists.size(); ++k) {
+        const Vector3& w = wrists[k];
+        const double c = hull.offsets[f] - m.dot(w) + lateral * m.cross(axes[k]).norm() +
+                         m.z() * robot.base_z;
         if (a.norm() < 1e-12) {
           if (c < 0.0) region.polygon.clear();
           continue;

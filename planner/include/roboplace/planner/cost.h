@@ -119,7 +119,8 @@ class CostModel {
   std::vector<Vector3> p_WE_, p_WG_, d_W_;  ///< [trajectory] entry, target, unit axis in W.
 };
 
-/// Convenience: a model built and evaluated once (reporting, `roboplace evaluate`).
+/// Convenience: a model built and evaluated once (reporting, `roboplace evaluate`), with the FCL
+/// clearance term (MakeClearanceTerm) when scene.weights.k_clearance > 0, as Plan() uses.
 PlanResult EvaluateScenePlacement(const Scene& scene, const Placement& placement);
 
 }  // namespace roboplace::planner

@@ -1,10 +1,11 @@
 // Dexterity maps (the paper's conclusion): the objective over a grid of base positions of one
 // robot, the other robots and every roll held at a given placement, for the report's heat maps.
 //
-// Each cell evaluates the scene's CostModel with robot `robot` moved to the cell centre. The
-// value is Q (kObjective) or that robot's mean normalized condition number c_r
-// (kMeanConditionNumber); cells where some trajectory cannot be executed are marked infeasible
-// and hold Q's finite infeasibility value (kObjective) or 0 (kMeanConditionNumber).
+// Each cell evaluates the scene's CostModel (with the FCL clearance term when the scene weights
+// it, as Plan() does) with robot `robot` moved to the cell centre. The value is Q (kObjective) or
+// that robot's mean normalized condition number c_r (kMeanConditionNumber); cells where some
+// trajectory cannot be executed are marked infeasible and hold Q's finite infeasibility value
+// (kObjective) or 0 (kMeanConditionNumber).
 #pragma once
 
 #include <vector>

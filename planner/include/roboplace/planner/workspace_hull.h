@@ -4,7 +4,9 @@
 // ranges (fixed seed) and wrapped in a 3D convex hull (CGAL, in the base frame B). A base at
 // height z with the scene's yaw can serve a pose only if that pose's wrist centre lies in the
 // hull placed at the base; for the wrist point w this confines the base to the slice at height z
-// of the reflected hull w - R_z(yaw) H, a convex polygon. Intersecting these over every pose a
+// of the reflected hull w - R_z(yaw) H, a convex polygon. (With the tool mounted across the flange
+// the wrist centre lies on a circle about the tool axis, where the roll puts it; each hull face
+// is then kept only where it cuts off the whole circle.) Intersecting these over every pose a
 // robot must take (all trajectories, entry to target) and its bounds gives the robot's floor
 // region in W: a necessary condition (the hull ignores the orientation limits and fills the
 // small hole around the shoulder), cheap and good for starts. CGAL stays inside the .cc file.
