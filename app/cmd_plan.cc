@@ -124,8 +124,10 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
       const auto& rolls = plan.placement.roll[r];
       const std::string roll =
           rolls.size() == 1 ? fmt::format("{:.1f}", RadToDeg(rolls[0])) : std::string("per traj");
-      const double c = r < plan.cost.c.size() ? plan.cost.c[r] : NAN;
-      const double phi = r < plan.cost.phi.size() ? plan.cost.phi[r] : NAN;
+      // The criteria mean nothing where some pose is unreachable: shown as "-".
+      const bool known = plan.cost.feasible;
+      const double c = known && r < plan.cost.c.size() ? plan.cost.c[r] : NAN;
+      const double phi = known && r < plan.cost.phi.size() ? plan.cost.phi[r] : NAN;
       out << fmt::format("{:<14}{:<8}{:>9.3f}{:>9.3f}{:>8.3f}{:>10}{:>9}{:>9}\n", robot.name,
                          ToString(robot.role), plan.placement.base_xy[r].x(),
                          plan.placement.base_xy[r].y(), robot.base_z, roll,
@@ -189,10 +191,18 @@ planner::Placement ParsePlacement(const Scene& scene, const std::vector<double>&
   const int trajectories = static_cast<int>(scene.trajectories.size());
   const bool per_trajectory = scene.options.roll == planner::RollMode::kPerTrajectory;
   const int rolls = per_trajectory ? n * trajectories : n;
-  if (static_cast<int>(values.size()) != 2 * n + rolls) {
-    throw std::runtime_error(fmt::format(
-        "{}: expected {} values (x, y per robot in m, then {} roll(s) in deg), got {}", what,
-        2 * n + rolls, rolls, values.size()));
+  // With one roll per trajectory, one roll per robot is accepted too: it holds on every trajectory.
+  const bool broadcast = per_trajectory && static_cast<int>(values.size()) == 3 * n;
+  if (static_cast<int>(values.size()) != 2 * n + rolls && !broadcast) {
+    throw std::runtime_error(
+        per_trajectory
+            ? fmt::format("{}: expected {} values (x, y per robot in m, then {} roll(s) in deg, "
+                          "robot by robot and trajectory by trajectory; or {} values with one "
+                          "roll per robot), got {}",
+                          what, 2 * n + rolls, rolls, 3 * n, values.size())
+            : fmt::format("{}: expected {} values (x, y per robot in m, then {} roll(s) in deg), "
+                          "got {}",
+                          what, 2 * n + rolls, rolls, values.size()));
   }
   for (size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) {
@@ -203,7 +213,9 @@ planner::Placement ParsePlacement(const Scene& scene, const std::vector<double>&
   for (int r = 0; r < n; ++r) placement.base_xy.emplace_back(values[2 * r], values[2 * r + 1]);
   placement.roll.resize(n);
   for (int r = 0; r < n; ++r) {
-    if (per_trajectory) {
+    if (broadcast) {
+      placement.roll[r].assign(trajectories, DegToRad(values[2 * n + r]));
+    } else if (per_trajectory) {
       for (int i = 0; i < trajectories; ++i) {
         placement.roll[r].push_back(DegToRad(values[2 * n + r * trajectories + i]));
       }

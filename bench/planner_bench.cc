@@ -75,7 +75,7 @@ void BM_Plan(benchmark::State& state) {
   int evaluations = 0;
   for (auto _ : state) {
     const PlanResult plan = Plan(scene);
-    evaluations = plan.evaluations;
+    evaluations = plan.solver.evaluations;
     benchmark::DoNotOptimize(plan.cost.Q);
   }
   state.counters["evaluations"] = evaluations;

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages roboplace needs to build, test and benchmark; idempotent:
+# Installs the Debian packages roboplace needs to build, test, benchmark and fuzz (clang with
+# its sanitizer and libFuzzer runtimes); idempotent:
 # packages already present are left alone, and nothing is fetched when all are there.
 set -euo pipefail
 
@@ -9,6 +10,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev libnlopt-dev libyaml-cpp-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libedit-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
+  clang libclang-rt-14-dev tmux
 )
 # Optional extras: --with-browser adds Chromium for the report screenshot test.
 if [[ "${1:-}" == "--with-browser" ]]; then

@@ -30,7 +30,9 @@ trajectories:                        # in P, metres; depth = |target - entry|
   - {name: T10, entry: [-0.0598, -0.0218, 0.0636], target: [0.0041, -0.0009, -0.0104]} # 100 mm
 weights: {k1: 0.1, k2: 0.6, k3: 0.3, k_clearance: 100, clearance_margin: 0.02}
 bounds: {x: [-1.2, 1.2], y: [-1.2, 1.2]}
-options: {solver: auto, starts: 8, seed: 1, roll: per-trajectory}
+# Seed 2: with seed 1 every start ends T4 in the basin where the UR5 folds wrist 2 against its
+# forearm (2.9 mm apart, under the 5 mm verification margin).
+options: {solver: auto, starts: 8, seed: 2, roll: per-trajectory}
 environment:
   - {name: head, sphere: {radius: 0.09}, pose: {xyz: [0.0, 0.0, 1.05], rpy_deg: [0, 0, 0]}}
   - {name: table, box: {size: [1.9, 0.55, 0.06]}, pose: {xyz: [1.06, 0.0, 0.92], rpy_deg: [0, 0, 0]}}

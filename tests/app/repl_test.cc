@@ -539,7 +539,11 @@ TEST(ReplScript, NegativeEvaluationExitsOne) {
     const planner::Bounds& b = scene.RobotBounds(static_cast<int>(r));
     placement += fmt::format("{} {} ", b.x_max, b.y_max);
   }
-  for (size_t r = 0; r < scene.robots.size(); ++r) placement += "0 ";
+  // One roll per robot, or per robot and trajectory (the default scene's mode).
+  const size_t rolls = scene.options.roll == planner::RollMode::kPerTrajectory
+                           ? scene.robots.size() * scene.trajectories.size()
+                           : scene.robots.size();
+  for (size_t k = 0; k < rolls; ++k) placement += "0 ";
   const ScriptRun run =
       RunScript("repl data/scenes/phantom_dual_kr6.yaml", "evaluate " + placement + "\n");
   EXPECT_EQ(run.exit_code, 1) << run.output;
