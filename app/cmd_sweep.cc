@@ -572,10 +572,13 @@ void PrintMonteCarloSummary(const Scene& scene, const planner::MonteCarloOptions
       "{:+.0f}..{:+.0f} deg, yaw {:+.0f}..{:+.0f} deg)\n",
       s.samples, m.seed, m.height_min, m.height_max, RadToDeg(m.roll_min), RadToDeg(m.roll_max),
       RadToDeg(m.pitch_min), RadToDeg(m.pitch_max), RadToDeg(m.yaw_min), RadToDeg(m.yaw_max));
-  out << fmt::format("feasible     {} of {} plans\n", s.feasible, s.samples);
-  out << fmt::format(
-      "execution    {:.1f} % of {} trajectories ({}); {} of {} poses fully executed\n",
-      100.0 * s.execution_rate, s.trajectories, s.executed, s.fully_executed, s.samples);
+  // A plan counts as feasible only when its verification passes (every trajectory executed);
+  // "placed" is the optimizer's view before verification.
+  out << fmt::format("feasible     {} of {} plans verified (every trajectory executed); {} placed "
+                     "with every pose reachable\n",
+                     s.fully_executed, s.samples, s.feasible);
+  out << fmt::format("execution    {:.1f} % of {} trajectories ({})\n", 100.0 * s.execution_rate,
+                     s.trajectories, s.executed);
   out << fmt::format("collisions   {} trajectories\n", s.collisions);
   std::string failures;
   for (const auto& [reason, count] : s.failures) {
