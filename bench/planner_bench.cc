@@ -96,3 +96,44 @@ BENCHMARK(BM_VerifyPlan)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace roboplace::planner
+
+namespace roboplace::planner {
+namespace {
+
+// What the CGAL floor regions buy over naive starts: plans of the paper's problem on the default
+// phantom with 2 starts each, over 10 seeds, starts drawn inside the regions (0) or uniformly in
+// the bounds (1). Counters: the share of seeds whose plan is feasible (every pose reachable and
+// within limits), the mean evaluations and the mean Q of the feasible ones.
+void BM_PlanStartStrategy(benchmark::State& state) {
+  Scene scene = PaperScene("phantom_dual_kr6");
+  scene.options.starts = 2;
+  PlannerSettings settings;
+  settings.start_strategy =
+      state.range(0) == 0 ? StartStrategy::kWorkspaceRegions : StartStrategy::kUniform;
+  constexpr int kSeeds = 10;
+  int feasible = 0;
+  long evaluations = 0;
+  double sum_Q = 0.0;
+  for (auto _ : state) {
+    feasible = 0;
+    evaluations = 0;
+    sum_Q = 0.0;
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+      scene.options.seed = seed;
+      const PlanResult plan = Plan(scene, settings);
+      evaluations += plan.solver.evaluations;
+      if (plan.status == PlanStatus::kFeasible) {
+        ++feasible;
+        sum_Q += plan.cost.Q;
+      }
+    }
+  }
+  state.counters["feasible_rate"] = static_cast<double>(feasible) / kSeeds;
+  state.counters["evaluations"] = static_cast<double>(evaluations) / kSeeds;
+  state.counters["mean_Q"] = feasible > 0 ? sum_Q / feasible : 0.0;
+  state.SetLabel(state.range(0) == 0 ? "CGAL floor regions" : "uniform in the bounds");
+}
+BENCHMARK(BM_PlanStartStrategy)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+}  // namespace roboplace::planner
