@@ -15,10 +15,23 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(ROBOPLACE_BUILD_TESTS "Build the test suite" ON)
 option(ROBOPLACE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 option(ROBOPLACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ROBOPLACE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 
-if(ROBOPLACE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+# Sanitized builds (scripts/test-sanitized.sh): every report is fatal, so a test that triggers
+# one fails. Use with -DCMAKE_BUILD_TYPE=RelWithDebInfo for readable stack traces.
+if(ROBOPLACE_SANITIZE OR ROBOPLACE_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+# Fuzzers (scripts/fuzz.sh): the whole tree gets libFuzzer's coverage instrumentation; only the
+# fuzz/ executables link its main().
+if(ROBOPLACE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROBOPLACE_BUILD_FUZZERS needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Dependencies: Debian packages only. Eigen (NO_MODULE) and FCL before CGAL.
@@ -50,6 +63,9 @@ if(ROBOPLACE_BUILD_TESTS)
 endif()
 if(ROBOPLACE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(ROBOPLACE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # Installable package: find_package(roboplace) from other C++ code.

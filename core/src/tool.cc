@@ -1,10 +1,13 @@
 #include "roboplace/core/tool.h"
+#include "roboplace/core/input_checks.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
@@ -61,6 +64,10 @@ class ToolReader {
     }
     if (!std::isfinite(value)) {
       Fail(key, fmt::format("must be finite, got {}", value));
+    }
+    if (std::abs(value) > kMaxInputMagnitude) {
+      Fail(key, fmt::format("out of range: magnitude above {:g}, got '{}'", kMaxInputMagnitude,
+                            node.Scalar()));
     }
     return value;
   }
@@ -206,11 +213,16 @@ Tool LoadToolYaml(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) {
     throw std::runtime_error(path + ": tool file not found");
   }
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open() || std::filesystem::is_directory(path, ec)) {
+    throw std::runtime_error(path + ": cannot read tool file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  CheckUtf8(text.str(), path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(path + ": cannot read tool file");
+    root = YAML::Load(text.str());
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(fmt::format("{}: line {}, column {}: YAML syntax error: {}", path,
                                          e.mark.line + 1, e.mark.column + 1, e.msg));

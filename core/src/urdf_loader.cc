@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "roboplace/core/ik.h"
+#include "roboplace/core/input_checks.h"
 
 namespace roboplace {
 namespace {
@@ -45,6 +46,7 @@ class RawXmlChecker {
   explicit RawXmlChecker(const std::string& source) : source_(source) {}
 
   void Check(const std::string& xml) const {
+    CheckUtf8(xml, source_);
     TiXmlDocument doc;
     doc.Parse(xml.c_str(), nullptr, TIXML_ENCODING_UTF8);
     if (doc.Error()) {
@@ -67,6 +69,7 @@ class RawXmlChecker {
         CheckLink(*e);
       }
     }
+    CheckTree(*robot);
   }
 
  private:
@@ -103,6 +106,11 @@ class RawXmlChecker {
         throw std::runtime_error(fmt::format("{}: {} {}: not a number: '{}' (in \"{}\")", source_,
                                              where, attribute, token, text));
       }
+      if (std::abs(value) > kMaxInputMagnitude) {
+        throw std::runtime_error(
+            fmt::format("{}: {} {}: out of range: magnitude above {:g}, got '{}' (in \"{}\")",
+                        source_, where, attribute, kMaxInputMagnitude, token, text));
+      }
     }
     if (n != count) {
       throw std::runtime_error(fmt::format("{}: {} {}: expected {} number{}, got {} (\"{}\")",
@@ -137,6 +145,44 @@ class RawXmlChecker {
           fmt::format("{}: {} is revolute but has no <limit> element; give <limit lower=\"...\" "
                       "upper=\"...\" velocity=\"...\" effort=\"...\"/> (radians, rad/s)",
                       source_, where));
+    }
+  }
+
+  // Every link is the child of at most one joint and the joints form no cycle. urdfdom refuses
+  // a cycle only after building it out of shared pointers, which then leak; and a link with two
+  // parents turns the tree into a graph whose walks repeat links.
+  void CheckTree(const TiXmlElement& robot) const {
+    std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child: joint, parent
+    for (const TiXmlElement* joint = robot.FirstChildElement("joint"); joint;
+         joint = joint->NextSiblingElement("joint")) {
+      const TiXmlElement* parent = joint->FirstChildElement("parent");
+      const TiXmlElement* child = joint->FirstChildElement("child");
+      const char* parent_link = parent ? parent->Attribute("link") : nullptr;
+      const char* child_link = child ? child->Attribute("link") : nullptr;
+      if (parent_link == nullptr || child_link == nullptr) {
+        continue;  // urdfdom names the missing element.
+      }
+      const auto [it, inserted] =
+          parent_of.emplace(child_link, std::make_pair(NameOf(*joint), std::string(parent_link)));
+      if (!inserted) {
+        throw std::runtime_error(fmt::format(
+            "{}: link '{}' is the child of two joints ('{}' and '{}'); a URDF is a tree", source_,
+            child_link, it->second.first, NameOf(*joint)));
+      }
+    }
+    for (const auto& [start, unused] : parent_of) {
+      std::vector<std::string> walked = {start};
+      for (auto it = parent_of.find(start); it != parent_of.end();
+           it = parent_of.find(it->second.second)) {
+        walked.push_back(it->second.second);
+        if (it->second.second == start) {
+          throw std::runtime_error(fmt::format("{}: the joints form a cycle: {}; a URDF is a tree",
+                                               source_, JoinNames(walked, " -> ")));
+        }
+        if (walked.size() > parent_of.size() + 1) {
+          break;  // A cycle further up, reported when the walk starts on it.
+        }
+      }
     }
   }
 

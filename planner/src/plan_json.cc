@@ -1,9 +1,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
+#include "roboplace/core/input_checks.h"
 #include "roboplace/planner/plan.h"
 
 namespace roboplace::planner {
@@ -142,7 +145,12 @@ class Reader {
   int Integer(const json& object, const char* key, const std::string& path) const {
     const json& value = Get(object, key, path);
     if (!value.is_number_integer()) Fail(path + "." + key, "expected an integer, got " + value.dump());
-    return value.get<int>();
+    // Through int64: a uint64 above INT64_MAX reads negative and is refused below too.
+    const auto wide = value.get<std::int64_t>();
+    if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
+      Fail(path + "." + key, "integer out of range, got " + value.dump());
+    }
+    return static_cast<int>(wide);
   }
 
   std::string String(const json& object, const char* key, const std::string& path) const {
@@ -419,6 +427,10 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
     const json& X_WB = in.Get(robots[r], "X_WB", path);
     const Vector3 xyz = in.Vector<3>(X_WB, "xyz", path + ".X_WB");
     if (!xyz.allFinite()) in.Fail(path + ".X_WB.xyz", "not finite");
+    if (xyz.cwiseAbs().maxCoeff() > kMaxInputMagnitude) {
+      in.Fail(path + ".X_WB.xyz", fmt::format("out of range: magnitude above {:g}, got [{}, {}, {}]",
+                                              kMaxInputMagnitude, xyz.x(), xyz.y(), xyz.z()));
+    }
     plan.placement.base_xy.emplace_back(xyz.x(), xyz.y());
     const json& roll = in.Get(robots[r], "roll_deg", path);
     std::vector<double> rolls;
@@ -474,7 +486,14 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
         p.robot = scene.FindRobot(robot.get<std::string>());
         if (p.robot < 0) in.Fail(pose_path + ".robot", "unknown robot " + robot.dump());
       } else if (robot.is_number_integer()) {
-        p.robot = robot.get<int>();
+        const auto index = robot.get<std::int64_t>();
+        if (index < 0 || index >= static_cast<std::int64_t>(scene.robots.size())) {
+          in.Fail(pose_path + ".robot",
+                  fmt::format("robot index {} out of range (the scene has {} robot{})",
+                              robot.dump(), scene.robots.size(),
+                              scene.robots.size() == 1 ? "" : "s"));
+        }
+        p.robot = static_cast<int>(index);
       } else {
         in.Fail(pose_path + ".robot", "expected a robot name, got " + robot.dump());
       }
@@ -484,9 +503,18 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
       }
       p.at_entry = point == "entry";
       p.s = in.Has(pose, "s") ? in.Number(pose, "s", pose_path) : (p.at_entry ? 0.0 : 1.0);
+      if (!(p.s >= 0.0 && p.s <= 1.0)) {
+        in.Fail(pose_path + ".s", fmt::format("must be in [0, 1], got {}", p.s));
+      }
       p.reachable = in.Has(pose, "reachable") ? in.Bool(pose, "reachable", pose_path) : true;
       if (p.reachable) {
         p.q = in.Vector<6>(pose, "q", pose_path);
+        for (int k = 0; k < 6; ++k) {
+          if (!std::isfinite(p.q[k]) || std::abs(p.q[k]) > kMaxInputMagnitude) {
+            in.Fail(fmt::format("{}.q[{}]", pose_path, k),
+                    fmt::format("must be a finite joint angle (rad), got {}", pose["q"][k].dump()));
+          }
+        }
         try {
           p.branch = ParseIkBranch(in.String(pose, "branch", pose_path));
         } catch (const std::invalid_argument& e) {
@@ -510,6 +538,10 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
       for (const json& entry : in.Array(solver, "history", "solver")) {
         if (!entry.is_array() || entry.size() != 2 || !entry[0].is_number_integer()) {
           in.Fail("solver.history", "expected [evaluation, Q] pairs, got " + entry.dump());
+        }
+        if (entry[0].get<std::int64_t>() < 0 ||
+            entry[0].get<std::int64_t>() > std::numeric_limits<int>::max()) {
+          in.Fail("solver.history", "evaluation count out of range, got " + entry.dump());
         }
         plan.solver.history.emplace_back(entry[0].get<int>(),
                                          in.Number(entry[1], "solver.history"));

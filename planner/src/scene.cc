@@ -15,6 +15,7 @@
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/urdf_loader.h"
+#include "roboplace/core/input_checks.h"
 #include "sha256.h"
 
 namespace roboplace::planner {
@@ -147,6 +148,10 @@ class SceneReader {
       Fail(key, "not a number: '" + node.Scalar() + "'");
     }
     if (!std::isfinite(value)) Fail(key, "not a finite number: '" + node.Scalar() + "'");
+    if (std::abs(value) > kMaxInputMagnitude) {
+      Fail(key, fmt::format("out of range: magnitude above {:g}, got '{}'", kMaxInputMagnitude,
+                            node.Scalar()));
+    }
     return value;
   }
 
@@ -599,9 +604,20 @@ void Check(bool ok, const std::string& source, const std::string& key, const std
 
 void ValidateScene(const Scene& scene) {
   const std::string& src = scene.source.empty() ? std::string("scene") : scene.source;
+  const auto utf8 = [&](const std::string& text, const std::string& key) {
+    Check(FindInvalidUtf8(text) == std::string::npos, src, key, "not valid UTF-8");
+  };
+  const auto bounded = [&](double value, const std::string& key) {
+    Check(std::abs(value) <= kMaxInputMagnitude, src, key,
+          fmt::format("out of range: magnitude above {:g}, got {}", kMaxInputMagnitude, value));
+  };
+  utf8(scene.name, "name");
   Check(!scene.robots.empty(), src, "robots", "at least one robot is needed");
   Check(!scene.trajectories.empty(), src, "trajectories", "at least one trajectory is needed");
   Check(IsFinite(scene.X_WP), src, "patient.X_WP", "not finite");
+  for (int k = 0; k < 3; ++k) {
+    bounded(scene.X_WP.translation()[k], fmt::format("patient.X_WP.xyz[{}]", k));
+  }
 
   std::set<std::string> names;
   for (size_t r = 0; r < scene.robots.size(); ++r) {
@@ -613,8 +629,11 @@ void ValidateScene(const Scene& scene) {
     Check(names.insert(robot.name).second, src, key + ".name",
           "duplicate robot name '" + robot.name + "'");
     Check(robot.robot != nullptr, src, key, "robot '" + robot.name + "' is not loaded");
+    utf8(robot.name, key + ".name");
     Check(std::isfinite(robot.base_z) && std::isfinite(robot.base_yaw), src, key + ".base",
           "not finite");
+    bounded(robot.base_z, key + ".base.z");
+    bounded(RadToDeg(robot.base_yaw), key + ".base.yaw_deg");
     Check(std::isfinite(robot.characteristic_length) && robot.characteristic_length > 0.0, src,
           key, fmt::format("characteristic length must be positive, got {}",
                            robot.characteristic_length));
@@ -622,6 +641,9 @@ void ValidateScene(const Scene& scene) {
     Check(b.x_min < b.x_max && b.y_min < b.y_max, src,
           robot.bounds ? key + ".bounds" : std::string("bounds"),
           fmt::format("empty region x [{}, {}], y [{}, {}]", b.x_min, b.x_max, b.y_min, b.y_max));
+    for (double value : {b.x_min, b.x_max, b.y_min, b.y_max}) {
+      bounded(value, robot.bounds ? key + ".bounds" : std::string("bounds"));
+    }
     if (robot.start) {
       const Vector2& s = *robot.start;
       Check(s.x() >= b.x_min && s.x() <= b.x_max && s.y() >= b.y_min && s.y() <= b.y_max, src,
@@ -638,7 +660,12 @@ void ValidateScene(const Scene& scene) {
     Check(!t.name.empty(), src, fmt::format("trajectories[{}].name", i), "empty name");
     Check(trajectory_names.insert(t.name).second, src, key,
           "duplicate trajectory name '" + t.name + "'");
+    utf8(t.name, fmt::format("trajectories[{}].name", i));
     Check(t.p_PE.allFinite() && t.p_PG.allFinite(), src, key, "entry or target not finite");
+    for (int k = 0; k < 3; ++k) {
+      bounded(t.p_PE[k], fmt::format("{}.entry[{}]", key, k));
+      bounded(t.p_PG[k], fmt::format("{}.target[{}]", key, k));
+    }
     Check((t.p_PG - t.p_PE).norm() > 1e-6, src, key, "entry equals target");
   }
 
@@ -648,6 +675,7 @@ void ValidateScene(const Scene& scene) {
         {"k_clearance", w.k_clearance}, {"clearance_margin", w.clearance_margin}}) {
     Check(std::isfinite(value) && value >= 0.0, src, std::string("weights.") + name,
           fmt::format("must be a finite number >= 0, got {}", value));
+    bounded(value, std::string("weights.") + name);
   }
   Check(w.k1 > 0.0 || w.k2 > 0.0 || w.k3 > 0.0, src, "weights", "k1, k2, k3 are all zero");
 
@@ -670,11 +698,15 @@ void ValidateScene(const Scene& scene) {
   for (size_t i = 0; i < scene.environment.size(); ++i) {
     const EnvironmentObject& object = scene.environment[i];
     const std::string key = fmt::format("environment[{}]", i);
+    utf8(object.name, key + ".name");
     Check(object_names.insert(object.name).second, src, key + ".name",
           "duplicate environment name '" + object.name + "'");
     Check(names.count(object.name) == 0, src, key + ".name",
           "'" + object.name + "' is also a robot name");
     Check(IsFinite(object.shape.X_LS), src, key + ".pose", "not finite");
+    for (int k = 0; k < 3; ++k) {
+      bounded(object.shape.X_LS.translation()[k], fmt::format("{}.pose.xyz[{}]", key, k));
+    }
   }
 
   // "ROBOT/LINK", "ROBOT/tool" or an environment name.
@@ -705,6 +737,7 @@ void ValidateScene(const Scene& scene) {
 Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
   fs::path folder = fs::path(source).parent_path();
   if (folder.empty()) folder = fs::current_path();
+  CheckUtf8(yaml, source);
   YAML::Node root;
   try {
     root = YAML::Load(yaml);

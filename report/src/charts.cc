@@ -210,7 +210,10 @@ std::string DexteritySection(const PlanContext& ctx) {
   }
   h += "<div class=\"views\">";
   for (const Heatmap& map : ctx.input.dexterity) {
-    const auto [v_lo, v_hi] = FiniteRange(map.values);
+    // Plain variables, not a structured binding: clang 14 (the fuzz build) cannot capture
+    // bindings in the lambda below.
+    const auto range = FiniteRange(map.values);
+    const double v_lo = range.first, v_hi = range.second;
     const bool any = std::isfinite(v_lo);
     const bool log = any && v_lo > 0.0 && v_hi / v_lo > 20.0;
     auto normalized = [&](double v) {

@@ -1,0 +1,2 @@
+name: syntax error
+tcp: {xyz: [0, 0, 0.1

@@ -1,0 +1,2 @@
+name: tcp wrong length
+tcp: {xyz: [0, 0.1]}

@@ -1,0 +1,3 @@
+name: unknown key
+tcp: {xyz: [0, 0, 0.1]}
+colour: red
