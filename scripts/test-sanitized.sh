@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Builds roboplace with AddressSanitizer and UndefinedBehaviorSanitizer (RelWithDebInfo at -O1,
-# every report fatal) and runs the whole test suite under it, the roboplace binary that the app
-# tests start included. Usage: scripts/test-sanitized.sh [BUILD_DIR]   (default build-asan)
+# Builds roboplace with AddressSanitizer and UndefinedBehaviorSanitizer (-O1 -g1: line tables for
+# the stack traces, a quicker build than -g; every report fatal) and runs the whole test suite
+# under it, the roboplace binary that the app tests start included. Usage: scripts/test-sanitized.sh [BUILD_DIR]   (default build-asan)
 # ROBOPLACE_JOBS sets the parallelism of the build and of ctest (default: the number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +9,7 @@ build_dir="${1:-build-asan}"
 jobs="${ROBOPLACE_JOBS:-$(nproc)}"
 start=$(date +%s)
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DROBOPLACE_SANITIZE=ON -DROBOPLACE_BUILD_BENCHMARKS=OFF
 cmake --build "$build_dir" -j "$jobs"
 built=$(date +%s)
