@@ -6,10 +6,13 @@
 // Figures go to docs/benchmarks.md, never into assertions.
 #include <benchmark/benchmark.h>
 
+#include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "roboplace/core/urdf_loader.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
 #include "roboplace/planner/optimizer.h"
@@ -84,15 +87,42 @@ void BM_Plan(benchmark::State& state) {
 BENCHMARK(BM_Plan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 // Verification of the default plan: every trajectory, insertion sampled at 1 mm, full-link FCL
-// clearance, plus the robustness samples of the scene.
-void BM_VerifyPlan(benchmark::State& state) {
-  const Scene& scene = ShippedScene("phantom_dual_kr6");
-  const PlanResult& plan = PlanOf("default", scene);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(VerifyPlan(scene, plan).execution_rate);
+// clearance. Range(0): 0 = without the registration-error samples, 1 = with the scene's 32.
+// Range(1): 0 = the shipped primitive geometry, 1 = the vendor's KR6 R900 collision meshes
+// (ROS-Industrial kuka_kr6_support, from ../shared/vendor-urdf; skipped when absent).
+void BM_Verify(benchmark::State& state) {
+  Scene scene = ShippedScene("phantom_dual_kr6");
+  const PlanResult& plan = PlanOf("default", ShippedScene("phantom_dual_kr6"));
+  if (state.range(0) == 0) scene.verification.robustness_samples = 0;
+  if (state.range(1) == 1) {
+    const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
+    const std::string urdf = vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf";
+    if (!std::ifstream(urdf)) {
+      state.SkipWithError("no ../shared/vendor-urdf");
+      return;
+    }
+    for (SceneRobot& robot : scene.robots) {
+      RobotLoadOptions options;
+      options.package_paths = {vendor};
+      options.tool_file = robot.tool_path;
+      robot.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf, options));
+    }
   }
+  double execution_rate = 0.0;
+  for (auto _ : state) {
+    execution_rate = VerifyPlan(scene, plan).execution_rate;
+    benchmark::DoNotOptimize(execution_rate);
+  }
+  state.counters["execution_rate"] = execution_rate;
+  state.SetLabel(std::string(state.range(1) == 0 ? "primitives" : "vendor meshes") +
+                 (state.range(0) == 0 ? "" : ", 32 robustness samples"));
 }
-BENCHMARK(BM_VerifyPlan)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_Verify)
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 }  // namespace roboplace::planner

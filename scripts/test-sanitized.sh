@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds roboplace with AddressSanitizer and UndefinedBehaviorSanitizer (-O1 -g1: line tables for
 # the stack traces, a quicker build than -g; every report fatal) and runs the whole test suite
-# under it, the roboplace binary that the app tests start included. Usage: scripts/test-sanitized.sh [BUILD_DIR]   (default build-asan)
+# under it, the roboplace binary that the app tests start included.
+# Usage: scripts/test-sanitized.sh [BUILD_DIR]   (default build-asan)
 # ROBOPLACE_JOBS sets the parallelism of the build and of ctest (default: the number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
