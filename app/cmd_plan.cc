@@ -318,8 +318,20 @@ struct PlanCommandOptions {
 };
 
 std::vector<std::string> SceneInputs(const Scene& scene) {
+  // The checksum keys are relative to the scene file (for traceability), so the files are taken
+  // from their resolved paths: the scene, each robot's URDF and tool, each environment mesh.
   std::vector<std::string> inputs;
-  for (const auto& [path, sha] : scene.input_checksums) inputs.push_back(path);
+  const fs::path scene_dir = fs::absolute(scene.source).parent_path();
+  for (const auto& [path, sha] : scene.input_checksums) {
+    inputs.push_back(fs::path(path).is_absolute() ? path : (scene_dir / path).string());
+  }
+  for (const planner::SceneRobot& robot : scene.robots) {
+    inputs.push_back(robot.urdf_path);
+    if (!robot.tool_path.empty()) inputs.push_back(robot.tool_path);
+  }
+  for (const planner::EnvironmentObject& object : scene.environment) {
+    if (!object.mesh_file.empty()) inputs.push_back(object.mesh_file);
+  }
   inputs.push_back(scene.source);
   return inputs;
 }

@@ -377,11 +377,13 @@ TEST(BadInputCorpusFiles, EveryFileHasACase) {
 // An output path equal to an input is refused, and the input is left as it was.
 TEST(BadInputOutputs, AnOutputPathEqualToAnInputIsRefused) {
   const std::string dir = MakeTempDir();
+  // A copy of the shipped data, so that a regression cannot damage the source tree.
+  fs::copy(SourcePath("data"), dir + "/data", fs::copy_options::recursive);
   const std::string scene = dir + "/scene.yaml";
   std::string text = ReadFile(SourcePath("tests/bad_inputs/scenes/valid_base.yaml"));
-  text = Replace(text, "../../../data/", SourcePath("data") + "/");
+  text = Replace(text, "../../../data/", dir + "/data/");
   WriteFile(scene, text);
-  const std::string urdf = SourcePath("data/robots/kuka_kr6r900sixx.urdf");
+  const std::string urdf = dir + "/data/robots/kuka_kr6r900sixx.urdf";
   const std::string urdf_bytes = ReadFile(urdf);
   for (const std::string& args : {"plan '" + scene + "' -o '" + scene + "'",
                                   "plan '" + scene + "' --report '" + scene + "'",
