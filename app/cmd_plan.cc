@@ -64,7 +64,8 @@ std::vector<report::Heatmap> DexterityHeatmaps(const Scene& scene, const PlanRes
   for (int r = 0; r < static_cast<int>(scene.robots.size()); ++r) {
     const planner::Bounds& bounds = scene.RobotBounds(r);
     report::Heatmap map;
-    map.title = fmt::format("Q over the base position of {}, the others held", scene.robots[r].name);
+    map.title =
+        fmt::format("Q over the base position of {}, the others held", scene.robots[r].name);
     map.robot = r;
     map.nx = map.ny = kCells;
     map.dx = (bounds.x_max - bounds.x_min) / kCells;
@@ -92,7 +93,8 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
   planner::PlannerSettings settings;
   settings.cancel = cancel;
   auto progress = std::make_shared<TerminalProgress>(io);
-  PlanResult plan = planner::Plan(scene, settings, [progress](const planner::PlanProgress& p) { (*progress)(p); });
+  PlanResult plan = planner::Plan(scene, settings,
+                                  [progress](const planner::PlanProgress& p) { (*progress)(p); });
   progress.reset();
   if (cancel != nullptr && cancel->load()) return plan;
   if (plan.status == planner::PlanStatus::kFeasible) {
@@ -147,13 +149,24 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
     }
   }
   const planner::Weights& k = scene.weights;
-  out << fmt::format("Q          {:.6f} = {} x {:.4f} (c) + {} x {:.4f} (phi) + {} x {:.4f} (e, 1/m){}\n",
-                     plan.cost.Q, k.k1, [&] { double s = 0; for (double c : plan.cost.c) s += c; return s; }(),
-                     k.k2, [&] { double s = 0; for (double p : plan.cost.phi) s += p; return s; }(),
-                     k.k3, plan.cost.e,
-                     k.k_clearance > 0 ? fmt::format(" + {} x {:.4f} (clearance)", k.k_clearance,
-                                                     plan.cost.clearance)
-                                       : "");
+  out << fmt::format(
+      "Q          {:.6f} = {} x {:.4f} (c) + {} x {:.4f} (phi) + {} x {:.4f} (e, 1/m){}\n",
+      plan.cost.Q, k.k1,
+      [&] {
+        double s = 0;
+        for (double c : plan.cost.c) s += c;
+        return s;
+      }(),
+      k.k2,
+      [&] {
+        double s = 0;
+        for (double p : plan.cost.phi) s += p;
+        return s;
+      }(),
+      k.k3, plan.cost.e,
+      k.k_clearance > 0
+          ? fmt::format(" + {} x {:.4f} (clearance)", k.k_clearance, plan.cost.clearance)
+          : "");
   if (plan.verification) {
     const planner::VerificationResult& v = *plan.verification;
     int passed = 0;
@@ -164,7 +177,8 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
                        v.min_clearance.body_b);
     if (v.robustness) {
       out << fmt::format(
-          "robustness {:.0f} % of {} patient poses within +-{:.1f} mm, +-{:.1f} deg stay executable\n",
+          "robustness {:.0f} % of {} patient poses within +-{:.1f} mm, +-{:.1f} deg stay "
+          "executable\n",
           100.0 * v.robustness->executable_fraction, v.robustness->samples,
           v.robustness->translation * 1000.0, RadToDeg(v.robustness->rotation));
     }
@@ -242,7 +256,9 @@ void PrintEvaluation(const Scene& scene, const PlanResult& evaluation, std::ostr
                         RadToDeg(pose.q[1]), RadToDeg(pose.q[2]), RadToDeg(pose.q[3]),
                         RadToDeg(pose.q[4]), RadToDeg(pose.q[5]));
       }
-      const std::string point = pose.s == 0.0 ? "entry" : pose.s == 1.0 ? "target" : fmt::format("s={:.2f}", pose.s);
+      const std::string point = pose.s == 0.0   ? "entry"
+                                : pose.s == 1.0 ? "target"
+                                                : fmt::format("s={:.2f}", pose.s);
       out << fmt::format("{:<10}{:<14}{:<8}{:<20}{:>8}{:>8}  {}\n", t.name,
                          scene.robots[pose.robot].name, point,
                          pose.reachable ? ToString(pose.branch) : "unreachable",
@@ -255,13 +271,14 @@ void PrintEvaluation(const Scene& scene, const PlanResult& evaluation, std::ostr
   }
 }
 
-void PrintVerification(const Scene& scene, const planner::VerificationResult& v, std::ostream& out) {
+void PrintVerification(const Scene& scene, const planner::VerificationResult& v,
+                       std::ostream& out) {
   // A trajectory that fails before its first sample has no clearance, condition or margin yet.
   const auto fixed = [](double value, int decimals) {
     return std::isfinite(value) ? fmt::format("{:.{}f}", value, decimals) : std::string("-");
   };
-  out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>12}\n", "traj", "result",
-                     "clearance", "closest pair", "J5 m", "worst c", "margin deg");
+  out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>12}\n", "traj", "result", "clearance",
+                     "closest pair", "J5 m", "worst c", "margin deg");
   for (const auto& t : v.trajectories) {
     out << fmt::format("{:<10}{:<7}{:>12}  {:<44}{:>8}{:>9}{:>12}\n", t.name,
                        t.ok ? "pass" : "FAIL", Millimetres(t.min_clearance.distance),
@@ -280,7 +297,8 @@ void PrintVerification(const Scene& scene, const planner::VerificationResult& v,
                      v.min_clearance.body_b);
   if (v.robustness) {
     out << fmt::format(
-        "robustness: {:.0f} % of {} perturbed patient poses (+-{:.1f} mm, +-{:.1f} deg) pass, worst "
+        "robustness: {:.0f} % of {} perturbed patient poses (+-{:.1f} mm, +-{:.1f} deg) pass, "
+        "worst "
         "clearance {}{}\n",
         100.0 * v.robustness->executable_fraction, v.robustness->samples,
         v.robustness->translation * 1000.0, RadToDeg(v.robustness->rotation),
@@ -430,8 +448,7 @@ int RunReport(const ReportOptions& o, const Io& io) {
         value["scene"].contains("file") && value["scene"]["file"].is_string()) {
       file = value["scene"]["file"].get<std::string>();
     }
-    for (const fs::path& candidate :
-         {fs::path(o.plan).parent_path() / file, fs::path(file)}) {
+    for (const fs::path& candidate : {fs::path(o.plan).parent_path() / file, fs::path(file)}) {
       if (!file.empty() && fs::is_regular_file(candidate)) {
         scene_path = candidate.string();
         break;
@@ -445,7 +462,8 @@ int RunReport(const ReportOptions& o, const Io& io) {
   const Scene scene = planner::LoadScene(scene_path);
   RefuseOverwritingInput(o.output, {o.plan, scene_path});
   const PlanResult plan = ReadPlanFile(scene, o.plan);
-  const std::string command_line = fmt::format("roboplace report {}", fs::path(o.plan).filename().string());
+  const std::string command_line =
+      fmt::format("roboplace report {}", fs::path(o.plan).filename().string());
   WriteFileAtomically(o.output, RenderPlanHtml(scene, plan, command_line));
   *io.out << fmt::format("report written to {}\n", o.output);
   return kExitOk;
@@ -466,7 +484,8 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
   }
   {
     auto o = std::make_shared<EvaluateOptions>();
-    CLI::App* cmd = app.add_subcommand("evaluate", "Q, its terms and every pose for given variables");
+    CLI::App* cmd =
+        app.add_subcommand("evaluate", "Q, its terms and every pose for given variables");
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
     cmd->add_option("--placement", o->placement,
                     "X1,Y1,X2,Y2,...,A1,A2,... (m, then roll deg per robot)")
@@ -478,7 +497,8 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
   }
   {
     auto o = std::make_shared<CheckOptions>();
-    CLI::App* cmd = app.add_subcommand("check", "Verify a plan: every trajectory executed, clearance");
+    CLI::App* cmd =
+        app.add_subcommand("check", "Verify a plan: every trajectory executed, clearance");
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
     cmd->add_option("plan", o->plan, "Plan JSON file")->required();
     cmd->add_flag("--json", o->json, "Print JSON");

@@ -574,9 +574,10 @@ void PrintMonteCarloSummary(const Scene& scene, const planner::MonteCarloOptions
       RadToDeg(m.pitch_min), RadToDeg(m.pitch_max), RadToDeg(m.yaw_min), RadToDeg(m.yaw_max));
   // A plan counts as feasible only when its verification passes (every trajectory executed);
   // "placed" is the optimizer's view before verification.
-  out << fmt::format("feasible     {} of {} plans verified (every trajectory executed); {} placed "
-                     "with every pose reachable\n",
-                     s.fully_executed, s.samples, s.feasible);
+  out << fmt::format(
+      "feasible     {} of {} plans verified (every trajectory executed); {} placed "
+      "with every pose reachable\n",
+      s.fully_executed, s.samples, s.feasible);
   out << fmt::format("execution    {:.1f} % of {} trajectories ({})\n", 100.0 * s.execution_rate,
                      s.trajectories, s.executed);
   out << fmt::format("collisions   {} trajectories\n", s.collisions);

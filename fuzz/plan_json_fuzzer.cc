@@ -2,11 +2,10 @@
 // parsed as JSON and read with PlanFromJson against tests/bad_inputs/scenes/valid_base.yaml.
 // A plan that reads is written back (PlanToJson), verified (VerifyPlan) and rendered
 // (RenderPlanReport); all must either work or throw std::exception.
-#include <nlohmann/json.hpp>
-
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "roboplace/planner/plan.h"

@@ -1,5 +1,4 @@
 #include "roboplace/core/tool.h"
-#include "roboplace/core/input_checks.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -7,10 +6,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <initializer_list>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "roboplace/core/input_checks.h"
 
 namespace roboplace {
 namespace {

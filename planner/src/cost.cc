@@ -44,8 +44,8 @@ constexpr double kPerViolation = 100.0;
 // distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
 // Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
 // mid-range, found directly.
-inline double SelectTurn(double q, double lo, double hi, bool wide, double reference,
-                         double mid, double* out) {
+inline double SelectTurn(double q, double lo, double hi, bool wide, double reference, double mid,
+                         double* out) {
   if (!wide) {
     const double v = q + kTwoPi * std::nearbyint((mid - q) / kTwoPi);
     *out = v;
@@ -117,8 +117,8 @@ struct CostModel::RobotModel {
 struct CostModel::SlotModel {
   int robot = 0;
   int trajectory = 0;
-  int roll_index = 0;   ///< Into x.
-  int first_pose = 0;   ///< Index of its first pose among all poses.
+  int roll_index = 0;     ///< Into x.
+  int first_pose = 0;     ///< Index of its first pose among all poses.
   std::vector<double> s;  ///< Points along the trajectory, 0 = entry, 1 = target.
 };
 
@@ -126,8 +126,8 @@ struct CostModel::SlotModel {
 // their capacity after the first call).
 class CostModel::Workspace {
  public:
-  std::vector<IkResult> ik;                  ///< [point of the current slot]
-  std::vector<Isometry3> X_BT;               ///< [point]
+  std::vector<IkResult> ik;                           ///< [point of the current slot]
+  std::vector<Isometry3> X_BT;                        ///< [point]
   std::vector<std::array<JointVector, kBranches>> q;  ///< [point][branch] selected turns
   std::vector<std::array<double, kBranches>> c;       ///< [point][branch], NaN = not computed
   std::vector<std::array<Vector3, kBranches>> p_BJ5;  ///< [point][branch]
@@ -217,10 +217,9 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
         qf[3] += kPi, qf[4] = -qf[4], qf[5] += kPi;
         ForwardKinematics(*m.robot, qf, &flipped);
         const double c_a = PoseConditionNumber(state, m.L), c_b = PoseConditionNumber(flipped, m.L);
-        flip_invariant = flip_invariant &&
-                         (state.X_BT.matrix() - flipped.X_BT.matrix()).norm() < 1e-9 &&
-                         (state.p_BJ[4] - flipped.p_BJ[4]).norm() < 1e-9 &&
-                         std::abs(c_a - c_b) <= 1e-7 * c_a;
+        flip_invariant =
+            flip_invariant && (state.X_BT.matrix() - flipped.X_BT.matrix()).norm() < 1e-9 &&
+            (state.p_BJ[4] - flipped.p_BJ[4]).norm() < 1e-9 && std::abs(c_a - c_b) <= 1e-7 * c_a;
       }
     }
     m.flip_invariant = flip_invariant;
@@ -234,8 +233,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
       SlotModel slot;
       slot.robot = r;
       slot.trajectory = i;
-      slot.roll_index =
-          2 * n + (scene.options.roll == RollMode::kPerRobot ? r : r * T + i);
+      slot.roll_index = 2 * n + (scene.options.roll == RollMode::kPerRobot ? r : r * T + i);
       slot.first_pose = pose;
       slot.s.push_back(0.0);
       if (!robots_[r].guide) {
@@ -251,8 +249,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
   const Weights& w = scene.weights;
   const double feasible_max =
       w.k1 * n * std::min(kConditionCap, scene.verification.max_condition_number) + w.k2 * n * 1.5 +
-                              w.k3 * pairs / kMinSeparation +
-                              (clearance_ ? w.k_clearance * kClearanceCap : 0.0);
+      w.k3 * pairs / kMinSeparation + (clearance_ ? w.k_clearance * kClearanceCap : 0.0);
   infeasible_offset_ = std::max(1e3, 2.0 * feasible_max);
 }
 
@@ -382,8 +379,8 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
         JointVector& q = ws->q[j][b];
         double excess = 0.0;
         for (int i = 0; i < kNumJoints; ++i) {
-          excess += SelectTurn(raw[i], m.usable_lower[i], m.usable_upper[i], m.wide[i],
-                               previous[i], m.mid[i], &q[i]);
+          excess += SelectTurn(raw[i], m.usable_lower[i], m.usable_upper[i], m.wide[i], previous[i],
+                               m.mid[i], &q[i]);
         }
         if (excess > 0.0) ok = false, v += excess;
         if (have_previous) {
@@ -405,8 +402,8 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
       if (!valid[b]) continue;
       double sum = 0.0;
       for (int j = 0; j < points; ++j) {
-        ws->phi[j][b] = PoseJointLimitAvoidance(
-            JointLimitCoefficients(ws->q[j][b], m.mid, m.half_range));
+        ws->phi[j][b] =
+            PoseJointLimitAvoidance(JointLimitCoefficients(ws->q[j][b], m.mid, m.half_range));
         sum += ws->phi[j][b];
       }
       phi_mean[b] = sum / points;
@@ -567,12 +564,15 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
     double d = 0.0;
     const double outside = m.ShellDistance(ws.X_BT[j] * m.p_TJ5, &d);
     if (outside > 0.0 && d > m.shell_max) {
-      return fmt::format("{} cannot reach {}: no IK solution, the wrist centre is {:.3f} m beyond "
-                         "its reach ({:.3f} m from the shoulder, reach {:.3f} m)",
-                         who, where(j), d - m.shell_max, d, m.shell_max);
+      return fmt::format(
+          "{} cannot reach {}: no IK solution, the wrist centre is {:.3f} m beyond "
+          "its reach ({:.3f} m from the shoulder, reach {:.3f} m)",
+          who, where(j), d - m.shell_max, d, m.shell_max);
     }
-    return fmt::format("{} cannot reach {}: no IK solution (wrist centre {:.3f} m from the "
-                       "shoulder)", who, where(j), d);
+    return fmt::format(
+        "{} cannot reach {}: no IK solution (wrist centre {:.3f} m from the "
+        "shoulder)",
+        who, where(j), d);
   }
   int best = -1;
   for (int b = 0; b < kBranches; ++b) {
@@ -592,11 +592,11 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
     const JointVector& q = ws.q[j][best];
     for (int i = 0; i < kNumJoints; ++i) {
       if (q[i] < m.usable_lower[i] - 1e-9 || q[i] > m.usable_upper[i] + 1e-9) {
-        return fmt::format("{}: joint '{}' would need {:.1f} deg at {}, outside its limits "
-                           "[{:.1f}, {:.1f}] deg less the {:.1f} deg margin ({}{})",
-                           who, robot.joint(i).name, RadToDeg(q[i]), where(j),
-                           RadToDeg(m.lower[i]), RadToDeg(m.upper[i]),
-                           RadToDeg(m.usable_lower[i] - m.lower[i]), posture, branch);
+        return fmt::format(
+            "{}: joint '{}' would need {:.1f} deg at {}, outside its limits "
+            "[{:.1f}, {:.1f}] deg less the {:.1f} deg margin ({}{})",
+            who, robot.joint(i).name, RadToDeg(q[i]), where(j), RadToDeg(m.lower[i]),
+            RadToDeg(m.upper[i]), RadToDeg(m.usable_lower[i] - m.lower[i]), posture, branch);
       }
     }
     if (j > 0) {
@@ -604,10 +604,10 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
       const JointVector step = (q - previous).cwiseAbs();
       step.maxCoeff(&worst);
       if (step[worst] > kMaxJointStep) {
-        return fmt::format("{}: not continuous along the insertion, joint '{}' jumps {:.1f} deg "
-                           "before {} ({}{})",
-                           who, robot.joint(worst).name, RadToDeg(step[worst]), where(j), posture,
-                           branch);
+        return fmt::format(
+            "{}: not continuous along the insertion, joint '{}' jumps {:.1f} deg "
+            "before {} ({}{})",
+            who, robot.joint(worst).name, RadToDeg(step[worst]), where(j), posture, branch);
       }
     }
     previous = q;
@@ -615,10 +615,10 @@ std::string CostModel::DescribeFailure(const SlotModel& slot, const Workspace& w
   for (int j = 0; j < points; ++j) {
     const double c = ws.c[j][best];
     if (c > scene_->verification.max_condition_number) {
-      return fmt::format("{}: condition number {:.1f} at {} exceeds the limit {:.1f}, too close "
-                         "to a singularity ({}{})",
-                         who, c, where(j), scene_->verification.max_condition_number, posture,
-                         branch);
+      return fmt::format(
+          "{}: condition number {:.1f} at {} exceeds the limit {:.1f}, too close "
+          "to a singularity ({}{})",
+          who, c, where(j), scene_->verification.max_condition_number, posture, branch);
     }
   }
   return fmt::format("{}: no usable IK branch", who);

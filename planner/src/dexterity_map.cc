@@ -17,13 +17,12 @@ DexterityMap ComputeDexterityMap(const Scene& scene, const Placement& placement,
                                  const DexterityMapOptions& options) {
   const int n = static_cast<int>(scene.robots.size());
   if (options.robot < 0 || options.robot >= n) {
-    throw std::invalid_argument(fmt::format("dexterity map: robot index {} out of range [0, {})",
-                                            options.robot, n));
+    throw std::invalid_argument(
+        fmt::format("dexterity map: robot index {} out of range [0, {})", options.robot, n));
   }
   if (options.nx < 2 || options.ny < 2) {
-    throw std::invalid_argument(
-        fmt::format("dexterity map: grid {} x {} too small (at least 2 x 2)", options.nx,
-                    options.ny));
+    throw std::invalid_argument(fmt::format(
+        "dexterity map: grid {} x {} too small (at least 2 x 2)", options.nx, options.ny));
   }
   if (static_cast<int>(placement.base_xy.size()) != n ||
       static_cast<int>(placement.roll.size()) != n) {

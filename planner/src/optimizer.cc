@@ -3,9 +3,9 @@
 #include <nlopt.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -32,8 +32,8 @@ constexpr double kPolishTolerance = 1e-8;
 
 // splitmix64: a seed per start from (seed, index), independent of threads and order.
 uint64_t StartSeed(unsigned seed, int index) {
-  uint64_t z = (static_cast<uint64_t>(seed) << 32) + static_cast<uint64_t>(index) +
-               0x9e3779b97f4a7c15ULL;
+  uint64_t z =
+      (static_cast<uint64_t>(seed) << 32) + static_cast<uint64_t>(index) + 0x9e3779b97f4a7c15ULL;
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);

@@ -144,7 +144,8 @@ class Reader {
 
   int Integer(const json& object, const char* key, const std::string& path) const {
     const json& value = Get(object, key, path);
-    if (!value.is_number_integer()) Fail(path + "." + key, "expected an integer, got " + value.dump());
+    if (!value.is_number_integer())
+      Fail(path + "." + key, "expected an integer, got " + value.dump());
     // Through int64: a uint64 above INT64_MAX reads negative and is refused below too.
     const auto wide = value.get<std::int64_t>();
     if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
@@ -428,8 +429,9 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
     const Vector3 xyz = in.Vector<3>(X_WB, "xyz", path + ".X_WB");
     if (!xyz.allFinite()) in.Fail(path + ".X_WB.xyz", "not finite");
     if (xyz.cwiseAbs().maxCoeff() > kMaxInputMagnitude) {
-      in.Fail(path + ".X_WB.xyz", fmt::format("out of range: magnitude above {:g}, got [{}, {}, {}]",
-                                              kMaxInputMagnitude, xyz.x(), xyz.y(), xyz.z()));
+      in.Fail(path + ".X_WB.xyz",
+              fmt::format("out of range: magnitude above {:g}, got [{}, {}, {}]",
+                          kMaxInputMagnitude, xyz.x(), xyz.y(), xyz.z()));
     }
     plan.placement.base_xy.emplace_back(xyz.x(), xyz.y());
     const json& roll = in.Get(robots[r], "roll_deg", path);
@@ -488,10 +490,10 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
       } else if (robot.is_number_integer()) {
         const auto index = robot.get<std::int64_t>();
         if (index < 0 || index >= static_cast<std::int64_t>(scene.robots.size())) {
-          in.Fail(pose_path + ".robot",
-                  fmt::format("robot index {} out of range (the scene has {} robot{})",
-                              robot.dump(), scene.robots.size(),
-                              scene.robots.size() == 1 ? "" : "s"));
+          in.Fail(
+              pose_path + ".robot",
+              fmt::format("robot index {} out of range (the scene has {} robot{})", robot.dump(),
+                          scene.robots.size(), scene.robots.size() == 1 ? "" : "s"));
         }
         p.robot = static_cast<int>(index);
       } else {

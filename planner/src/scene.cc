@@ -14,8 +14,8 @@
 #include <stdexcept>
 
 #include "roboplace/core/conditioning.h"
-#include "roboplace/core/urdf_loader.h"
 #include "roboplace/core/input_checks.h"
+#include "roboplace/core/urdf_loader.h"
 #include "sha256.h"
 
 namespace roboplace::planner {
@@ -242,8 +242,8 @@ class SceneReader {
       try {
         posture.branch = ParseIkBranch(text);
       } catch (const std::exception&) {
-        Fail(key, "expected 'auto', 'front/up/noflip' or {shoulder, elbow, wrist}, got '" +
-                      text + "'");
+        Fail(key,
+             "expected 'auto', 'front/up/noflip' or {shoulder, elbow, wrist}, got '" + text + "'");
       }
       posture.automatic = false;
       return posture;
@@ -267,8 +267,7 @@ class SceneReader {
 
   SceneRobot ReadRobot(const YAML::Node& node, const std::string& key, Scene* scene) const {
     ExpectMap(node, key);
-    CheckKeys(node, key,
-              {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds"});
+    CheckKeys(node, key, {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds"});
     SceneRobot robot;
     if (!node["name"]) Fail(key, "missing key 'name'");
     robot.name = String(node["name"], key + ".name");
@@ -288,13 +287,15 @@ class SceneReader {
       ExpectMap(base, key + ".base");
       CheckKeys(base, key + ".base", {"z", "yaw_deg"});
       if (base["z"]) robot.base_z = Number(base["z"], key + ".base.z");
-      if (base["yaw_deg"]) robot.base_yaw = DegToRad(Number(base["yaw_deg"], key + ".base.yaw_deg"));
+      if (base["yaw_deg"])
+        robot.base_yaw = DegToRad(Number(base["yaw_deg"], key + ".base.yaw_deg"));
     }
     if (const YAML::Node start = node["start"]) {
       ExpectMap(start, key + ".start");
       CheckKeys(start, key + ".start", {"x", "y"});
       if (!start["x"] || !start["y"]) Fail(key + ".start", "needs both x and y");
-      robot.start = Vector2(Number(start["x"], key + ".start.x"), Number(start["y"], key + ".start.y"));
+      robot.start =
+          Vector2(Number(start["x"], key + ".start.x"), Number(start["y"], key + ".start.y"));
     }
     if (node["posture"]) robot.posture = ReadPosture(node["posture"], key + ".posture");
     if (node["bounds"]) robot.bounds = ReadBounds(node["bounds"], key + ".bounds");
@@ -306,9 +307,8 @@ class SceneReader {
     try {
       loaded = LoadRobotCached(robot.urdf_path, urdf_sha, robot.tool_path, tool_sha);
     } catch (const std::exception& e) {
-      std::throw_with_nested(
-          std::runtime_error(fmt::format("{}: {}: cannot load robot '{}': {}", source_, key,
-                                         robot.name, e.what())));
+      std::throw_with_nested(std::runtime_error(
+          fmt::format("{}: {}: cannot load robot '{}': {}", source_, key, robot.name, e.what())));
     }
     robot.robot = loaded.robot;
     robot.characteristic_length = loaded.characteristic_length;
@@ -355,9 +355,9 @@ class SceneReader {
 
   PlanOptions ReadOptions(const YAML::Node& node, const std::string& key) const {
     ExpectMap(node, key);
-    CheckKeys(node, key,
-              {"solver", "starts", "seed", "roll", "threads", "insertion_samples",
-               "max_evaluations"});
+    CheckKeys(
+        node, key,
+        {"solver", "starts", "seed", "roll", "threads", "insertion_samples", "max_evaluations"});
     PlanOptions options;
     if (node["solver"]) {
       const std::string solver = String(node["solver"], key + ".solver");
@@ -435,14 +435,13 @@ class SceneReader {
           NonNegative(node["robustness_translation"], key + ".robustness_translation");
     }
     if (node["robustness_rotation_deg"]) {
-      v.robustness_rotation = DegToRad(
-          NonNegative(node["robustness_rotation_deg"], key + ".robustness_rotation_deg"));
+      v.robustness_rotation =
+          DegToRad(NonNegative(node["robustness_rotation_deg"], key + ".robustness_rotation_deg"));
     }
     return v;
   }
 
-  EnvironmentObject ReadObject(const YAML::Node& node, const std::string& key,
-                               Scene* scene) const {
+  EnvironmentObject ReadObject(const YAML::Node& node, const std::string& key, Scene* scene) const {
     ExpectMap(node, key);
     CheckKeys(node, key, {"name", "box", "sphere", "cylinder", "capsule", "mesh", "pose"});
     EnvironmentObject object;
@@ -547,9 +546,8 @@ class SceneReader {
     if (!root["trajectories"]) Fail("", "missing key 'trajectories'");
     ExpectList(root["trajectories"], "trajectories");
     for (size_t i = 0; i < root["trajectories"].size(); ++i) {
-      scene.trajectories.push_back(ReadTrajectory(root["trajectories"][i],
-                                                  fmt::format("trajectories[{}]", i),
-                                                  static_cast<int>(i)));
+      scene.trajectories.push_back(ReadTrajectory(
+          root["trajectories"][i], fmt::format("trajectories[{}]", i), static_cast<int>(i)));
     }
     if (const YAML::Node environment = root["environment"]) {
       ExpectList(environment, "environment");
@@ -634,9 +632,9 @@ void ValidateScene(const Scene& scene) {
           "not finite");
     bounded(robot.base_z, key + ".base.z");
     bounded(RadToDeg(robot.base_yaw), key + ".base.yaw_deg");
-    Check(std::isfinite(robot.characteristic_length) && robot.characteristic_length > 0.0, src,
-          key, fmt::format("characteristic length must be positive, got {}",
-                           robot.characteristic_length));
+    Check(
+        std::isfinite(robot.characteristic_length) && robot.characteristic_length > 0.0, src, key,
+        fmt::format("characteristic length must be positive, got {}", robot.characteristic_length));
     const Bounds& b = scene.RobotBounds(static_cast<int>(r));
     Check(b.x_min < b.x_max && b.y_min < b.y_max, src,
           robot.bounds ? key + ".bounds" : std::string("bounds"),
@@ -670,9 +668,11 @@ void ValidateScene(const Scene& scene) {
   }
 
   const Weights& w = scene.weights;
-  for (const auto& [name, value] :
-       {std::pair<const char*, double>{"k1", w.k1}, {"k2", w.k2}, {"k3", w.k3},
-        {"k_clearance", w.k_clearance}, {"clearance_margin", w.clearance_margin}}) {
+  for (const auto& [name, value] : {std::pair<const char*, double>{"k1", w.k1},
+                                    {"k2", w.k2},
+                                    {"k3", w.k3},
+                                    {"k_clearance", w.k_clearance},
+                                    {"clearance_margin", w.clearance_margin}}) {
     Check(std::isfinite(value) && value >= 0.0, src, std::string("weights.") + name,
           fmt::format("must be a finite number >= 0, got {}", value));
     bounded(value, std::string("weights.") + name);
@@ -810,9 +810,9 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
         << YAML::Value << robot.base_z << YAML::Key << "yaw_deg" << YAML::Value
         << RadToDeg(robot.base_yaw) << YAML::EndMap;
     if (robot.start) {
-      out << YAML::Key << "start" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-          << "x" << YAML::Value << robot.start->x() << YAML::Key << "y" << YAML::Value
-          << robot.start->y() << YAML::EndMap;
+      out << YAML::Key << "start" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "x"
+          << YAML::Value << robot.start->x() << YAML::Key << "y" << YAML::Value << robot.start->y()
+          << YAML::EndMap;
     }
     if (robot.posture.automatic) {
       out << YAML::Key << "posture" << YAML::Value << "auto";

@@ -396,7 +396,8 @@ std::string TopViewSection(const PlanContext& ctx) {
          ctx.RobotLabel(r) + " · ";
   }
   h += "Dashed circle: outer bound of the reach at the patient's height (z = " +
-       Fixed(PatientHeight(ctx), 3) + " m). Dashed rectangles: the floor region allowed for each base, in the robot's colour. ";
+       Fixed(PatientHeight(ctx), 3) +
+       " m). Dashed rectangles: the floor region allowed for each base, in the robot's colour. ";
   if (ctx.input.workspace_regions.empty()) {
     h += "Workspace regions for the initial guesses: not computed. ";
   } else {

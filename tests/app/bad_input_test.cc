@@ -7,8 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <cctype>
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <set>
@@ -33,14 +33,15 @@ using ::testing::Not;
 constexpr const char* kPlan = "plan {file} -o {out}/plan.json --report {out}/report.html";
 constexpr const char* kSweep = "sweep {file} --k-step 0.5 --jobs 1 -o {out}/sweep.csv";
 constexpr const char* kCheck = "check {in}/scenes/valid_base.yaml {file}";
-constexpr const char* kReport = "report {file} --scene {in}/scenes/valid_base.yaml -o {out}/report.html";
+constexpr const char* kReport =
+    "report {file} --scene {in}/scenes/valid_base.yaml -o {out}/report.html";
 constexpr const char* kRobotInfo = "robot info {file}";
 constexpr const char* kToolInfo = "robot info {data}/robots/ur5.urdf --tool {file}";
 constexpr const char* kRepl = "repl --no-scene";  // {file} is the script, fed on stdin.
 
 struct BadInput {
-  const char* file;     ///< Relative to tests/bad_inputs.
-  const char* command;  ///< One of the templates above.
+  const char* file;                   ///< Relative to tests/bad_inputs.
+  const char* command;                ///< One of the templates above.
   std::vector<std::string> messages;  ///< Each must appear on stderr (besides the file name).
 };
 
@@ -68,7 +69,9 @@ const std::vector<BadInput>& Corpus() {
       {"scenes/string_number.yaml", kPlan, {"robots[0].base.z: not a number: 'high'"}},
       {"scenes/number_as_list.yaml", kPlan, {"robots[0].base.z: expected a number, got a list"}},
       {"scenes/entry_two_numbers.yaml", kPlan, {"trajectories[0].entry: expected a list of 3"}},
-      {"scenes/entry_is_map.yaml", kPlan, {"trajectories[0].entry: expected a list of 3 numbers, got a map"}},
+      {"scenes/entry_is_map.yaml",
+       kPlan,
+       {"trajectories[0].entry: expected a list of 3 numbers, got a map"}},
       {"scenes/wrong_role.yaml", kPlan, {"robots[0].role", "'surgeon'"}},
       {"scenes/posture_unknown.yaml", kPlan, {"robots[0].posture", "'sideways'"}},
       {"scenes/solver_unknown.yaml", kPlan, {"options.solver", "'simplex'"}},
@@ -91,54 +94,120 @@ const std::vector<BadInput>& Corpus() {
       {"scenes/weights_nan.yaml", kPlan, {"weights.k2: not a finite number: '.nan'"}},
       {"scenes/weights_negative.yaml", kPlan, {"weights.k1: must not be negative, got -0.1"}},
       {"scenes/weights_all_zero.yaml", kPlan, {"weights: k1, k2, k3 are all zero"}},
-      {"scenes/negative_sphere_radius.yaml", kPlan, {"environment[0].sphere.radius: must be positive, got -0.09"}},
-      {"scenes/negative_box_size.yaml", kPlan, {"environment[0].box.size[1]: must be positive, got -0.1"}},
+      {"scenes/negative_sphere_radius.yaml",
+       kPlan,
+       {"environment[0].sphere.radius: must be positive, got -0.09"}},
+      {"scenes/negative_box_size.yaml",
+       kPlan,
+       {"environment[0].box.size[1]: must be positive, got -0.1"}},
       {"scenes/verification_step_zero.yaml", kPlan, {"verification.step: must be positive, got 0"}},
-      {"scenes/verification_step_negative.yaml", kPlan, {"verification.step: must be positive, got -0.001"}},
-      {"scenes/robustness_samples_negative.yaml", kPlan, {"verification.robustness_samples", "got -4"}},
-      {"scenes/bounds_inverted.yaml", kPlan, {"robots[0].bounds.x: min must be below max, got [0.6, -0.9]"}},
-      {"scenes/bounds_empty_region.yaml", kPlan, {"robots[0].bounds.x: min must be below max, got [0.5, 0.5]"}},
+      {"scenes/verification_step_negative.yaml",
+       kPlan,
+       {"verification.step: must be positive, got -0.001"}},
+      {"scenes/robustness_samples_negative.yaml",
+       kPlan,
+       {"verification.robustness_samples", "got -4"}},
+      {"scenes/bounds_inverted.yaml",
+       kPlan,
+       {"robots[0].bounds.x: min must be below max, got [0.6, -0.9]"}},
+      {"scenes/bounds_empty_region.yaml",
+       kPlan,
+       {"robots[0].bounds.x: min must be below max, got [0.5, 0.5]"}},
       {"scenes/start_outside_bounds.yaml", kPlan, {"robots[0].start: (5, -0.8) lies outside"}},
       {"scenes/start_missing_y.yaml", kPlan, {"robots[0].start: needs both x and y"}},
       // Scenes: consistency.
       {"scenes/zero_length_trajectory.yaml", kPlan, {"trajectories[0] (T1): entry equals target"}},
-      {"scenes/almost_zero_length_trajectory.yaml", kPlan, {"trajectories[0] (T1): entry equals target"}},
-      {"scenes/duplicate_trajectory_names.yaml", kPlan, {"trajectories[1] (T1): duplicate trajectory name 'T1'"}},
-      {"scenes/duplicate_robot_names.yaml", kPlan, {"robots[1].name: duplicate robot name 'guide'"}},
-      {"scenes/robot_name_with_slash.yaml", kPlan, {"robots[0].name: must not contain '/', got 'guide/left'"}},
-      {"scenes/environment_name_is_robot.yaml", kPlan, {"environment[0].name: 'guide' is also a robot name"}},
+      {"scenes/almost_zero_length_trajectory.yaml",
+       kPlan,
+       {"trajectories[0] (T1): entry equals target"}},
+      {"scenes/duplicate_trajectory_names.yaml",
+       kPlan,
+       {"trajectories[1] (T1): duplicate trajectory name 'T1'"}},
+      {"scenes/duplicate_robot_names.yaml",
+       kPlan,
+       {"robots[1].name: duplicate robot name 'guide'"}},
+      {"scenes/robot_name_with_slash.yaml",
+       kPlan,
+       {"robots[0].name: must not contain '/', got 'guide/left'"}},
+      {"scenes/environment_name_is_robot.yaml",
+       kPlan,
+       {"environment[0].name: 'guide' is also a robot name"}},
       {"scenes/environment_two_shapes.yaml", kPlan, {"environment[0]: holds two shapes"}},
-      {"scenes/environment_missing_mesh.yaml", kPlan, {"environment[0].mesh.file: file not found", "no_such_mesh.stl"}},
-      {"scenes/environment_bad_mesh.yaml", kPlan, {"environment[0].mesh.file: cannot load mesh", "not_a_mesh.stl"}},
-      {"scenes/contact_unknown_robot.yaml", kPlan, {"allowed_contacts[0][0]: unknown robot 'nobody'"}},
-      {"scenes/contact_unknown_link.yaml", kPlan, {"allowed_contacts[0][0]: robot 'guide' has no link 'elbow'"}},
-      {"scenes/contact_not_pair.yaml", kPlan, {"allowed_contacts[0]: expected a pair [A, B], got a list of 3"}},
-      {"scenes/non_utf8_robot_name.yaml", kPlan, {"line 4, column 17", "not valid UTF-8 (byte 0xFF)"}},
+      {"scenes/environment_missing_mesh.yaml",
+       kPlan,
+       {"environment[0].mesh.file: file not found", "no_such_mesh.stl"}},
+      {"scenes/environment_bad_mesh.yaml",
+       kPlan,
+       {"environment[0].mesh.file: cannot load mesh", "not_a_mesh.stl"}},
+      {"scenes/contact_unknown_robot.yaml",
+       kPlan,
+       {"allowed_contacts[0][0]: unknown robot 'nobody'"}},
+      {"scenes/contact_unknown_link.yaml",
+       kPlan,
+       {"allowed_contacts[0][0]: robot 'guide' has no link 'elbow'"}},
+      {"scenes/contact_not_pair.yaml",
+       kPlan,
+       {"allowed_contacts[0]: expected a pair [A, B], got a list of 3"}},
+      {"scenes/non_utf8_robot_name.yaml",
+       kPlan,
+       {"line 4, column 17", "not valid UTF-8 (byte 0xFF)"}},
       {"scenes/non_utf8_trajectory_name.yaml", kPlan, {"line 13", "not valid UTF-8 (byte 0xE9)"}},
       // Scenes: the files they name.
-      {"scenes/missing_urdf_file.yaml", kPlan, {"robots[0].urdf: file not found", "does_not_exist.urdf"}},
+      {"scenes/missing_urdf_file.yaml",
+       kPlan,
+       {"robots[0].urdf: file not found", "does_not_exist.urdf"}},
       {"scenes/urdf_is_folder.yaml", kPlan, {"robots[0].urdf: is a folder"}},
-      {"scenes/urdf_empty_name.yaml", kPlan, {"robots[0].urdf: expected a non-empty string, got ''"}},
-      {"scenes/missing_tool_file.yaml", kPlan, {"robots[0].tool: file not found", "does_not_exist.yaml"}},
-      {"scenes/urdf_cyclic.yaml", kPlan, {"robots[0]: cannot load robot 'guide'", "cyclic.urdf", "the joints form a cycle"}},
-      {"scenes/urdf_disconnected.yaml", kPlan, {"robots[0]", "disconnected.urdf", "Two root links"}},
+      {"scenes/urdf_empty_name.yaml",
+       kPlan,
+       {"robots[0].urdf: expected a non-empty string, got ''"}},
+      {"scenes/missing_tool_file.yaml",
+       kPlan,
+       {"robots[0].tool: file not found", "does_not_exist.yaml"}},
+      {"scenes/urdf_cyclic.yaml",
+       kPlan,
+       {"robots[0]: cannot load robot 'guide'", "cyclic.urdf", "the joints form a cycle"}},
+      {"scenes/urdf_disconnected.yaml",
+       kPlan,
+       {"robots[0]", "disconnected.urdf", "Two root links"}},
       {"scenes/urdf_five_dof.yaml", kPlan, {"robots[0]", "five_dof.urdf", "has 5 revolute joints"}},
-      {"scenes/urdf_seven_dof.yaml", kPlan, {"robots[0]", "seven_dof.urdf", "has 7 revolute joints"}},
+      {"scenes/urdf_seven_dof.yaml",
+       kPlan,
+       {"robots[0]", "seven_dof.urdf", "has 7 revolute joints"}},
       {"scenes/urdf_prismatic.yaml", kPlan, {"robots[0]", "joint 'joint_3' is prismatic"}},
-      {"scenes/urdf_revolute_without_limit.yaml", kPlan, {"robots[0]", "joint 'joint_4' is revolute but has no <limit>"}},
+      {"scenes/urdf_revolute_without_limit.yaml",
+       kPlan,
+       {"robots[0]", "joint 'joint_4' is revolute but has no <limit>"}},
       {"scenes/urdf_mesh_escapes_package.yaml", kPlan, {"robots[0]", "escapes its package folder"}},
-      {"scenes/urdf_missing_collision_mesh.yaml", kPlan, {"robots[0]", "collision mesh not found", "link_2_does_not_exist.stl"}},
-      {"scenes/urdf_binary_garbage.yaml", kPlan, {"robots[0]", "binary_garbage.urdf", "not valid UTF-8"}},
-      {"scenes/urdf_nan_origin.yaml", kPlan, {"robots[0]", "joint 'joint_3' origin xyz: not a finite number: 'nan'"}},
-      {"scenes/urdf_huge_origin.yaml", kPlan, {"robots[0]", "joint 'joint_2' origin xyz: out of range", "'1e300'"}},
-      {"scenes/urdf_non_utf8_link_name.yaml", kPlan, {"robots[0]", "non_utf8_link_name.urdf", "not valid UTF-8"}},
-      {"scenes/tool_nan_tcp.yaml", kPlan, {"robots[0]", "nan_tcp.yaml: tcp.xyz[1]: must be finite"}},
-      {"scenes/tool_huge_tcp.yaml", kPlan, {"robots[0]", "huge_tcp.yaml: tcp.xyz[2]: out of range", "1.0e+300"}},
-      {"scenes/tool_negative_radius.yaml", kPlan, {"negative_radius.yaml: geometry[0].cylinder.radius: must be positive, got -0.01"}},
+      {"scenes/urdf_missing_collision_mesh.yaml",
+       kPlan,
+       {"robots[0]", "collision mesh not found", "link_2_does_not_exist.stl"}},
+      {"scenes/urdf_binary_garbage.yaml",
+       kPlan,
+       {"robots[0]", "binary_garbage.urdf", "not valid UTF-8"}},
+      {"scenes/urdf_nan_origin.yaml",
+       kPlan,
+       {"robots[0]", "joint 'joint_3' origin xyz: not a finite number: 'nan'"}},
+      {"scenes/urdf_huge_origin.yaml",
+       kPlan,
+       {"robots[0]", "joint 'joint_2' origin xyz: out of range", "'1e300'"}},
+      {"scenes/urdf_non_utf8_link_name.yaml",
+       kPlan,
+       {"robots[0]", "non_utf8_link_name.urdf", "not valid UTF-8"}},
+      {"scenes/tool_nan_tcp.yaml",
+       kPlan,
+       {"robots[0]", "nan_tcp.yaml: tcp.xyz[1]: must be finite"}},
+      {"scenes/tool_huge_tcp.yaml",
+       kPlan,
+       {"robots[0]", "huge_tcp.yaml: tcp.xyz[2]: out of range", "1.0e+300"}},
+      {"scenes/tool_negative_radius.yaml",
+       kPlan,
+       {"negative_radius.yaml: geometry[0].cylinder.radius: must be positive, got -0.01"}},
       {"scenes/tool_unknown_key.yaml", kPlan, {"unknown_key.yaml: unknown key 'colour'"}},
       {"scenes/tool_binary_garbage.yaml", kPlan, {"tools/binary_garbage.yaml", "not valid UTF-8"}},
       {"scenes/tool_empty.yaml", kPlan, {"tools/empty.yaml: empty tool file"}},
-      {"scenes/tool_non_utf8_name.yaml", kPlan, {"non_utf8_name.yaml: line 1", "not valid UTF-8 (byte 0xFF)"}},
+      {"scenes/tool_non_utf8_name.yaml",
+       kPlan,
+       {"non_utf8_name.yaml: line 1", "not valid UTF-8 (byte 0xFF)"}},
       {"scenes/does_not_exist.yaml", kPlan, {"scene file not found"}},
       // The same reader behind sweep.
       {"scenes/nan_entry.yaml", kSweep, {"trajectories[0].entry[0]: not a finite number: '.nan'"}},
@@ -154,39 +223,82 @@ const std::vector<BadInput>& Corpus() {
       {"urdf/truncated.urdf", kRobotInfo, {"malformed XML"}},
       {"urdf/unclosed_tag.urdf", kRobotInfo, {"malformed XML at line 18"}},
       {"urdf/wrong_root.urdf", kRobotInfo, {"root element is <robt>, expected <robot>"}},
-      {"urdf/non_utf8_link_name.urdf", kRobotInfo, {"line 6, column 20", "not valid UTF-8 (byte 0xFF)"}},
-      {"urdf/cyclic.urdf", kRobotInfo, {"the joints form a cycle: link_0 -> link_6 -> link_5 -> link_4 -> link_3 -> link_2 -> link_1 -> link_0"}},
-      {"urdf/two_parents.urdf", kRobotInfo, {"link 'link_4' is the child of two joints ('joint_4' and 'joint_extra')"}},
-      {"urdf/disconnected.urdf", kRobotInfo, {"Two root links found: [floating_part] and [link_0]"}},
-      {"urdf/unknown_parent.urdf", kRobotInfo, {"parent link [no_such_link] of joint [joint_orphan] not found"}},
+      {"urdf/non_utf8_link_name.urdf",
+       kRobotInfo,
+       {"line 6, column 20", "not valid UTF-8 (byte 0xFF)"}},
+      {"urdf/cyclic.urdf",
+       kRobotInfo,
+       {"the joints form a cycle: link_0 -> link_6 -> link_5 -> link_4 -> link_3 -> link_2 -> "
+        "link_1 -> link_0"}},
+      {"urdf/two_parents.urdf",
+       kRobotInfo,
+       {"link 'link_4' is the child of two joints ('joint_4' and 'joint_extra')"}},
+      {"urdf/disconnected.urdf",
+       kRobotInfo,
+       {"Two root links found: [floating_part] and [link_0]"}},
+      {"urdf/unknown_parent.urdf",
+       kRobotInfo,
+       {"parent link [no_such_link] of joint [joint_orphan] not found"}},
       {"urdf/duplicate_link.urdf", kRobotInfo, {"link 'link_3' is not unique"}},
       {"urdf/duplicate_joint.urdf", kRobotInfo, {"joint 'joint_2' is not unique"}},
       {"urdf/two_leaves.urdf", kRobotInfo, {"several leaf links below 'link_0' (side_a, side_b)"}},
       {"urdf/no_joints.urdf", kRobotInfo, {"no link below 'base_link' that a joint moves"}},
-      {"urdf/five_dof.urdf", kRobotInfo, {"has 5 revolute joints (joint_1, joint_2, joint_3, joint_4, joint_5)"}},
+      {"urdf/five_dof.urdf",
+       kRobotInfo,
+       {"has 5 revolute joints (joint_1, joint_2, joint_3, joint_4, joint_5)"}},
       {"urdf/seven_dof.urdf", kRobotInfo, {"has 7 revolute joints", "joint_7"}},
       {"urdf/prismatic.urdf", kRobotInfo, {"joint 'joint_3' is prismatic"}},
       {"urdf/floating.urdf", kRobotInfo, {"joint 'joint_2' is floating"}},
-      {"urdf/revolute_without_limit.urdf", kRobotInfo, {"joint 'joint_4' is revolute but has no <limit> element"}},
-      {"urdf/revolute_zero_limits.urdf", kRobotInfo, {"joint 'joint_2' is revolute but has no position limits"}},
-      {"urdf/limits_inverted.urdf", kRobotInfo, {"joint 'joint_5': lower limit 2 is not below upper limit -2"}},
-      {"urdf/nan_origin.urdf", kRobotInfo, {"joint 'joint_3' origin xyz: not a finite number: 'nan'"}},
+      {"urdf/revolute_without_limit.urdf",
+       kRobotInfo,
+       {"joint 'joint_4' is revolute but has no <limit> element"}},
+      {"urdf/revolute_zero_limits.urdf",
+       kRobotInfo,
+       {"joint 'joint_2' is revolute but has no position limits"}},
+      {"urdf/limits_inverted.urdf",
+       kRobotInfo,
+       {"joint 'joint_5': lower limit 2 is not below upper limit -2"}},
+      {"urdf/nan_origin.urdf",
+       kRobotInfo,
+       {"joint 'joint_3' origin xyz: not a finite number: 'nan'"}},
       {"urdf/inf_rpy.urdf", kRobotInfo, {"joint 'joint_2' origin rpy: not a finite number: 'inf'"}},
-      {"urdf/overflow_origin.urdf", kRobotInfo, {"joint 'joint_2' origin xyz: not a finite number: '1e999'"}},
-      {"urdf/huge_origin.urdf", kRobotInfo, {"joint 'joint_2' origin xyz: out of range", "'1e300'"}},
-      {"urdf/origin_two_numbers.urdf", kRobotInfo, {"joint 'joint_4' origin xyz: expected 3 numbers, got 2"}},
+      {"urdf/overflow_origin.urdf",
+       kRobotInfo,
+       {"joint 'joint_2' origin xyz: not a finite number: '1e999'"}},
+      {"urdf/huge_origin.urdf",
+       kRobotInfo,
+       {"joint 'joint_2' origin xyz: out of range", "'1e300'"}},
+      {"urdf/origin_two_numbers.urdf",
+       kRobotInfo,
+       {"joint 'joint_4' origin xyz: expected 3 numbers, got 2"}},
       {"urdf/zero_axis.urdf", kRobotInfo, {"joint 'joint_6': axis xyz is zero"}},
       {"urdf/text_axis.urdf", kRobotInfo, {"joint 'joint_1' axis xyz: not a number: 'up'"}},
-      {"urdf/nan_velocity.urdf", kRobotInfo, {"joint 'joint_1' limit velocity: not a finite number: 'nan'"}},
-      {"urdf/negative_velocity.urdf", kRobotInfo, {"joint 'joint_1': velocity limit must be finite and >= 0, got -1"}},
-      {"urdf/negative_box.urdf", kRobotInfo, {"link 'link_2': collision[0]: box size x must be positive, got -0.05"}},
-      {"urdf/zero_radius.urdf", kRobotInfo, {"link 'link_3': collision[0]: cylinder radius must be positive, got 0"}},
-      {"urdf/mesh_escapes_package.urdf", kRobotInfo, {"link 'link_2': collision[0]", "escapes its package folder 'arm_support'"}},
-      {"urdf/mesh_absolute_package.urdf", kRobotInfo, {"package://arm_support//etc/passwd", "escapes its package folder"}},
+      {"urdf/nan_velocity.urdf",
+       kRobotInfo,
+       {"joint 'joint_1' limit velocity: not a finite number: 'nan'"}},
+      {"urdf/negative_velocity.urdf",
+       kRobotInfo,
+       {"joint 'joint_1': velocity limit must be finite and >= 0, got -1"}},
+      {"urdf/negative_box.urdf",
+       kRobotInfo,
+       {"link 'link_2': collision[0]: box size x must be positive, got -0.05"}},
+      {"urdf/zero_radius.urdf",
+       kRobotInfo,
+       {"link 'link_3': collision[0]: cylinder radius must be positive, got 0"}},
+      {"urdf/mesh_escapes_package.urdf",
+       kRobotInfo,
+       {"link 'link_2': collision[0]", "escapes its package folder 'arm_support'"}},
+      {"urdf/mesh_absolute_package.urdf",
+       kRobotInfo,
+       {"package://arm_support//etc/passwd", "escapes its package folder"}},
       {"urdf/mesh_package_without_path.urdf", kRobotInfo, {"expected package://PACKAGE/PATH"}},
-      {"urdf/missing_collision_mesh.urdf", kRobotInfo, {"link 'link_2': collision[0]: collision mesh not found: meshes/link_2_does_not_exist.stl"}},
+      {"urdf/missing_collision_mesh.urdf",
+       kRobotInfo,
+       {"link 'link_2': collision[0]: collision mesh not found: meshes/link_2_does_not_exist.stl"}},
       {"urdf/mesh_not_a_mesh.urdf", kRobotInfo, {"cannot load collision mesh 'not_a_mesh.stl'"}},
-      {"urdf/mesh_is_folder.urdf", kRobotInfo, {"link 'link_2': collision[0]: collision mesh not found"}},
+      {"urdf/mesh_is_folder.urdf",
+       kRobotInfo,
+       {"link 'link_2': collision[0]: collision mesh not found"}},
       {"urdf/does_not_exist.urdf", kRobotInfo, {"URDF file not found"}},
       // Tools.
       {"tools/empty.yaml", kToolInfo, {"empty tool file"}},
@@ -198,8 +310,12 @@ const std::vector<BadInput>& Corpus() {
       {"tools/nan_tcp.yaml", kToolInfo, {"tcp.xyz[1]: must be finite, got nan"}},
       {"tools/inf_rpy.yaml", kToolInfo, {"tcp.rpy_deg[2]: must be finite, got -inf"}},
       {"tools/huge_tcp.yaml", kToolInfo, {"tcp.xyz[2]: out of range", "1.0e+300"}},
-      {"tools/tcp_wrong_length.yaml", kToolInfo, {"tcp.xyz: expected a list of 3 numbers, got a list of 2"}},
-      {"tools/negative_radius.yaml", kToolInfo, {"geometry[0].cylinder.radius: must be positive, got -0.01"}},
+      {"tools/tcp_wrong_length.yaml",
+       kToolInfo,
+       {"tcp.xyz: expected a list of 3 numbers, got a list of 2"}},
+      {"tools/negative_radius.yaml",
+       kToolInfo,
+       {"geometry[0].cylinder.radius: must be positive, got -0.01"}},
       {"tools/zero_box.yaml", kToolInfo, {"geometry[0].box.size[1]: must be positive, got 0"}},
       {"tools/string_radius.yaml", kToolInfo, {"geometry[0].sphere.radius: not a number: 'wide'"}},
       {"tools/two_shapes.yaml", kToolInfo, {"geometry[0]: holds two shapes"}},
@@ -215,11 +331,15 @@ const std::vector<BadInput>& Corpus() {
       {"plans/nan_literal.json", kCheck, {"not valid JSON", "line 3"}},
       {"plans/non_utf8_string.json", kReport, {"not valid JSON", "UTF-8"}},
       {"plans/not_object.json", kCheck, {"expected a JSON object"}},
-      {"plans/status_unknown.json", kCheck, {"status: expected 'feasible' or 'infeasible', got 'maybe'"}},
+      {"plans/status_unknown.json",
+       kCheck,
+       {"status: expected 'feasible' or 'infeasible', got 'maybe'"}},
       {"plans/status_number.json", kReport, {"status: expected a string, got 1"}},
       {"plans/robots_missing.json", kCheck, {"missing key 'robots'"}},
       {"plans/robots_not_list.json", kCheck, {"robots: expected a list"}},
-      {"plans/robot_count_mismatch.json", kReport, {"robots: the plan has 2 robots, the scene 'bad-input base' has 1"}},
+      {"plans/robot_count_mismatch.json",
+       kReport,
+       {"robots: the plan has 2 robots, the scene 'bad-input base' has 1"}},
       {"plans/robot_name_mismatch.json", kCheck, {"robots[0].name: 'intruder' does not match"}},
       {"plans/xyz_string.json", kCheck, {"robots[0].X_WB.xyz[0]: expected a number, got \"0.1\""}},
       {"plans/xyz_null.json", kReport, {"robots[0].X_WB.xyz: not finite"}},
@@ -229,41 +349,89 @@ const std::vector<BadInput>& Corpus() {
       {"plans/roll_string.json", kCheck, {"robots[0].roll_deg: expected a number, got \"east\""}},
       {"plans/roll_null.json", kCheck, {"robots[0].roll_deg: not finite"}},
       {"plans/roll_huge.json", kReport, {"robots[0].roll_deg: not finite"}},
-      {"plans/roll_two_values.json", kCheck, {"robots[0].roll_deg: expected 1 roll angle (roll mode per-robot), got 2"}},
+      {"plans/roll_two_values.json",
+       kCheck,
+       {"robots[0].roll_deg: expected 1 roll angle (roll mode per-robot), got 2"}},
       {"plans/cost_missing.json", kCheck, {"missing key 'cost'"}},
       {"plans/cost_q_string.json", kReport, {"cost.Q: expected a number, got \"low\""}},
       {"plans/cost_c_not_list.json", kCheck, {"cost.c: expected a list, got 3.4"}},
       {"plans/trajectory_unknown.json", kCheck, {"trajectories[0].name: no trajectory 'T99'"}},
       {"plans/trajectories_not_list.json", kCheck, {"trajectories: expected a list"}},
-      {"plans/pose_robot_index_out_of_range.json", kCheck, {"trajectories[0].poses[0].robot: robot index 99 out of range"}},
-      {"plans/pose_robot_index_out_of_range.json", kReport, {"trajectories[0].poses[0].robot: robot index 99 out of range"}},
-      {"plans/pose_robot_negative_index.json", kCheck, {"trajectories[0].poses[0].robot: robot index -1 out of range"}},
-      {"plans/pose_robot_unknown.json", kCheck, {"trajectories[0].poses[0].robot: unknown robot \"nobody\""}},
+      {"plans/pose_robot_index_out_of_range.json",
+       kCheck,
+       {"trajectories[0].poses[0].robot: robot index 99 out of range"}},
+      {"plans/pose_robot_index_out_of_range.json",
+       kReport,
+       {"trajectories[0].poses[0].robot: robot index 99 out of range"}},
+      {"plans/pose_robot_negative_index.json",
+       kCheck,
+       {"trajectories[0].poses[0].robot: robot index -1 out of range"}},
+      {"plans/pose_robot_unknown.json",
+       kCheck,
+       {"trajectories[0].poses[0].robot: unknown robot \"nobody\""}},
       {"plans/pose_point_unknown.json", kCheck, {"trajectories[0].poses[0].point", "'middle'"}},
       {"plans/pose_q_five.json", kCheck, {"trajectories[0].poses[0].q: expected 6 numbers, got 5"}},
-      {"plans/pose_q_nan.json", kCheck, {"trajectories[0].poses[0].q[1]: must be a finite joint angle (rad), got null"}},
-      {"plans/pose_q_huge.json", kReport, {"trajectories[0].poses[0].q[1]: must be a finite joint angle", "1e+300"}},
+      {"plans/pose_q_nan.json",
+       kCheck,
+       {"trajectories[0].poses[0].q[1]: must be a finite joint angle (rad), got null"}},
+      {"plans/pose_q_huge.json",
+       kReport,
+       {"trajectories[0].poses[0].q[1]: must be a finite joint angle", "1e+300"}},
       {"plans/pose_s_huge.json", kCheck, {"trajectories[0].poses[0].s: must be in [0, 1]"}},
-      {"plans/pose_branch_unknown.json", kCheck, {"trajectories[0].poses[0].branch", "\"sideways\""}},
-      {"plans/solver_starts_string.json", kCheck, {"solver.starts: expected an integer, got \"many\""}},
+      {"plans/pose_branch_unknown.json",
+       kCheck,
+       {"trajectories[0].poses[0].branch", "\"sideways\""}},
+      {"plans/solver_starts_string.json",
+       kCheck,
+       {"solver.starts: expected an integer, got \"many\""}},
       {"plans/solver_starts_huge.json", kReport, {"solver.starts: expected an integer, got 1e+30"}},
-      {"plans/solver_history_bad.json", kCheck, {"solver.history: expected [evaluation, Q] pairs, got [1]"}},
+      {"plans/solver_history_bad.json",
+       kCheck,
+       {"solver.history: expected [evaluation, Q] pairs, got [1]"}},
       {"plans/verification_not_object.json", kReport, {"verification: expected an object"}},
-      {"plans/verification_trajectories_bad.json", kReport, {"verification.trajectories[0].name: expected a string, got 5"}},
+      {"plans/verification_trajectories_bad.json",
+       kReport,
+       {"verification.trajectories[0].name: expected a string, got 5"}},
       {"plans/does_not_exist.json", kCheck, {"file not found"}},
       // REPL scripts (stdin); the session goes on after each error and exits with 2.
-      {"repl/load_bad_scenes.txt", kRepl, {"line 3: error:", "nan_entry.yaml: trajectories[0].entry[0]: not a finite number: '.nan'",
-        "line 4: error:", "binary_garbage.yaml: line 1", "line 5: error:", "has 5 revolute joints", "line 6: error:",
-        "does_not_exist.yaml: scene file not found", "line 7: error: report: no scene loaded", "line 8: error: save: no scene loaded"}},
-      {"repl/bad_values.txt", kRepl, {"line 3: error: set weights: weights must be finite and >= 0, got 'nan'",
-        "line 4: error: set patient: Z: not a finite number: '1e999'", "line 5: error:", "'inf'",
-        "line 6: error:", "robots[0].base.z: out of range", "line 7: error:", "'nan'", "line 8: error:",
-        "line 9: error:", "'nan'", "line 10: error:", "entry equals target", "line 11: error:", "entry equals target",
-        "line 12: error:", "'inf'", "line 13: error:", "nan_tcp.yaml: tcp.xyz[1]: must be finite",
-        "line 14: error:", "binary_garbage.yaml", "not valid UTF-8", "line 15: error: report: no plan"}},
-      {"repl/syntax.txt", kRepl, {"line 2: error:", "line 3: error:", "line 4: error:", "line 5: error:", "'frobnicate'",
+      {"repl/load_bad_scenes.txt",
+       kRepl,
+       {"line 3: error:", "nan_entry.yaml: trajectories[0].entry[0]: not a finite number: '.nan'",
+        "line 4: error:", "binary_garbage.yaml: line 1", "line 5: error:", "has 5 revolute joints",
+        "line 6: error:", "does_not_exist.yaml: scene file not found",
+        "line 7: error: report: no scene loaded", "line 8: error: save: no scene loaded"}},
+      {"repl/bad_values.txt",
+       kRepl,
+       {"line 3: error: set weights: weights must be finite and >= 0, got 'nan'",
+        "line 4: error: set patient: Z: not a finite number: '1e999'",
+        "line 5: error:",
+        "'inf'",
+        "line 6: error:",
+        "robots[0].base.z: out of range",
+        "line 7: error:",
+        "'nan'",
+        "line 8: error:",
+        "line 9: error:",
+        "'nan'",
+        "line 10: error:",
+        "entry equals target",
+        "line 11: error:",
+        "entry equals target",
+        "line 12: error:",
+        "'inf'",
+        "line 13: error:",
+        "nan_tcp.yaml: tcp.xyz[1]: must be finite",
+        "line 14: error:",
+        "binary_garbage.yaml",
+        "not valid UTF-8",
+        "line 15: error: report: no plan"}},
+      {"repl/syntax.txt",
+       kRepl,
+       {"line 2: error:", "line 3: error:", "line 4: error:", "line 5: error:", "'frobnicate'",
         "line 6: error:", "--starts", "line 7: error:", "--threads", "line 8: error:"}},
-      {"repl/non_utf8.txt", kRepl, {"line 2: error: show robot: no robot", "line 3: error:", "not valid UTF-8",
+      {"repl/non_utf8.txt",
+       kRepl,
+       {"line 2: error: show robot: no robot", "line 3: error:", "not valid UTF-8",
         "line 4: error:", "line 5: error: show trajectory: no trajectory"}},
   };
   return corpus;
@@ -304,9 +472,10 @@ std::map<std::string, std::string> Snapshot(const std::string& dir) {
 }
 
 std::string CaseName(const ::testing::TestParamInfo<BadInput>& info) {
-  std::string name = fs::path(info.param.file).parent_path().string() + "_" +
-                     fs::path(info.param.file).stem().string() + "_" +
-                     std::string(info.param.command).substr(0, std::string(info.param.command).find(' '));
+  std::string name =
+      fs::path(info.param.file).parent_path().string() + "_" +
+      fs::path(info.param.file).stem().string() + "_" +
+      std::string(info.param.command).substr(0, std::string(info.param.command).find(' '));
   for (char& c : name) {
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   }
@@ -385,11 +554,11 @@ TEST(BadInputOutputs, AnOutputPathEqualToAnInputIsRefused) {
   WriteFile(scene, text);
   const std::string urdf = dir + "/data/robots/kuka_kr6r900sixx.urdf";
   const std::string urdf_bytes = ReadFile(urdf);
-  for (const std::string& args : {"plan '" + scene + "' -o '" + scene + "'",
-                                  "plan '" + scene + "' --report '" + scene + "'",
-                                  "plan '" + scene + "' -o '" + urdf + "'",
-                                  "plan '" + scene + "' -o '" + dir + "/../" +
-                                      fs::path(dir).filename().string() + "/scene.yaml'"}) {
+  for (const std::string& args :
+       {"plan '" + scene + "' -o '" + scene + "'", "plan '" + scene + "' --report '" + scene + "'",
+        "plan '" + scene + "' -o '" + urdf + "'",
+        "plan '" + scene + "' -o '" + dir + "/../" + fs::path(dir).filename().string() +
+            "/scene.yaml'"}) {
     const auto r = RunRoboplace(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_THAT(r.err, HasSubstr("refusing to overwrite an input file")) << args;
@@ -431,7 +600,8 @@ TEST(NonFiniteScan, TheScannerFindsTheTokensAndSparesWords) {
 class NonFiniteOutputs : public ::testing::Test {
  protected:
   // A variant of the valid base scene, with its robot paths made absolute.
-  std::string Scene(const std::string& name, const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string Scene(const std::string& name,
+                    const std::vector<std::pair<std::string, std::string>>& edits) {
     std::string text = ReadFile(SourcePath("tests/bad_inputs/scenes/valid_base.yaml"));
     text = Replace(text, "../../../data/", SourcePath("data") + "/");
     for (const auto& [from, to] : edits) {
@@ -451,7 +621,8 @@ class NonFiniteOutputs : public ::testing::Test {
   void PlanAndScan(const std::string& scene) {
     const std::string stem = fs::path(scene).stem().string();
     const std::string json = dir_ + "/" + stem + ".json", html = dir_ + "/" + stem + ".html";
-    const auto plan = RunRoboplace("plan '" + scene + "' -o '" + json + "' --report '" + html + "'");
+    const auto plan =
+        RunRoboplace("plan '" + scene + "' -o '" + json + "' --report '" + html + "'");
     ASSERT_LT(plan.exit_code, 2) << stem << "\n" << plan.err;
     ExpectFinite(stem + " plan stdout", plan.out);
     ExpectFinite(stem + " plan stderr", plan.err);
@@ -474,13 +645,17 @@ class NonFiniteOutputs : public ::testing::Test {
 TEST_F(NonFiniteOutputs, TheValidBaseSceneAndItsPlanAreFinite) { PlanAndScan(Scene("base", {})); }
 
 TEST_F(NonFiniteOutputs, WeightsAtTheSimplexCornersAreFinite) {
-  PlanAndScan(Scene("k1", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 1, k2: 0, k3: 0}"}}));
-  PlanAndScan(Scene("k2", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 0, k2: 1, k3: 0}"}}));
-  PlanAndScan(Scene("k3", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 0, k2: 0, k3: 1}"}}));
+  PlanAndScan(
+      Scene("k1", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 1, k2: 0, k3: 0}"}}));
+  PlanAndScan(
+      Scene("k2", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 0, k2: 1, k3: 0}"}}));
+  PlanAndScan(
+      Scene("k3", {{"weights: {k1: 0.1, k2: 0.6, k3: 0.3}", "weights: {k1: 0, k2: 0, k3: 1}"}}));
 }
 
 TEST_F(NonFiniteOutputs, ABaseStartingExactlyOnItsBoundsIsFinite) {
-  PlanAndScan(Scene("corner", {{"    role: guide\n", "    role: guide\n    start: {x: 0.6, y: -0.45}\n"}}));
+  PlanAndScan(
+      Scene("corner", {{"    role: guide\n", "    role: guide\n    start: {x: 0.6, y: -0.45}\n"}}));
   PlanAndScan(Scene("tight", {{"bounds: {x: [-0.9, 0.6], y: [-1.2, -0.45]}",
                                "bounds: {x: [0.0, 0.000001], y: [-0.6, -0.599999]}"}}));
 }
@@ -494,9 +669,11 @@ TEST_F(NonFiniteOutputs, UnreachableAndBoundaryTargetsAreFinite) {
                                   "X_WP: {xyz: [0.0, -0.8, 1.60], rpy_deg: [0, 0, 0]}"},
                                  {"    bounds: {x: [-0.9, 0.6], y: [-1.2, -0.45]}",
                                   "    bounds: {x: [-0.05, 0.05], y: [-0.85, -0.75]}"},
-                                 {"  - [guide/tool, head]", "  - [guide/tool, head]\n  - [guide/link_6, head]"}}));
-  PlanAndScan(Scene("vertical", {{"entry: [0.0252, 0.0177, 0.0846], target: [0.0162, 0.0090, 0.0629]",
-                                  "entry: [0.0, 0.0, 0.1], target: [0.0, 0.0, 0.0]"}}));
+                                 {"  - [guide/tool, head]",
+                                  "  - [guide/tool, head]\n  - [guide/link_6, head]"}}));
+  PlanAndScan(
+      Scene("vertical", {{"entry: [0.0252, 0.0177, 0.0846], target: [0.0162, 0.0090, 0.0629]",
+                          "entry: [0.0, 0.0, 0.1], target: [0.0, 0.0, 0.0]"}}));
 }
 
 TEST_F(NonFiniteOutputs, SweepCsvJsonAndReportAreFinite) {

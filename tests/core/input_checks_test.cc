@@ -1,4 +1,5 @@
-// Input checks (core/input_checks.h): UTF-8 validation: what passes, what is refused, and where the message points.
+// Input checks (core/input_checks.h): UTF-8 validation: what passes, what is refused, and where the
+// message points.
 #include "roboplace/core/input_checks.h"
 
 #include <gmock/gmock.h>
@@ -19,13 +20,13 @@ TEST(Utf8, AcceptsAsciiAndWellFormedMultibyteText) {
 
 TEST(Utf8, FindsTheFirstBadByte) {
   EXPECT_EQ(FindInvalidUtf8("ab\xff"), 2u);
-  EXPECT_EQ(FindInvalidUtf8("a\xc3"), 1u);            // Truncated sequence.
-  EXPECT_EQ(FindInvalidUtf8("a\xc3\x28"), 1u);        // Bad continuation byte.
-  EXPECT_EQ(FindInvalidUtf8("\xc0\xaf"), 0u);         // Overlong '/'.
-  EXPECT_EQ(FindInvalidUtf8("\xe0\x80\xaf"), 0u);     // Overlong, three bytes.
-  EXPECT_EQ(FindInvalidUtf8("x\xed\xa0\x80"), 1u);    // Surrogate U+D800.
+  EXPECT_EQ(FindInvalidUtf8("a\xc3"), 1u);             // Truncated sequence.
+  EXPECT_EQ(FindInvalidUtf8("a\xc3\x28"), 1u);         // Bad continuation byte.
+  EXPECT_EQ(FindInvalidUtf8("\xc0\xaf"), 0u);          // Overlong '/'.
+  EXPECT_EQ(FindInvalidUtf8("\xe0\x80\xaf"), 0u);      // Overlong, three bytes.
+  EXPECT_EQ(FindInvalidUtf8("x\xed\xa0\x80"), 1u);     // Surrogate U+D800.
   EXPECT_EQ(FindInvalidUtf8("\xf4\x90\x80\x80"), 0u);  // Above U+10FFFF.
-  EXPECT_EQ(FindInvalidUtf8("\x80"), 0u);             // Lone continuation byte.
+  EXPECT_EQ(FindInvalidUtf8("\x80"), 0u);              // Lone continuation byte.
 }
 
 TEST(Utf8, CheckNamesTheSourceLineColumnAndByte) {

@@ -50,9 +50,7 @@ const Scene& PaperScene() {
 // A feasible point of the paper scene: Plan(PaperScene()) (solver auto, 8 starts, seed 1) gives
 // guide (-0.249, -0.700) roll 0.610 rad, instrument (-0.193, 0.670) roll 0.790 rad, Q 2.777;
 // rounded. IsFeasibleAndBelowTheOffsetAtAGoodPlacement checks that it still is feasible.
-std::vector<double> FeasiblePoint() {
-  return {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79};
-}
+std::vector<double> FeasiblePoint() { return {-0.25, -0.70, -0.19, 0.67, 0.61, 0.79}; }
 
 TEST(CostModel, IsFeasibleAndBelowTheOffsetAtAGoodPlacement) {
   const CostModel model(PaperScene());
@@ -141,11 +139,10 @@ double RecomputedClearance(const Scene& scene, const PlanResult& plan) {
 TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
   // The paper scene (one roll per robot, no clearance term) and the shipped scenes (one roll per
   // trajectory, the FCL clearance term on).
-  for (const std::string path :
-       {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
-        testing::DataPath("scenes/phantom_dual_kr6.yaml"),
-        testing::DataPath("scenes/three_robots.yaml"),
-        testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
+  for (const std::string path : {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
+                                 testing::DataPath("scenes/phantom_dual_kr6.yaml"),
+                                 testing::DataPath("scenes/three_robots.yaml"),
+                                 testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
     SCOPED_TRACE(path);
     Scene scene = LoadScene(path);
     const PlanResult plan = Plan(scene);

@@ -13,8 +13,8 @@
 namespace roboplace::planner {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 // The paper's setting on the shipped phantom, robots and tools: one roll per robot (written as a
 // number; WritesPerTrajectoryRollsAsLists covers the lists of the shipped scenes), no clearance.
@@ -170,8 +170,9 @@ TEST(PlanFromJson, NamesTheBadKey) {
   };
   json j = good;
   j["robots"][1]["name"] = "drill";
-  EXPECT_EQ(error(j), "plan.json: robots[1].name: 'drill' does not match the scene's robot "
-                      "'instrument'");
+  EXPECT_EQ(error(j),
+            "plan.json: robots[1].name: 'drill' does not match the scene's robot "
+            "'instrument'");
   j = good;
   j["robots"][0].erase("roll_deg");
   EXPECT_THAT(error(j), HasSubstr("plan.json: robots[0]: missing key 'roll_deg'"));
@@ -183,8 +184,10 @@ TEST(PlanFromJson, NamesTheBadKey) {
   EXPECT_THAT(error(j), HasSubstr("status: expected 'feasible' or 'infeasible', got 'maybe'"));
   j = good;
   j["robots"].erase(1);
-  EXPECT_THAT(error(j), HasSubstr("the plan has 1 robots, the scene 'Phantom A, dual KR6, per-robot roll (test)' "
-                                  "has 2"));
+  EXPECT_THAT(
+      error(j),
+      HasSubstr("the plan has 1 robots, the scene 'Phantom A, dual KR6, per-robot roll (test)' "
+                "has 2"));
   EXPECT_THAT(error(json::array()), HasSubstr("expected a JSON object"));
 }
 

@@ -29,18 +29,24 @@ std::string ErrorOf(const std::string& yaml, const std::string& name = "scene.ya
 }
 
 // A small valid scene with absolute paths, and the path it will be written to.
-std::string MinimalScene(const std::string& extra_robot_keys = "",
-                         const std::string& trajectories =
-                             "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
-                         const std::string& tail = "") {
+std::string MinimalScene(
+    const std::string& extra_robot_keys = "",
+    const std::string& trajectories = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
+    const std::string& tail = "") {
   return "name: minimal\n"
          "robots:\n"
          "  - name: guide\n"
-         "    urdf: " + testing::DataPath("robots/kuka_kr6r900sixx.urdf") + "\n"
-         "    tool: " + testing::DataPath("tools/guide_tube.yaml") + "\n"
-         "    role: guide\n" + extra_robot_keys +
+         "    urdf: " +
+         testing::DataPath("robots/kuka_kr6r900sixx.urdf") +
+         "\n"
+         "    tool: " +
+         testing::DataPath("tools/guide_tube.yaml") +
+         "\n"
+         "    role: guide\n" +
+         extra_robot_keys +
          "patient:\n  X_WP: {xyz: [0, 0, 1.1], rpy_deg: [0, 0, 0]}\n"
-         "trajectories:\n" + trajectories + tail;
+         "trajectories:\n" +
+         trajectories + tail;
 }
 
 TEST(LoadScene, ReadsTheDefaultScene) {
@@ -188,8 +194,9 @@ TEST(LoadScene, NamesTheUnknownKey) {
 
 TEST(LoadScene, NamesTheMissingFileWithItsAbsolutePath) {
   const std::string dir = testing::MakeTempDir();
-  const std::string yaml = "robots:\n  - {name: a, urdf: ../robots/nothing.urdf, role: guide}\n"
-                           "trajectories:\n  - {name: T1, entry: [0, 0, 1], target: [0, 0, 0.9]}\n";
+  const std::string yaml =
+      "robots:\n  - {name: a, urdf: ../robots/nothing.urdf, role: guide}\n"
+      "trajectories:\n  - {name: T1, entry: [0, 0, 1], target: [0, 0, 0.9]}\n";
   testing::WriteFile(dir + "/s.yaml", yaml);
   try {
     LoadScene(dir + "/s.yaml");
@@ -227,8 +234,9 @@ TEST(LoadScene, RejectsNonFiniteAndMistypedValuesQuotingThem) {
               HasSubstr("options.starts: not an integer: 'eight'"));
   EXPECT_THAT(ErrorOf(MinimalScene() + "options: {starts: 0}\n"),
               HasSubstr("options.starts: must be in [1, 100000], got 0"));
-  EXPECT_THAT(ErrorOf(MinimalScene() + "options: {solver: simplex}\n"),
-              HasSubstr("options.solver: expected 'auto', 'nelder-mead' or 'ceres', got 'simplex'"));
+  EXPECT_THAT(
+      ErrorOf(MinimalScene() + "options: {solver: simplex}\n"),
+      HasSubstr("options.solver: expected 'auto', 'nelder-mead' or 'ceres', got 'simplex'"));
   EXPECT_THAT(ErrorOf(MinimalScene() + "options: {roll: sometimes}\n"),
               HasSubstr("options.roll: expected 'per-robot' or 'per-trajectory'"));
   EXPECT_THAT(ErrorOf(MinimalScene("", "  - {name: T1, entry: [0, 0], target: [0, 0, 0.03]}\n")),
@@ -256,12 +264,13 @@ TEST(LoadScene, RejectsAnEntryEqualToItsTarget) {
 TEST(LoadScene, RejectsAllZeroWeightsAndDuplicateNames) {
   EXPECT_THAT(ErrorOf(MinimalScene() + "weights: {k1: 0, k2: 0, k3: 0}\n"),
               HasSubstr("scene.yaml: weights: k1, k2, k3 are all zero"));
-  EXPECT_THAT(ErrorOf(MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n"
-                                       "  - {name: T1, entry: [0, 0, 0.08], target: [0, 0, 0.03]}\n")),
+  EXPECT_THAT(ErrorOf(MinimalScene("",
+                                   "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n"
+                                   "  - {name: T1, entry: [0, 0, 0.08], target: [0, 0, 0.03]}\n")),
               HasSubstr("trajectories[1] (T1): duplicate trajectory name 'T1'"));
   std::string two = MinimalScene();
-  const std::string robot = two.substr(two.find("  - name: guide"),
-                                       two.find("patient:") - two.find("  - name: guide"));
+  const std::string robot =
+      two.substr(two.find("  - name: guide"), two.find("patient:") - two.find("  - name: guide"));
   two.insert(two.find("patient:"), robot);
   EXPECT_THAT(ErrorOf(two), HasSubstr("robots[1].name: duplicate robot name 'guide'"));
   EXPECT_THAT(ErrorOf(MinimalScene() + "allowed_contacts:\n  - [guide/link_99, head]\n"),
@@ -273,8 +282,9 @@ TEST(LoadScene, RejectsAllZeroWeightsAndDuplicateNames) {
 TEST(LoadScene, KeepsTheLoaderErrorAsTheNestedCause) {
   const std::string dir = testing::MakeTempDir();
   testing::WriteFile(dir + "/broken.urdf", "<robot name='x'><link name='a'/></robot>");
-  const std::string yaml = "robots:\n  - {name: a, urdf: broken.urdf, role: guide}\n"
-                           "trajectories:\n  - {name: T1, entry: [0, 0, 1], target: [0, 0, 0.9]}\n";
+  const std::string yaml =
+      "robots:\n  - {name: a, urdf: broken.urdf, role: guide}\n"
+      "trajectories:\n  - {name: T1, entry: [0, 0, 1], target: [0, 0, 0.9]}\n";
   testing::WriteFile(dir + "/s.yaml", yaml);
   try {
     LoadScene(dir + "/s.yaml");

@@ -165,8 +165,8 @@ TEST(VerifyPlan, NamesTheLinksOfACollidingPlan) {
   const VerificationResult v = VerifyPlan(scene, plan);
   EXPECT_LT(v.execution_rate, 1.0);
   // The trajectory where one robot runs into the other (T10 as shipped).
-  const auto found = std::find_if(v.trajectories.begin(), v.trajectories.end(),
-                                  CollidesBetweenRobots);
+  const auto found =
+      std::find_if(v.trajectories.begin(), v.trajectories.end(), CollidesBetweenRobots);
   ASSERT_NE(found, v.trajectories.end());
   const TrajectoryCheck& hit = *found;
   EXPECT_FALSE(hit.ok);
@@ -221,8 +221,8 @@ TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
   const double reach = 0.455 + std::hypot(0.42, 0.035);
   const auto excess = [&](double s) {
     const Vector3 p_WQ = c.X_WB * (p_BE + s * length * d_B);
-    const Isometry3 X_WT = ToolPose(p_WQ, c.X_WB.linear() * d_B, c.X_WB.translation(),
-                                    c.placement.RollAt(0, 0));
+    const Isometry3 X_WT =
+        ToolPose(p_WQ, c.X_WB.linear() * d_B, c.X_WB.translation(), c.placement.RollAt(0, 0));
     const Vector3 p_BC = c.X_WB.inverse() * (X_WT * p_TC);
     const Vector3 horizontal(p_BC.x(), p_BC.y(), 0.0);
     const Vector3 p_BS = 0.025 * horizontal.normalized() + Vector3(0, 0, 0.4);
@@ -260,10 +260,10 @@ TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
   const Vector3 d_B = X_BT.linear().col(2);
   const Vector3 p_BM = X_BT.translation() + 0.0004 * d_B;
   c.placement.roll = {{RollOf(c, X_BT)}};
-  ASSERT_TRUE(ToolPose(c.X_WB * p_BM, c.X_WB.linear() * d_B, c.X_WB.translation(),
-                       c.placement.RollAt(0, 0))
-                  .linear()
-                  .isApprox(c.X_WB.linear() * X_BT.linear(), 1e-12));
+  ASSERT_TRUE(
+      ToolPose(c.X_WB * p_BM, c.X_WB.linear() * d_B, c.X_WB.translation(), c.placement.RollAt(0, 0))
+          .linear()
+          .isApprox(c.X_WB.linear() * X_BT.linear(), 1e-12));
   c.scene.verification.max_condition_number = 1e12;  // Let the jump, not the conditioning, fail.
   SetTrajectory(&c, p_BM - 0.03 * d_B, p_BM + 0.03 * d_B);
   const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);

@@ -223,8 +223,8 @@ std::vector<FloorRegion> ComputeFloorRegions(const Scene& scene,
       const Vector2 a(-m.x(), -m.y());
       for (size_t k = 0; k < wrists.size(); ++k) {
         const Vector3& w = wrists[k];
-        const double c = hull.offsets[f] - m.dot(w) + lateral * m.cross(axes[k]).norm() +
-                         m.z() * robot.base_z;
+        const double c =
+            hull.offsets[f] - m.dot(w) + lateral * m.cross(axes[k]).norm() + m.z() * robot.base_z;
         if (a.norm() < 1e-12) {
           if (c < 0.0) region.polygon.clear();
           continue;

@@ -44,8 +44,8 @@ struct PoseSolution {
 /// What a clearance term sees of one evaluation.
 struct ClearanceQuery {
   const Scene* scene = nullptr;
-  const Isometry3* X_WB = nullptr;       ///< [robot], base poses in W.
-  const PoseSolution* poses = nullptr;   ///< Every chosen configuration of every robot.
+  const Isometry3* X_WB = nullptr;      ///< [robot], base poses in W.
+  const PoseSolution* poses = nullptr;  ///< Every chosen configuration of every robot.
   int num_poses = 0;
 };
 
@@ -94,8 +94,8 @@ class CostModel {
   const CostBreakdown& LastBreakdown(const Workspace& workspace) const;
   /// Everything for reporting: the terms, every pose and every trajectory record, with the
   /// failure reasons naming trajectory and robot. Allocates; not for the inner loop.
-  CostBreakdown Evaluate(const Placement& placement, std::vector<TrajectoryRecord>* trajectories)
-      const;
+  CostBreakdown Evaluate(const Placement& placement,
+                         std::vector<TrajectoryRecord>* trajectories) const;
 
   /// Wrist-centre (joint-5 origin) position in the TCP frame of robot r (constant for wrists
   /// whose joint-5 origin lies on joint 6's axis).
@@ -115,7 +115,7 @@ class CostModel {
   int num_variables_ = 0;
   double infeasible_offset_ = 1e3;
   std::vector<RobotModel> robots_;
-  std::vector<SlotModel> slots_;  ///< Robot-trajectory pairs, robot-major.
+  std::vector<SlotModel> slots_;            ///< Robot-trajectory pairs, robot-major.
   std::vector<Vector3> p_WE_, p_WG_, d_W_;  ///< [trajectory] entry, target, unit axis in W.
 };
 

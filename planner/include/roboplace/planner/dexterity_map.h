@@ -18,9 +18,9 @@ namespace roboplace::planner {
 enum class DexterityValue { kObjective, kMeanConditionNumber };
 
 struct DexterityMapOptions {
-  int robot = 0;       ///< The robot whose base moves.
-  int nx = 41;         ///< Cells along x (>= 2).
-  int ny = 41;         ///< Cells along y (>= 2).
+  int robot = 0;  ///< The robot whose base moves.
+  int nx = 41;    ///< Cells along x (>= 2).
+  int ny = 41;    ///< Cells along y (>= 2).
   /// Region of the grid, m in W; when x_min >= x_max the robot's bounds are used.
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;
   DexterityValue value = DexterityValue::kObjective;
@@ -31,8 +31,8 @@ struct DexterityMap {
   int nx = 0, ny = 0;
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< Cell centres span this, m.
   DexterityValue value = DexterityValue::kObjective;
-  std::vector<double> values;  ///< Row-major: values[iy * nx + ix]; always finite.
-  std::vector<char> feasible;  ///< Same layout.
+  std::vector<double> values;         ///< Row-major: values[iy * nx + ix]; always finite.
+  std::vector<char> feasible;         ///< Same layout.
   Vector2 best_xy = Vector2::Zero();  ///< Cell centre with the lowest feasible value.
   double best_value = 0.0;
   bool any_feasible = false;

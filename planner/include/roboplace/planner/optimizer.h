@@ -31,12 +31,12 @@
 namespace roboplace::planner {
 
 struct PlanProgress {
-  std::string stage;        ///< "regions", "starts", "polish" or "done".
-  int starts_done = 0;      ///< Starts finished so far.
-  int starts = 0;           ///< Starts in total.
-  int evaluations = 0;      ///< Cost evaluations so far (all threads).
-  double best_Q = 0.0;      ///< Best Q so far (+inf before the first start finished).
-  bool feasible = false;    ///< Whether that best is feasible.
+  std::string stage;      ///< "regions", "starts", "polish" or "done".
+  int starts_done = 0;    ///< Starts finished so far.
+  int starts = 0;         ///< Starts in total.
+  int evaluations = 0;    ///< Cost evaluations so far (all threads).
+  double best_Q = 0.0;    ///< Best Q so far (+inf before the first start finished).
+  bool feasible = false;  ///< Whether that best is feasible.
 };
 using ProgressCallback = std::function<void(const PlanProgress&)>;
 

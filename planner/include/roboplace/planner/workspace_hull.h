@@ -31,7 +31,7 @@ struct WristHull {
 
 struct WorkspaceHullOptions {
   int samples = 8000;  ///< FK samples of the wrist centre per robot.
-  unsigned seed = 7;    ///< Fixed: the hull is a deterministic function of the robot.
+  unsigned seed = 7;   ///< Fixed: the hull is a deterministic function of the robot.
 };
 
 /// Convex hull of the sampled joint-5 origins of `robot`, in its base frame.
