@@ -13,6 +13,7 @@
 #include "plan_commands.h"
 #include "plan_options.h"
 #include "roboplace/planner/cost.h"
+#include "roboplace/planner/dexterity_map.h"
 #include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/verify.h"
 #include "roboplace/planner/workspace_hull.h"
@@ -53,34 +54,32 @@ class TerminalProgress {
   bool drawn_ = false;
 };
 
-// Q over a grid of base positions of each robot, the other robots held at their planned bases.
+// Q over a grid of base positions of each robot, the other robots held at their planned bases
+// (planner::ComputeDexterityMap, the same Q as the plan's, clearance term included).
 std::vector<report::Heatmap> DexterityHeatmaps(const Scene& scene, const PlanResult& plan) {
   std::vector<report::Heatmap> maps;
   if (plan.placement.base_xy.size() != scene.robots.size()) return maps;
-  const planner::CostModel model(scene);
-  auto workspace = model.MakeWorkspace();
-  std::vector<double> x = planner::Pack(plan.placement);
   constexpr int kCells = 31;
   for (int r = 0; r < static_cast<int>(scene.robots.size()); ++r) {
-    const planner::Bounds& bounds = scene.RobotBounds(r);
+    planner::DexterityMapOptions options;
+    options.robot = r;
+    options.nx = options.ny = kCells;
+    const planner::DexterityMap dexterity =
+        planner::ComputeDexterityMap(scene, plan.placement, options);
     report::Heatmap map;
     map.title =
         fmt::format("Q over the base position of {}, the others held", scene.robots[r].name);
     map.robot = r;
-    map.nx = map.ny = kCells;
-    map.dx = (bounds.x_max - bounds.x_min) / kCells;
-    map.dy = (bounds.y_max - bounds.y_min) / kCells;
-    map.x0 = bounds.x_min + 0.5 * map.dx;
-    map.y0 = bounds.y_min + 0.5 * map.dy;
+    map.nx = dexterity.nx;
+    map.ny = dexterity.ny;
+    map.x0 = dexterity.x_min;
+    map.y0 = dexterity.y_min;
+    map.dx = (dexterity.x_max - dexterity.x_min) / (dexterity.nx - 1);
+    map.dy = (dexterity.y_max - dexterity.y_min) / (dexterity.ny - 1);
     map.chosen = plan.placement.base_xy[r];
-    std::vector<double> probe = x;
-    for (int iy = 0; iy < kCells; ++iy) {
-      for (int ix = 0; ix < kCells; ++ix) {
-        probe[2 * r] = map.x0 + ix * map.dx;
-        probe[2 * r + 1] = map.y0 + iy * map.dy;
-        const double Q = model.Evaluate(probe.data(), workspace.get());
-        map.values.push_back(Q < model.infeasible_offset() ? Q : NAN);
-      }
+    map.values.reserve(dexterity.values.size());
+    for (size_t k = 0; k < dexterity.values.size(); ++k) {
+      map.values.push_back(dexterity.feasible[k] ? dexterity.values[k] : NAN);
     }
     maps.push_back(std::move(map));
   }
