@@ -12,7 +12,6 @@
 #include "json_util.h"
 #include "plan_commands.h"
 #include "plan_options.h"
-#include "roboplace/planner/cost.h"
 #include "roboplace/planner/dexterity_map.h"
 #include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/verify.h"
