@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace roboplace::planner {
@@ -343,14 +344,16 @@ struct CollisionWorld::Impl {
     }
   }
 
-  // Signed distance between two shapes (negative: penetration depth).
-  double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b) const {
+  // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
+  // returns 0 (the depth is not computed).
+  double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true) const {
     ++statistics.fcl_queries;
     // Unsigned first: analytic for many primitive pairs and far cheaper than the signed query.
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     fcl::distance(a.object.get(), b.object.get(), request, result);
     if (result.min_distance > kContactDistance) return result.min_distance;
+    if (!with_depth) return 0.0;
     if (!a.is_mesh && !b.is_mesh) {
       request.enable_signed_distance = true;
       result.clear();
@@ -372,14 +375,16 @@ struct CollisionWorld::Impl {
 
   // Exact signed distance between two bodies: the smallest over their shape pairs, skipping
   // shape pairs whose spheres cannot beat the best so far.
-  double BodyDistance(int ia, int ib) const {
+  // Without `depth`, bodies in contact give 0 at the first shape pair found touching.
+  double BodyDistance(int ia, int ib, bool depth = true) const {
     const Body& a = bodies[ia];
     const Body& b = bodies[ib];
     double best = kInfinity;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
         if (CapsuleBound(sa, sb) >= best) continue;
-        best = std::min(best, ShapeDistance(sa, sb));
+        best = std::min(best, ShapeDistance(sa, sb, depth));
+        if (!depth && best <= 0.0) return 0.0;
       }
     }
     return best;
@@ -414,15 +419,19 @@ struct CollisionWorld::Impl {
   }
 
   double PairDistance(const CheckedPair& pair) const {
+    CachePair(pair, BodyDistance(pair.a, pair.b));
+    return pair.distance;
+  }
+
+  void CachePair(const CheckedPair& pair, double distance) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    pair.distance = BodyDistance(pair.a, pair.b);
+    pair.distance = distance;
     pair.cached = true;
     pair.version_a = a.version;
     pair.version_b = b.version;
     pair.then_a = {a.p_WC, a.R_WL};
     pair.then_b = {b.p_WC, b.R_WL};
-    return pair.distance;
   }
 
   // Index of the nearest checked pair and its distance; (-1, inf) when there is none.
@@ -463,12 +472,15 @@ struct CollisionWorld::Impl {
     return {best_pair, best};
   }
 
-  // Calls visit(pair index, distance) for every checked pair closer than threshold.
+  // Calls visit(pair index, distance) for every checked pair closer than threshold, until it
+  // returns false. Without `depth`, pairs in contact are visited with distance 0 (not cached).
   template <typename Visit>
-  void ForEachBelow(double threshold, Visit&& visit) const {
+  void ForEachBelow(double threshold, Visit&& visit, bool depth = true,
+                    const ClearancePairs& selection = {}) const {
     statistics.pair_queries += static_cast<long>(pairs.size());
     for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
       const CheckedPair& pair = pairs[p];
+      if (!Selected(pair, selection)) continue;
       double d;
       if (Cached(pair)) {
         ++statistics.cache_hits;
@@ -476,11 +488,32 @@ struct CollisionWorld::Impl {
       } else if (LowerBound(pair) >= threshold || CapsuleLowerBound(pair) >= threshold) {
         ++statistics.pruned;
         continue;
-      } else {
+      } else if (depth) {
         d = PairDistance(pair);
+      } else {
+        d = BodyDistance(pair.a, pair.b, false);
+        if (d > 0.0) CachePair(pair, d);
       }
-      if (d < threshold) visit(p, d);
+      if (d >= threshold) continue;
+      if constexpr (std::is_same_v<decltype(visit(p, d)), bool>) {
+        if (!visit(p, d)) return;
+      } else {
+        visit(p, d);
+      }
     }
+  }
+
+  bool Selected(const CheckedPair& pair, const ClearancePairs& selection) const {
+    const int ra = bodies[pair.a].robot, rb = bodies[pair.b].robot;
+    switch (selection.kind) {
+      case ClearancePairs::Kind::kAll:
+        return true;
+      case ClearancePairs::Kind::kOwn:
+        return (ra == selection.robot || ra < 0) && (rb == selection.robot || rb < 0);
+      case ClearancePairs::Kind::kBetweenRobots:
+        return ra >= 0 && rb >= 0 && ra != rb;
+    }
+    return true;
   }
 
   int BodyOrThrow(const std::string& name) const {
@@ -682,13 +715,28 @@ double CollisionWorld::Distance(const std::string& body_a, const std::string& bo
 const CollisionStatistics& CollisionWorld::statistics() const { return impl_->statistics; }
 
 double ClearancePenalty(const CollisionWorld& world, double margin) {
+  return ClearancePenalty(world, margin, kInfinity);
+}
+
+double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
+                        const ClearancePairs& pairs) {
   if (!(margin > 0.0)) return 0.0;
   double penalty = 0.0;
+  const bool exact = limit == kInfinity;
+  bool contact = false;
   // Straight on the pair list: this runs inside the cost, so no names are built.
-  world.impl_->ForEachBelow(margin, [&](int, double d) {
-    const double shortfall = (margin - d) / margin;
-    penalty += shortfall * shortfall;
-  });
+  world.impl_->ForEachBelow(
+      margin,
+      [&](int, double d) {
+        const double shortfall = (margin - d) / margin;
+        penalty += shortfall * shortfall;
+        contact = contact || d <= 0.0;
+        return exact || penalty <= limit;
+      },
+      exact, pairs);
+  // A contact counted as touching leaves the sum short of its depth: exact again if it matters.
+  if (!exact && contact && penalty <= limit)
+    return ClearancePenalty(world, margin, kInfinity, pairs);
   return penalty;
 }
 
@@ -731,6 +779,7 @@ class FclClearanceTerm final : public ClearanceTerm {
     double total = 0.0;
     for (int i = 0; i < trajectories; ++i) {
       const auto& poses = worlds->poses[i];
+      if (poses.empty()) continue;  // Not in this query (a one-trajectory evaluation).
       // The insertion poses along this trajectory; the guides hold their entry pose.
       worlds->samples.clear();
       for (const PoseSolution* pose : poses) {
@@ -752,7 +801,9 @@ class FclClearanceTerm final : public ClearanceTerm {
           }
           if (at != nullptr) world.SetConfiguration(r, query.X_WB[r], at->q);
         }
-        total += ClearancePenalty(world, margin);
+        // The limit is on the mean over trajectories.
+        total += ClearancePenalty(world, margin, query.limit * trajectories - total, query.pairs);
+        if (total / trajectories > query.limit) return total / trajectories;
       }
     }
     return total / trajectories;

@@ -151,6 +151,27 @@ class CostModel::Workspace {
   std::vector<PoseSolution> solutions;
   std::unique_ptr<ClearanceTerm::Scratch> clearance_scratch;
   CostBreakdown breakdown;
+  std::vector<double> trajectory_c, trajectory_phi;  ///< [robot], EvaluateTrajectory's terms.
+
+  // SelectGridRolls: every pair at every grid roll, and the combinations' ordering.
+  struct RollEntry {
+    bool ok = false;
+    double violation = 0.0;
+    double own = 0.0;                 ///< Clearance penalty of the robot's own pairs (Q's units).
+    double c = 0.0;                   ///< Mean over the pair's poses.
+    double phi = 0.0;                 ///< mean + std over the pair's poses.
+    Vector3 p_WJ5 = Vector3::Zero();  ///< At the entry.
+  };
+  int table_grid = 0;
+  std::vector<RollEntry> table;      ///< [slot * grid + k]
+  std::vector<JointVector> table_q;  ///< [(slot * grid + k) * max_points + point]
+  std::vector<double> robot_c, robot_phi, robot_violation;  ///< [robot * grid + k] (per robot)
+  std::vector<int> robot_failures;                          ///< [robot * grid + k] (per robot)
+  std::vector<double> robot_own;                            ///< [robot * grid + k] (per robot)
+  std::vector<std::pair<double, int>> combinations;         ///< (Q without clearance, code)
+  std::vector<int> digits;                                  ///< [robot] grid index
+  std::vector<double> combo_c, combo_phi;                   ///< [robot]
+  int max_points = 1;
 };
 
 CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> clearance)
@@ -245,6 +266,9 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     }
   }
 
+  for (const SceneRobot& robot : scene.robots) {
+    if (robot.role == RobotRole::kInsert) insertion_points_ = samples + 2;
+  }
   const double pairs = 0.5 * n * (n - 1);
   const Weights& w = scene.weights;
   const double feasible_max =
@@ -269,6 +293,10 @@ CostModel::WorkspacePtr CostModel::MakeWorkspace() const {
   WorkspacePtr ws(new Workspace());
   size_t max_points = 1;
   for (const SlotModel& slot : slots_) max_points = std::max(max_points, slot.s.size());
+  ws->max_points = static_cast<int>(max_points);
+  ws->digits.resize(robots_.size());
+  ws->combo_c.resize(robots_.size());
+  ws->combo_phi.resize(robots_.size());
   ws->ik.resize(max_points);
   for (IkResult& result : ws->ik) result.solutions.reserve(16);
   ws->X_BT.resize(max_points);
@@ -297,6 +325,8 @@ CostModel::WorkspacePtr CostModel::MakeWorkspace() const {
   if (clearance_) ws->clearance_scratch = clearance_->MakeScratch();
   ws->breakdown.c.resize(robots_.size());
   ws->breakdown.phi.resize(robots_.size());
+  ws->trajectory_c.resize(robots_.size());
+  ws->trajectory_phi.resize(robots_.size());
   return ws;
 }
 
@@ -309,179 +339,188 @@ double CostModel::Evaluate(const double* x, Workspace* ws) const {
   return ws->breakdown.Q;
 }
 
-void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const {
-  const Scene& scene = *scene_;
-  const Weights& w = scene.weights;
-  const int n = static_cast<int>(robots_.size());
-  const double max_condition = scene.verification.max_condition_number;
-  CostBreakdown& out = ws->breakdown;
-  for (int r = 0; r < n; ++r) {
+void CostModel::PlaceBases(const double* x, Workspace* ws) const {
+  for (size_t r = 0; r < robots_.size(); ++r) {
     ws->X_WB[r].linear() = robots_[r].R_BW.transpose();
     ws->X_WB[r].translation() = Vector3(x[2 * r], x[2 * r + 1], robots_[r].z);
     ws->X_WB[r].makeAffine();
   }
+}
+
+void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const {
+  const Scene& scene = *scene_;
+  const Weights& w = scene.weights;
+  const double max_condition = scene.verification.max_condition_number;
+  const SlotModel& slot = slots_[slot_index];
+  const RobotModel& m = robots_[slot.robot];
+  const Robot& robot = *m.robot;
+  const int points = static_cast<int>(slot.s.size());
+  const Vector3& p_WE = p_WE_[slot.trajectory];
+  const Vector3 p_WB = ws->X_WB[slot.robot].translation();
+  // R_WT is the same at every point of the axis (the roll reference only depends on the axis).
+  const Isometry3 X_WT_entry = ToolPose(p_WE, d_W_[slot.trajectory], p_WB, roll);
+  const Matrix3 R_BT = m.R_BW * X_WT_entry.linear();
+  const Vector3 delta_W = p_WG_[slot.trajectory] - p_WE;
+
+  for (int j = 0; j < points; ++j) {
+    Isometry3& X_BT = ws->X_BT[j];
+    X_BT.linear() = R_BT;
+    X_BT.translation() = m.R_BW * (p_WE + slot.s[j] * delta_W - p_WB);
+    X_BT.makeAffine();
+    InverseKinematics(robot, X_BT, ws->ik_options, &ws->ik[j]);
+    ws->raw[j].fill(-1);
+    const auto& solutions = ws->ik[j].solutions;
+    for (size_t k = 0; k < solutions.size(); ++k) {
+      const int b = solutions[k].branch.index();
+      if (ws->raw[j][b] < 0) ws->raw[j][b] = static_cast<int>(k);
+    }
+  }
+
+  // Candidate branches: limits and turns, continuity, violation measure.
+  std::array<bool, kBranches> valid{};
+  std::array<double, kBranches> branch_violation;
+  branch_violation.fill(std::numeric_limits<double>::infinity());
+  double least_violation = std::numeric_limits<double>::infinity();
+  for (int b = 0; b < kBranches; ++b) {
+    if (!m.automatic && b != m.fixed_branch) continue;
+    bool ok = true;
+    double v = 0.0;
+    bool have_previous = false;
+    JointVector previous = m.mid;
+    for (int j = 0; j < points; ++j) {
+      const int k = ws->raw[j][b];
+      if (k < 0) {
+        ok = false;
+        // Outside the shell: how far. Inside (a branch-specific or orientation limit): a
+        // constant and a gentle pull towards the middle of the shell, so that the measure has
+        // a slope everywhere.
+        double from_shoulder = 0.0;
+        const double outside = m.ShellDistance(ws->X_BT[j] * m.p_TJ5, &from_shoulder);
+        const double middle = 0.5 * (m.shell_min + m.shell_max);
+        v += outside + kMissingBranchViolation +
+             kShellPull * std::abs(from_shoulder - middle) / (m.shell_max - m.shell_min);
+        continue;
+      }
+      const JointVector& raw = ws->ik[j].solutions[k].q;
+      JointVector& q = ws->q[j][b];
+      double excess = 0.0;
+      for (int i = 0; i < kNumJoints; ++i) {
+        excess += SelectTurn(raw[i], m.usable_lower[i], m.usable_upper[i], m.wide[i], previous[i],
+                             m.mid[i], &q[i]);
+      }
+      if (excess > 0.0) ok = false, v += excess;
+      if (have_previous) {
+        const double step = (q - previous).cwiseAbs().maxCoeff();
+        if (step > kMaxJointStep) ok = false, v += step - kMaxJointStep;
+      }
+      previous = q;
+      have_previous = true;
+    }
+    valid[b] = ok;
+    branch_violation[b] = v;
+    least_violation = std::min(least_violation, v);
+  }
+
+  // Among valid branches, the best k1 * mean(c) + k2 * mean(phi_pose). phi first (cheap), then
+  // c only while the bound k1 * 1 + k2 * mean(phi) can still beat the best so far.
+  std::array<double, kBranches> phi_mean{};
+  for (int b = 0; b < kBranches; ++b) {
+    if (!valid[b]) continue;
+    double sum = 0.0;
+    for (int j = 0; j < points; ++j) {
+      ws->phi[j][b] =
+          PoseJointLimitAvoidance(JointLimitCoefficients(ws->q[j][b], m.mid, m.half_range));
+      sum += ws->phi[j][b];
+    }
+    phi_mean[b] = sum / points;
+  }
+  std::array<int, kBranches> order;
+  int candidates = 0;
+  for (int b = 0; b < kBranches; ++b) {
+    if (valid[b]) order[candidates++] = b;
+  }
+  // Insertion sort by phi (stable; std::stable_sort would allocate a buffer).
+  for (int o = 1; o < candidates; ++o) {
+    const int b = order[o];
+    int k = o;
+    for (; k > 0 && phi_mean[order[k - 1]] > phi_mean[b]; --k) order[k] = order[k - 1];
+    order[k] = b;
+  }
+  for (int j = 0; j < points; ++j) ws->c[j].fill(-1.0);
+  int best = -1;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int o = 0; o < candidates; ++o) {
+    const int b = order[o];
+    const double bound = w.k1 * 1.0 + w.k2 * phi_mean[b];
+    if (best >= 0 && bound > best_score) continue;
+    double c_sum = 0.0, singular_violation = 0.0;
+    for (int j = 0; j < points; ++j) {
+      const int partner = b ^ 1;  // same shoulder and elbow, other wrist
+      if (m.flip_invariant && ws->c[j][partner] >= 0.0) {
+        ws->c[j][b] = ws->c[j][partner];
+        ws->p_BJ5[j][b] = ws->p_BJ5[j][partner];
+      } else {
+        ForwardKinematics(robot, ws->q[j][b], &ws->state);
+        ws->c[j][b] = std::min(PoseConditionNumber(ws->state, m.L), kConditionCap);
+        ws->p_BJ5[j][b] = ws->state.p_BJ[4];
+      }
+      if (ws->c[j][b] > max_condition) {
+        singular_violation += std::log(ws->c[j][b] / max_condition);
+      }
+      c_sum += ws->c[j][b];
+    }
+    if (singular_violation > 0.0) {
+      // Too close to a singularity for the execution check: not usable.
+      valid[b] = false;
+      branch_violation[b] = kMissingBranchViolation + singular_violation;
+      continue;
+    }
+    const double score = w.k1 * c_sum / points + w.k2 * phi_mean[b];
+    if (best < 0 || score < best_score || (score == best_score && b < best)) {
+      best_score = score, best = b;
+    }
+  }
+  if (best < 0) {
+    least_violation = std::numeric_limits<double>::infinity();
+    for (int b = 0; b < kBranches; ++b) {
+      least_violation = std::min(least_violation, branch_violation[b]);
+    }
+  }
+
+  ws->slot_ok[slot_index] = best >= 0;
+  ws->slot_branch[slot_index] = best;
+  ws->slot_violation[slot_index] = best >= 0 ? 0.0 : least_violation;
+  for (int j = 0; j < points; ++j) {
+    const int pose = slot.first_pose + j;
+    ws->pose_reachable[pose] = best >= 0;
+    ws->pose_branch[pose] = best;
+    if (best >= 0) {
+      ws->pose_q[pose] = ws->q[j][best];
+      ws->pose_c[pose] = ws->c[j][best];
+      ws->pose_phi[pose] = ws->phi[j][best];
+      // Off the entry, p_J5 is only computed when c is (k1 > 0 or recording); e needs the entry.
+      ws->pose_p_WJ5[pose] = ws->X_WB[slot.robot] * ws->p_BJ5[j][best];
+    }
+  }
+  if (record && best < 0) {
+    ws->slot_failure[slot_index] = DescribeFailure(slot, *ws, valid, branch_violation);
+  }
+}
+
+void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const {
+  const Scene& scene = *scene_;
+  const Weights& w = scene.weights;
+  const int n = static_cast<int>(robots_.size());
+  CostBreakdown& out = ws->breakdown;
+  PlaceBases(x, ws);
 
   int failures = 0;
   double violation = 0.0;
   for (size_t slot_index = 0; slot_index < slots_.size(); ++slot_index) {
-    const SlotModel& slot = slots_[slot_index];
-    const RobotModel& m = robots_[slot.robot];
-    const Robot& robot = *m.robot;
-    const int points = static_cast<int>(slot.s.size());
-    const Vector3& p_WE = p_WE_[slot.trajectory];
-    const Vector3 p_WB = ws->X_WB[slot.robot].translation();
-    const double roll = x[slot.roll_index];
-    // R_WT is the same at every point of the axis (the roll reference only depends on the axis).
-    const Isometry3 X_WT_entry = ToolPose(p_WE, d_W_[slot.trajectory], p_WB, roll);
-    const Matrix3 R_BT = m.R_BW * X_WT_entry.linear();
-    const Vector3 delta_W = p_WG_[slot.trajectory] - p_WE;
-
-    for (int j = 0; j < points; ++j) {
-      Isometry3& X_BT = ws->X_BT[j];
-      X_BT.linear() = R_BT;
-      X_BT.translation() = m.R_BW * (p_WE + slot.s[j] * delta_W - p_WB);
-      X_BT.makeAffine();
-      InverseKinematics(robot, X_BT, ws->ik_options, &ws->ik[j]);
-      ws->raw[j].fill(-1);
-      const auto& solutions = ws->ik[j].solutions;
-      for (size_t k = 0; k < solutions.size(); ++k) {
-        const int b = solutions[k].branch.index();
-        if (ws->raw[j][b] < 0) ws->raw[j][b] = static_cast<int>(k);
-      }
-    }
-
-    // Candidate branches: limits and turns, continuity, violation measure.
-    std::array<bool, kBranches> valid{};
-    std::array<double, kBranches> branch_violation;
-    branch_violation.fill(std::numeric_limits<double>::infinity());
-    double least_violation = std::numeric_limits<double>::infinity();
-    for (int b = 0; b < kBranches; ++b) {
-      if (!m.automatic && b != m.fixed_branch) continue;
-      bool ok = true;
-      double v = 0.0;
-      bool have_previous = false;
-      JointVector previous = m.mid;
-      for (int j = 0; j < points; ++j) {
-        const int k = ws->raw[j][b];
-        if (k < 0) {
-          ok = false;
-          // Outside the shell: how far. Inside (a branch-specific or orientation limit): a
-          // constant and a gentle pull towards the middle of the shell, so that the measure has
-          // a slope everywhere.
-          double from_shoulder = 0.0;
-          const double outside = m.ShellDistance(ws->X_BT[j] * m.p_TJ5, &from_shoulder);
-          const double middle = 0.5 * (m.shell_min + m.shell_max);
-          v += outside + kMissingBranchViolation +
-               kShellPull * std::abs(from_shoulder - middle) / (m.shell_max - m.shell_min);
-          continue;
-        }
-        const JointVector& raw = ws->ik[j].solutions[k].q;
-        JointVector& q = ws->q[j][b];
-        double excess = 0.0;
-        for (int i = 0; i < kNumJoints; ++i) {
-          excess += SelectTurn(raw[i], m.usable_lower[i], m.usable_upper[i], m.wide[i], previous[i],
-                               m.mid[i], &q[i]);
-        }
-        if (excess > 0.0) ok = false, v += excess;
-        if (have_previous) {
-          const double step = (q - previous).cwiseAbs().maxCoeff();
-          if (step > kMaxJointStep) ok = false, v += step - kMaxJointStep;
-        }
-        previous = q;
-        have_previous = true;
-      }
-      valid[b] = ok;
-      branch_violation[b] = v;
-      least_violation = std::min(least_violation, v);
-    }
-
-    // Among valid branches, the best k1 * mean(c) + k2 * mean(phi_pose). phi first (cheap), then
-    // c only while the bound k1 * 1 + k2 * mean(phi) can still beat the best so far.
-    std::array<double, kBranches> phi_mean{};
-    for (int b = 0; b < kBranches; ++b) {
-      if (!valid[b]) continue;
-      double sum = 0.0;
-      for (int j = 0; j < points; ++j) {
-        ws->phi[j][b] =
-            PoseJointLimitAvoidance(JointLimitCoefficients(ws->q[j][b], m.mid, m.half_range));
-        sum += ws->phi[j][b];
-      }
-      phi_mean[b] = sum / points;
-    }
-    std::array<int, kBranches> order;
-    int candidates = 0;
-    for (int b = 0; b < kBranches; ++b) {
-      if (valid[b]) order[candidates++] = b;
-    }
-    // Insertion sort by phi (stable; std::stable_sort would allocate a buffer).
-    for (int o = 1; o < candidates; ++o) {
-      const int b = order[o];
-      int k = o;
-      for (; k > 0 && phi_mean[order[k - 1]] > phi_mean[b]; --k) order[k] = order[k - 1];
-      order[k] = b;
-    }
-    for (int j = 0; j < points; ++j) ws->c[j].fill(-1.0);
-    int best = -1;
-    double best_score = std::numeric_limits<double>::infinity();
-    for (int o = 0; o < candidates; ++o) {
-      const int b = order[o];
-      const double bound = w.k1 * 1.0 + w.k2 * phi_mean[b];
-      if (best >= 0 && bound > best_score) continue;
-      double c_sum = 0.0, singular_violation = 0.0;
-      for (int j = 0; j < points; ++j) {
-        const int partner = b ^ 1;  // same shoulder and elbow, other wrist
-        if (m.flip_invariant && ws->c[j][partner] >= 0.0) {
-          ws->c[j][b] = ws->c[j][partner];
-          ws->p_BJ5[j][b] = ws->p_BJ5[j][partner];
-        } else {
-          ForwardKinematics(robot, ws->q[j][b], &ws->state);
-          ws->c[j][b] = std::min(PoseConditionNumber(ws->state, m.L), kConditionCap);
-          ws->p_BJ5[j][b] = ws->state.p_BJ[4];
-        }
-        if (ws->c[j][b] > max_condition) {
-          singular_violation += std::log(ws->c[j][b] / max_condition);
-        }
-        c_sum += ws->c[j][b];
-      }
-      if (singular_violation > 0.0) {
-        // Too close to a singularity for the execution check: not usable.
-        valid[b] = false;
-        branch_violation[b] = kMissingBranchViolation + singular_violation;
-        continue;
-      }
-      const double score = w.k1 * c_sum / points + w.k2 * phi_mean[b];
-      if (best < 0 || score < best_score || (score == best_score && b < best)) {
-        best_score = score, best = b;
-      }
-    }
-    if (best < 0) {
-      least_violation = std::numeric_limits<double>::infinity();
-      for (int b = 0; b < kBranches; ++b) {
-        least_violation = std::min(least_violation, branch_violation[b]);
-      }
-    }
-
-    ws->slot_ok[slot_index] = best >= 0;
-    ws->slot_branch[slot_index] = best;
-    ws->slot_violation[slot_index] = best >= 0 ? 0.0 : least_violation;
-    if (best < 0) {
+    EvaluateSlot(static_cast<int>(slot_index), x[slots_[slot_index].roll_index], ws, record);
+    if (!ws->slot_ok[slot_index]) {
       ++failures;
-      violation += least_violation;
-    }
-    for (int j = 0; j < points; ++j) {
-      const int pose = slot.first_pose + j;
-      ws->pose_reachable[pose] = best >= 0;
-      ws->pose_branch[pose] = best;
-      if (best >= 0) {
-        ws->pose_q[pose] = ws->q[j][best];
-        ws->pose_c[pose] = ws->c[j][best];
-        ws->pose_phi[pose] = ws->phi[j][best];
-        // Off the entry, p_J5 is only computed when c is (k1 > 0 or recording); e needs the entry.
-        ws->pose_p_WJ5[pose] = ws->X_WB[slot.robot] * ws->p_BJ5[j][best];
-      }
-    }
-    if (record && best < 0) {
-      ws->slot_failure[slot_index] = DescribeFailure(slot, *ws, valid, branch_violation);
+      violation += ws->slot_violation[slot_index];
     }
   }
 
@@ -528,20 +567,376 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
   out.Q = Objective(w, out.c.data(), out.phi.data(), n, out.e);
   if (clearance_ && w.k_clearance > 0.0) {
     int count = 0;
-    for (const SlotModel& slot : slots_) {
-      for (size_t j = 0; j < slot.s.size(); ++j) {
-        PoseSolution& solution = ws->solutions[count++];
-        solution.robot = slot.robot;
-        solution.trajectory = slot.trajectory;
-        solution.s = slot.s[j];
-        solution.q = ws->pose_q[slot.first_pose + static_cast<int>(j)];
-      }
-    }
-    ClearanceQuery query{&scene, ws->X_WB.data(), ws->solutions.data(), count};
+    for (const SlotModel& slot : slots_) FillSolutions(slot, ws, &count);
+    ClearanceQuery query{&scene,
+                         ws->X_WB.data(),
+                         ws->solutions.data(),
+                         count,
+                         std::numeric_limits<double>::infinity(),
+                         ClearancePairs{}};
     double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
     if (!(penalty >= 0.0)) penalty = 0.0;  // NaN or negative: the term is off for this call.
     out.clearance = std::min(penalty, kClearanceCap);
     out.Q += w.k_clearance * out.clearance;
+  }
+}
+
+double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace* ws) const {
+  const Scene& scene = *scene_;
+  const Weights& w = scene.weights;
+  const int n = static_cast<int>(robots_.size());
+  const int T = static_cast<int>(scene.trajectories.size());
+  PlaceBases(x, ws);
+  int failures = 0;
+  double violation = 0.0;
+  for (int r = 0; r < n; ++r) {
+    const int slot_index = r * T + trajectory;
+    EvaluateSlot(slot_index, x[slots_[slot_index].roll_index], ws, false);
+    if (!ws->slot_ok[slot_index]) {
+      ++failures;
+      violation += ws->slot_violation[slot_index];
+    }
+  }
+  if (failures > 0) {
+    const double Q = infeasible_offset_ + kPerFailure * failures + kPerViolation * violation;
+    return std::isfinite(Q) ? Q : std::numeric_limits<double>::max();
+  }
+  for (int r = 0; r < n; ++r) {
+    const RobotModel& m = robots_[r];
+    const SlotModel& slot = slots_[r * T + trajectory];
+    JointLimitAccumulator phi;
+    double c_sum = 0.0;
+    for (size_t j = 0; j < slot.s.size(); ++j) {
+      const int pose = slot.first_pose + static_cast<int>(j);
+      c_sum += ws->pose_c[pose];
+      phi.Add(JointLimitCoefficients(ws->pose_q[pose], m.mid, m.half_range));
+    }
+    ws->trajectory_c[r] = c_sum / static_cast<double>(slot.s.size());
+    ws->trajectory_phi[r] = phi.Value();
+  }
+  double e = 0.0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const Vector3& p_a = ws->pose_p_WJ5[slots_[a * T + trajectory].first_pose];
+      const Vector3& p_b = ws->pose_p_WJ5[slots_[b * T + trajectory].first_pose];
+      e += 1.0 / std::max((p_a - p_b).norm(), kMinSeparation);
+    }
+  }
+  double Q = Objective(w, ws->trajectory_c.data(), ws->trajectory_phi.data(), n, e);
+  if (clearance_ && w.k_clearance > 0.0) {
+    int count = 0;
+    for (int r = 0; r < n; ++r) FillSolutions(slots_[r * T + trajectory], ws, &count);
+    ClearanceQuery query{&scene,
+                         ws->X_WB.data(),
+                         ws->solutions.data(),
+                         count,
+                         std::numeric_limits<double>::infinity(),
+                         ClearancePairs{}};
+    // The term is the mean over trajectories: this one alone is T times its share.
+    double penalty = T * clearance_->Penalty(query, ws->clearance_scratch.get());
+    if (!(penalty >= 0.0)) penalty = 0.0;
+    Q += w.k_clearance * std::min(penalty, kClearanceCap);
+  }
+  return Q;
+}
+
+double CostModel::TablePenalty(int trajectory, double limit, const ClearancePairs& pairs,
+                               Workspace* ws) const {
+  const int n = static_cast<int>(robots_.size());
+  const int T = static_cast<int>(scene_->trajectories.size());
+  const int grid = ws->table_grid;
+  int count = 0;
+  for (int r = 0; r < n; ++r) {
+    for (int i = 0; i < T; ++i) {
+      if (trajectory >= 0 && i != trajectory) continue;
+      const int slot_index = r * T + i;
+      const SlotModel& slot = slots_[slot_index];
+      const int entry = slot_index * grid + ws->digits[r];
+      for (size_t j = 0; j < slot.s.size(); ++j) {
+        PoseSolution& solution = ws->solutions[count++];
+        solution.robot = r;
+        solution.trajectory = i;
+        solution.s = slot.s[j];
+        solution.q = ws->table_q[static_cast<size_t>(entry) * ws->max_points + j];
+      }
+    }
+  }
+  ClearanceQuery query{scene_, ws->X_WB.data(), ws->solutions.data(), count, limit, pairs};
+  const double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
+  return penalty >= 0.0 ? penalty : 0.0;  // NaN or negative: the term is off for this call.
+}
+
+double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
+  const Scene& scene = *scene_;
+  const Weights& w = scene.weights;
+  const int n = static_cast<int>(robots_.size());
+  const int T = static_cast<int>(scene.trajectories.size());
+  const int S = static_cast<int>(slots_.size());
+  const int P = ws->max_points;
+  const bool per_robot = scene.options.roll == RollMode::kPerRobot;
+  const bool clearance = clearance_ && w.k_clearance > 0.0;
+  if (grid < 1 || T == 0) return Evaluate(x, ws);
+  if (ws->table_grid != grid) {
+    ws->table.resize(static_cast<size_t>(S) * grid);
+    ws->table_q.resize(static_cast<size_t>(S) * grid * P);
+    ws->robot_c.resize(static_cast<size_t>(n) * grid);
+    ws->robot_phi.resize(static_cast<size_t>(n) * grid);
+    ws->robot_violation.resize(static_cast<size_t>(n) * grid);
+    ws->robot_failures.resize(static_cast<size_t>(n) * grid);
+    ws->robot_own.resize(static_cast<size_t>(n) * grid);
+    ws->table_grid = grid;
+  }
+  auto grid_roll = [grid](int k) { return -kPi + 2.0 * kPi * k / grid; };
+
+  // The table: each pair at each grid roll.
+  PlaceBases(x, ws);
+  for (int slot_index = 0; slot_index < S; ++slot_index) {
+    const SlotModel& slot = slots_[slot_index];
+    const RobotModel& m = robots_[slot.robot];
+    const int points = static_cast<int>(slot.s.size());
+    for (int k = 0; k < grid; ++k) {
+      EvaluateSlot(slot_index, grid_roll(k), ws, false);
+      const int index = slot_index * grid + k;
+      Workspace::RollEntry& entry = ws->table[index];
+      entry.ok = ws->slot_ok[slot_index];
+      entry.violation = ws->slot_violation[slot_index];
+      if (!entry.ok) continue;
+      JointLimitAccumulator phi;
+      double c_sum = 0.0;
+      for (int j = 0; j < points; ++j) {
+        const int pose = slot.first_pose + j;
+        c_sum += ws->pose_c[pose];
+        phi.Add(JointLimitCoefficients(ws->pose_q[pose], m.mid, m.half_range));
+        ws->table_q[static_cast<size_t>(index) * P + j] = ws->pose_q[pose];
+      }
+      entry.c = c_sum / points;
+      entry.phi = phi.Value();
+      entry.p_WJ5 = ws->pose_p_WJ5[slot.first_pose];
+      entry.own = -1.0;  // Computed when needed (own_penalty).
+    }
+  }
+  // The clearance penalty of a pair's robot with itself and the environment at grid roll k (in
+  // Q's units): it depends on that robot's roll only. A guide holds its pose through every
+  // insertion pose, where Q counts these pairs again each time.
+  auto own_penalty = [&](int slot_index, int k) {
+    Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
+    if (entry.own >= 0.0) return entry.own;
+    const SlotModel& slot = slots_[slot_index];
+    const size_t first = static_cast<size_t>(slot_index * grid + k) * P;
+    for (size_t j = 0; j < slot.s.size(); ++j) {
+      PoseSolution& solution = ws->solutions[j];
+      solution.robot = slot.robot;
+      solution.trajectory = slot.trajectory;
+      solution.s = slot.s[j];
+      solution.q = ws->table_q[first + j];
+    }
+    const ClearancePairs own{ClearancePairs::Kind::kOwn, slot.robot};
+    ClearanceQuery query{&scene,
+                         ws->X_WB.data(),
+                         ws->solutions.data(),
+                         static_cast<int>(slot.s.size()),
+                         std::numeric_limits<double>::infinity(),
+                         own};
+    const double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
+    entry.own =
+        (penalty >= 0.0 ? penalty : 0.0) * (robots_[slot.robot].guide ? insertion_points_ : 1);
+    return entry.own;
+  };
+
+  // Per robot (per-robot rolls): its terms of Q at each grid roll, over all its pairs.
+  if (per_robot) {
+    for (int r = 0; r < n; ++r) {
+      const RobotModel& m = robots_[r];
+      for (int k = 0; k < grid; ++k) {
+        JointLimitAccumulator phi;
+        double c_sum = 0.0, violation = 0.0;
+        int failures = 0, count = 0;
+        for (int i = 0; i < T; ++i) {
+          const int slot_index = r * T + i;
+          const Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
+          if (!entry.ok) {
+            ++failures, violation += entry.violation;
+            continue;
+          }
+          const int points = static_cast<int>(slots_[slot_index].s.size());
+          c_sum += entry.c * points;
+          count += points;
+          for (int j = 0; j < points; ++j) {
+            phi.Add(JointLimitCoefficients(
+                ws->table_q[static_cast<size_t>(slot_index * grid + k) * P + j], m.mid,
+                m.half_range));
+          }
+        }
+        ws->robot_failures[r * grid + k] = failures;
+        ws->robot_violation[r * grid + k] = violation;
+        ws->robot_c[r * grid + k] = count > 0 ? c_sum / count : 0.0;
+        ws->robot_phi[r * grid + k] = phi.Value();
+        ws->robot_own[r * grid + k] = -1.0;
+      }
+    }
+  }
+
+  // Score of the combination ws->digits for trajectory i (-1: all, per-robot rolls), clearance
+  // term excluded; *feasible tells whether it is feasible.
+  auto partial_score = [&](int i, bool* feasible) {
+    int failures = 0;
+    double violation = 0.0;
+    if (per_robot) {
+      for (int r = 0; r < n; ++r) {
+        failures += ws->robot_failures[r * grid + ws->digits[r]];
+        violation += ws->robot_violation[r * grid + ws->digits[r]];
+        ws->combo_c[r] = ws->robot_c[r * grid + ws->digits[r]];
+        ws->combo_phi[r] = ws->robot_phi[r * grid + ws->digits[r]];
+      }
+    } else {
+      for (int r = 0; r < n; ++r) {
+        const Workspace::RollEntry& entry = ws->table[(r * T + i) * grid + ws->digits[r]];
+        if (!entry.ok) ++failures, violation += entry.violation;
+        ws->combo_c[r] = entry.c;
+        ws->combo_phi[r] = entry.phi;
+      }
+    }
+    *feasible = failures == 0;
+    if (failures > 0) {
+      const double Q = infeasible_offset_ + kPerFailure * failures + kPerViolation * violation;
+      return std::isfinite(Q) ? Q : std::numeric_limits<double>::max();
+    }
+    double e = 0.0;
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        if (per_robot) {
+          double sum = 0.0;
+          for (int t = 0; t < T; ++t) {
+            const Vector3& p_a = ws->table[(a * T + t) * grid + ws->digits[a]].p_WJ5;
+            const Vector3& p_b = ws->table[(b * T + t) * grid + ws->digits[b]].p_WJ5;
+            sum += 1.0 / std::max((p_a - p_b).norm(), kMinSeparation);
+          }
+          e += sum / T;
+        } else {
+          const Vector3& p_a = ws->table[(a * T + i) * grid + ws->digits[a]].p_WJ5;
+          const Vector3& p_b = ws->table[(b * T + i) * grid + ws->digits[b]].p_WJ5;
+          e += 1.0 / std::max((p_a - p_b).norm(), kMinSeparation);
+        }
+      }
+    }
+    return Objective(w, ws->combo_c.data(), ws->combo_phi.data(), n, e);
+  };
+  // The clearance term of a combination, as Q_i (i >= 0) or Q (-1) weighs it, from the sum of
+  // its own penalties and of its pairs between robots.
+  const double scale = per_robot ? 1.0 : T;
+  auto clearance_term = [&](double penalty) {
+    return w.k_clearance * std::min(scale * penalty, kClearanceCap);
+  };
+  // The pairs between robots for the combination in ws->digits, exact when the score can still
+  // beat `best` (`rest`: the score without them).
+  auto between_robots = [&](int i, double own, double rest, double best) {
+    if (n < 2) return 0.0;
+    const double limit = (best - rest) / (w.k_clearance * scale) - own;
+    return TablePenalty(i, limit, ClearancePairs{ClearancePairs::Kind::kBetweenRobots, -1}, ws);
+  };
+  // Sum of the robots' own penalties for the combination in ws->digits.
+  auto combination_own = [&](int i) {
+    double own = 0.0;
+    for (int r = 0; r < n; ++r) {
+      const int k = ws->digits[r];
+      if (per_robot) {
+        double& sum = ws->robot_own[r * grid + k];
+        if (sum < 0.0) {
+          sum = 0.0;
+          for (int t = 0; t < T; ++t) sum += own_penalty(r * T + t, k);
+        }
+        own += sum;
+      } else {
+        own += own_penalty(r * T + i, k);
+      }
+    }
+    return own;
+  };
+  auto decode = [&](long code) {
+    for (int r = 0; r < n; ++r) ws->digits[r] = static_cast<int>(code % grid), code /= grid;
+  };
+  long combinations = 1;
+  for (int r = 0; r < n && combinations <= kMaxRollCombinations; ++r) combinations *= grid;
+
+  // Best combination for trajectory i (or all): exhaustive, or coordinate sweeps when too many.
+  // Leaves it in ws->digits; returns its score.
+  auto best_combination = [&](int i) {
+    double best_Q = std::numeric_limits<double>::infinity();
+    long best_code = 0;
+    bool feasible = false;
+    if (combinations <= kMaxRollCombinations) {
+      // Branch and bound: in increasing order of the score without the clearance term, the
+      // robots' own penalties first (cached), then the pairs between robots.
+      ws->combinations.clear();
+      for (long code = 0; code < combinations; ++code) {
+        decode(code);
+        const double Q = partial_score(i, &feasible);
+        if (feasible && clearance) {
+          ws->combinations.emplace_back(Q, static_cast<int>(code));
+        } else if (Q < best_Q) {
+          best_Q = Q, best_code = code;
+        }
+      }
+      std::sort(ws->combinations.begin(), ws->combinations.end());
+      for (const auto& [rest, code] : ws->combinations) {
+        if (rest >= best_Q) break;
+        decode(code);
+        const double own = combination_own(i);
+        if (rest + clearance_term(own) >= best_Q) continue;
+        const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
+        if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+      }
+      decode(best_code);
+      return best_Q;
+    }
+    // Coordinate sweeps from the all-zero-roll combination.
+    std::vector<int>& digits = ws->digits;
+    std::fill(digits.begin(), digits.end(), grid / 2);
+    auto full_score = [&] {
+      const double Q = partial_score(i, &feasible);
+      if (!feasible || !clearance) return Q;
+      const double own = combination_own(i);
+      return Q + clearance_term(own + between_robots(i, own, Q, best_Q));
+    };
+    best_Q = full_score();
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      bool improved = false;
+      for (int r = 0; r < n; ++r) {
+        const int kept = digits[r];
+        int best_k = kept;
+        for (int k = 0; k < grid; ++k) {
+          if (k == kept) continue;
+          digits[r] = k;
+          const double Q = full_score();
+          if (Q < best_Q) best_Q = Q, best_k = k, improved = true;
+        }
+        digits[r] = best_k;
+      }
+      if (!improved) break;
+    }
+    return best_Q;
+  };
+
+  if (per_robot) {
+    const double Q = best_combination(-1);
+    for (int r = 0; r < n; ++r) x[2 * n + r] = grid_roll(ws->digits[r]);
+    return Q;
+  }
+  double total = 0.0;
+  for (int i = 0; i < T; ++i) {
+    total += best_combination(i);
+    for (int r = 0; r < n; ++r) x[slots_[r * T + i].roll_index] = grid_roll(ws->digits[r]);
+  }
+  return total / T;
+}
+
+void CostModel::FillSolutions(const SlotModel& slot, Workspace* ws, int* count) const {
+  for (size_t j = 0; j < slot.s.size(); ++j) {
+    PoseSolution& solution = ws->solutions[(*count)++];
+    solution.robot = slot.robot;
+    solution.trajectory = slot.trajectory;
+    solution.s = slot.s[j];
+    solution.q = ws->pose_q[slot.first_pose + static_cast<int>(j)];
   }
 }
 

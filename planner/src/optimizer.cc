@@ -1,7 +1,5 @@
 #include "roboplace/planner/optimizer.h"
 
-#include <nlopt.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,19 +12,28 @@
 #include <thread>
 
 #include "ceres_cost.h"
+#include "nelder_mead.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/workspace_hull.h"
+#include "roll_search.h"
 
 namespace roboplace::planner {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-/// auto: evaluations and relative tolerance of each start's screening search, and the relative
-/// tolerance of the polishing searches.
+/// auto: evaluations of the projected search (rolls eliminated) screening each start, and of the
+/// one polishing the best start.
+constexpr int kScreenProjectedCalls = 30;
+/// auto, one roll per robot: evaluations screening each start (its draws included).
 constexpr int kScreenEvaluations = 150;
+constexpr int kPolishProjectedCalls = 80;
+/// auto, per-trajectory rolls: draws per start (each scored with its best grid rolls).
+constexpr int kProjectedDrawsPerStart = 4;
+
 /// auto: budgets of the polishing Nelder-Mead and of the Ceres iterations after it.
 constexpr int kPolishEvaluations = 800;
 constexpr int kPolishCeresIterations = 10;
+/// auto: relative tolerances of the screening and polishing searches.
 constexpr double kScreenTolerance = 1e-4;
 constexpr double kPolishTolerance = 1e-8;
 
@@ -61,7 +68,6 @@ struct SearchState {
   std::vector<double> best_x;
   std::vector<std::pair<int, double>> history;  ///< (evaluation in this search, best Q)
   bool cancelled = false;
-  nlopt_opt opt = nullptr;
 
   double Evaluate(const double* x) {
     const double Q = model->Evaluate(x, workspace);
@@ -77,44 +83,55 @@ struct SearchState {
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) cancelled = true;
     return cancelled;
   }
+  /// The rolls of *x searched (roll_search.h); a Q_i evaluation counts as 1/T of one of Q.
+  void SearchRollsAt(RollSearchScope scope, std::vector<double>* x) {
+    RollSearchCount count;
+    SearchRolls(*model, workspace, scope, x, &count, cancel);
+    const int T = static_cast<int>(model->scene().trajectories.size());
+    evaluations += count.evaluations + (count.trajectory_evaluations + T - 1) / std::max(T, 1);
+    Evaluate(x->data());
+  }
 };
 
-double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
-  auto* state = static_cast<SearchState*>(data);
-  const double Q = state->Evaluate(x);
-  // NLopt has no stop callback; the objective asks it to stop.
-  if (state->ShouldStop()) nlopt_force_stop(state->opt);
-  return Q;
-}
-
-// Nelder-Mead (NLopt LN_NELDERMEAD) from x0 inside the bounds; the best point is in *state.
+// Nelder-Mead from x0 inside the bounds, over every variable or only those in *subset (the others
+// stay at x0's values); the best point is in *state.
 void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<double>& x0,
-                   int max_evaluations, double step_scale, double ftol_rel) {
+                   int max_evaluations, double step_scale, double ftol_rel,
+                   const std::vector<int>* subset = nullptr) {
   if (max_evaluations < 1) return;
   const int n = static_cast<int>(x0.size());
   std::vector<double> lower, upper;
   VariableBounds(scene, &lower, &upper);
-  std::vector<double> x = x0;
-  std::vector<double> steps(n);
-  for (int i = 0; i < n; ++i) {
-    x[i] = std::clamp(x[i], lower[i], upper[i]);
+  std::vector<int> indices;
+  if (subset != nullptr) {
+    indices = *subset;
+  } else {
+    for (int i = 0; i < n; ++i) indices.push_back(i);
+  }
+  const int m = static_cast<int>(indices.size());
+  NelderMeadSettings settings;
+  settings.max_evaluations = max_evaluations;
+  settings.ftol_rel = ftol_rel;
+  std::vector<double> y(m);
+  for (int a = 0; a < m; ++a) {
+    const int i = indices[a];
+    settings.lower.push_back(lower[i]);
+    settings.upper.push_back(upper[i]);
     // 5 cm on the floor, 0.3 rad of roll: the scale of a useful first simplex (NLopt shrinks a
     // step that would leave the bounds).
-    steps[i] = (i < 2 * static_cast<int>(scene.robots.size()) ? 0.05 : 0.3) * step_scale;
+    settings.steps.push_back((i < 2 * static_cast<int>(scene.robots.size()) ? 0.05 : 0.3) *
+                             step_scale);
+    y[a] = x0[i];
   }
-  nlopt_opt opt = nlopt_create(NLOPT_LN_NELDERMEAD, n);
-  state->opt = opt;
-  nlopt_set_lower_bounds(opt, lower.data());
-  nlopt_set_upper_bounds(opt, upper.data());
-  nlopt_set_min_objective(opt, NloptObjective, state);
-  nlopt_set_initial_step(opt, steps.data());
-  nlopt_set_xtol_abs1(opt, 1e-6);
-  nlopt_set_ftol_rel(opt, ftol_rel);
-  nlopt_set_maxeval(opt, max_evaluations);
-  double value = 0.0;
-  nlopt_optimize(opt, x.data(), &value);
-  nlopt_destroy(opt);
-  state->opt = nullptr;
+  std::vector<double> x = x0;
+  MinimizeNelderMead(
+      [&](const double* v, bool* stop) {
+        for (int a = 0; a < m; ++a) x[indices[a]] = v[a];
+        const double Q = state->Evaluate(x.data());
+        *stop = state->ShouldStop();
+        return Q;
+      },
+      settings, &y);
 }
 
 // One start: its result and its search record.
@@ -129,6 +146,48 @@ struct StartResult {
 std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
   for (size_t i = 2 * scene.robots.size(); i < x.size(); ++i) x[i] = WrapToPi(x[i]);
   return x;
+}
+
+// Nelder-Mead over the base positions alone, on F(b) = Q(b, the best grid rolls at b)
+// (CostModel::SelectGridRolls): the rolls are eliminated, each evaluation picks them afresh.
+void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls, double step_scale,
+                        double ftol_rel) {
+  const Scene& scene = state->model->scene();
+  const int m = 2 * static_cast<int>(scene.robots.size());
+  std::vector<double> lower, upper;
+  VariableBounds(scene, &lower, &upper);
+  NelderMeadSettings settings;
+  settings.lower.assign(lower.begin(), lower.begin() + m);
+  settings.upper.assign(upper.begin(), upper.begin() + m);
+  settings.steps.assign(m, 0.05 * step_scale);
+  settings.max_evaluations = max_calls;
+  settings.ftol_rel = ftol_rel;
+  std::vector<double> bases(x.begin(), x.begin() + m);
+  MinimizeNelderMead(
+      [&](const double* v, bool* stop) {
+        std::copy(v, v + m, x.begin());
+        state->evaluations += RollGrid(scene);
+        state->model->SelectGridRolls(x.data(), RollGrid(scene), state->workspace);
+        const double Q = state->Evaluate(x.data());
+        *stop = state->ShouldStop();
+        return Q;
+      },
+      settings, &bases);
+}
+
+// auto: one start's search, with the screening budget (its Q is compared with the other starts'
+// and the best one polished): the projected search over the bases, then the rolls locally.
+void ScreenStart(SearchState* state, const std::vector<double>& x0) {
+  const Scene& scene = state->model->scene();
+  if (scene.options.roll == RollMode::kPerRobot) {
+    // The paper's few variables, all coupled: Nelder-Mead over all of them.
+    RunNelderMead(scene, state, x0, kScreenEvaluations - state->evaluations, 1.0, kScreenTolerance);
+    return;
+  }
+  RunProjectedSearch(state, x0, kScreenProjectedCalls, 1.0, kScreenTolerance);
+  if (state->ShouldStop()) return;
+  std::vector<double> x = state->best_x;
+  state->SearchRollsAt(RollSearchScope::kLocal, &x);
 }
 
 }  // namespace
@@ -214,9 +273,13 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     return x;
   };
 
-  const int draws = settings.start_strategy == StartStrategy::kWorkspaceRegions
-                        ? std::max(1, settings.draws_per_start)
-                        : 1;
+  // auto with per-trajectory rolls: the projected search (rolls eliminated).
+  const bool projected =
+      options.solver == SolverKind::kAuto && options.roll == RollMode::kPerTrajectory;
+  const int draws = settings.start_strategy != StartStrategy::kWorkspaceRegions ? 1
+                    : settings.draws_per_start > 0 ? settings.draws_per_start
+                    : projected                    ? kProjectedDrawsPerStart
+                                                   : 8;
   std::vector<StartResult> results(options.starts);
   auto run_start = [&](int k, CostModel::Workspace* workspace) {
     std::mt19937_64 rng(StartSeed(options.seed, k));
@@ -232,8 +295,13 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       }
       state.Evaluate(x0.data());
     } else {
-      for (int d = 0; d < draws; ++d) {
-        const std::vector<double> candidate = draw(rng);
+      for (int d = 0; d < draws && (d == 0 || !state.ShouldStop()); ++d) {
+        std::vector<double> candidate = draw(rng);
+        if (projected) {
+          // Each draw scored with its best grid rolls, not with the random ones.
+          model.SelectGridRolls(candidate.data(), RollGrid(scene), workspace);
+          state.evaluations += RollGrid(scene);
+        }
         state.Evaluate(candidate.data());
       }
       x0 = state.best_x;
@@ -241,15 +309,14 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     // auto screens each start with a short, loose search and polishes the best one only; the
     // named solvers run each start to convergence.
     const bool screening = options.solver == SolverKind::kAuto;
-    const int budget = (screening ? std::min(options.max_evaluations, kScreenEvaluations)
-                                  : options.max_evaluations) -
-                       state.evaluations;
+    const int budget = options.max_evaluations - state.evaluations;
     if (options.solver == SolverKind::kCeres) {
       RunCeres(model, workspace, x0, budget, &state.best_x, &state.best_Q, &state.evaluations,
                &state.history, settings.cancel);
+    } else if (screening && !state.ShouldStop()) {
+      ScreenStart(&state, x0);
     } else if (!state.ShouldStop()) {
-      RunNelderMead(scene, &state, x0, budget, 1.0,
-                    screening ? kScreenTolerance : kPolishTolerance);
+      RunNelderMead(scene, &state, x0, budget, 1.0, kPolishTolerance);
     }
     StartResult& result = results[k];
     result.x = state.best_x;
@@ -328,8 +395,13 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     state.cancel = settings.cancel;
     state.best_x = x;
     state.best_Q = Q;
-    RunNelderMead(scene, &state, x, std::min(options.max_evaluations, kPolishEvaluations), 0.5,
-                  kPolishTolerance);
+    if (scene.options.roll == RollMode::kPerTrajectory) {
+      RunProjectedSearch(&state, x, kPolishProjectedCalls, 0.5, kPolishTolerance);
+      std::vector<double> rolled = state.best_x;
+      state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+    }
+    RunNelderMead(scene, &state, state.best_x,
+                  std::min(options.max_evaluations, kPolishEvaluations), 0.5, kPolishTolerance);
     std::vector<double> polished = state.best_x;
     double polished_Q = state.best_Q;
     int ceres_evaluations = 0;

@@ -17,6 +17,8 @@
 namespace roboplace::planner {
 namespace {
 
+constexpr double kInfinityForTest = std::numeric_limits<double>::infinity();
+
 using ::testing::HasSubstr;
 
 Shape Sphere(double radius) {
@@ -382,6 +384,42 @@ TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {
   const double near = ClearancePenalty(&world, {At(0, 0, -0.05)}, {JointVector::Zero()}, 0.1);
   EXPECT_GT(near, far);
   EXPECT_TRUE(std::isfinite(near));
+}
+
+TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld world(scene);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> spread(-0.2, 0.2);
+  const double margin = 0.05;
+  using Kind = ClearancePairs::Kind;
+  int colliding = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    world.SetConfiguration(0, BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
+    world.SetConfiguration(1, BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+    const double all = ClearancePenalty(world, margin);
+    const double own0 = ClearancePenalty(world, margin, kInfinityForTest, {Kind::kOwn, 0});
+    const double own1 = ClearancePenalty(world, margin, kInfinityForTest, {Kind::kOwn, 1});
+    const double between =
+        ClearancePenalty(world, margin, kInfinityForTest, {Kind::kBetweenRobots, -1});
+    EXPECT_NEAR(own0 + own1 + between, all, 1e-12 * (1.0 + all)) << "trial " << trial;
+    colliding += world.MinimumClearance().distance < 0.0;
+    // Bounded: exact at or below the limit, above it otherwise (a contact's depth skipped).
+    for (const double limit : {0.0, 0.5 * all, all, 2.0 * all + 1.0}) {
+      const double bounded = ClearancePenalty(world, margin, limit);
+      if (all <= limit) {
+        EXPECT_NEAR(bounded, all, 1e-12 * (1.0 + all)) << "trial " << trial;
+      } else {
+        EXPECT_GT(bounded, limit) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(colliding, 0);  // The bounded path met contacts.
 }
 
 // --- The vendor meshes. ------------------------------------------------------------------------

@@ -101,7 +101,8 @@ class CollisionWorld {
   const CollisionStatistics& statistics() const;
 
  private:
-  friend double ClearancePenalty(const CollisionWorld& world, double margin);
+  friend double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
+                                 const ClearancePairs& pairs);
   struct Impl;
   explicit CollisionWorld(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
@@ -111,6 +112,12 @@ class CollisionWorld {
 /// (max(0, margin - d) / margin)^2. Zero when every pair is at least `margin` (m, > 0) apart,
 /// C1 in the distances, grows quadratically with the penetration; never NaN.
 double ClearancePenalty(const CollisionWorld& world, double margin);
+
+/// Same when only "is it above `limit`?" matters: once the sum passes `limit` the rest is skipped,
+/// and a pair in contact counts as touching (its depth, an expensive query, is not computed), so
+/// the value returned is exact when it is at most `limit` and otherwise some value above it.
+double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
+                        const ClearancePairs& pairs = {});
 
 /// Same after placing every robot: X_WB[r] and q[r] for r = 0..num_robots-1.
 double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_WB,

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,12 +42,27 @@ struct PoseSolution {
   JointVector q = JointVector::Zero();
 };
 
+/// Which checked pairs a clearance penalty sums (they partition the pairs).
+struct ClearancePairs {
+  enum class Kind {
+    kAll,
+    kOwn,            ///< Robot `robot` with itself and with the environment.
+    kBetweenRobots,  ///< Bodies of two different robots.
+  };
+  Kind kind = Kind::kAll;
+  int robot = -1;
+};
+
 /// What a clearance term sees of one evaluation.
 struct ClearanceQuery {
   const Scene* scene = nullptr;
   const Isometry3* X_WB = nullptr;      ///< [robot], base poses in W.
   const PoseSolution* poses = nullptr;  ///< Every chosen configuration of every robot.
   int num_poses = 0;
+  /// The caller only needs the penalty when it is at most this: above it, the term may return any
+  /// value above it (and so skip work).
+  double limit = std::numeric_limits<double>::infinity();
+  ClearancePairs pairs;
 };
 
 /// Extension point for the optional clearance term of Q (k_clearance, clearance_margin): the
@@ -90,6 +106,22 @@ class CostModel {
 
   /// Q at the variables x (size num_variables(); layout of placement.h's Pack()).
   double Evaluate(const double* x, Workspace* workspace) const;
+  /// Q_i, the objective of trajectory i alone at x: Q's formula on i's poses only (c and phi per
+  /// robot over its poses on i, e over robot pairs at i's entry, the clearance penalty of i), so
+  /// that Q = mean over i of Q_i exactly except for phi's std, which Q takes over all poses of a
+  /// robot. Depends on the bases and i's rolls only; an evaluation costs about 1/T of Evaluate().
+  /// Leaves LastBreakdown() as it was. Infeasible: the same measure as Q's, on i's pairs.
+  double EvaluateTrajectory(int trajectory, const double* x, Workspace* workspace) const;
+  /// Replaces the rolls in x by the best combination of `grid` rolls per robot (-180 deg, then
+  /// steps of 360 / grid), for the bases in x: every robot-trajectory pair is evaluated once at
+  /// each grid roll (its terms depend on its own roll only) and the combinations are then scored
+  /// from that table, each trajectory on Q_i (per-trajectory rolls) or all at once on Q (per-robot
+  /// rolls, where the score is Q itself). The clearance term is evaluated for the combinations in
+  /// increasing order of the rest of the score, until that alone exceeds the best so far. More
+  /// than kMaxRollCombinations combinations: coordinate sweeps instead. Returns the score of the
+  /// rolls chosen (mean of the Q_i, or Q). Allocates only on the first call with a given grid.
+  double SelectGridRolls(double* x, int grid, Workspace* workspace) const;
+  static constexpr int kMaxRollCombinations = 20000;
   /// Q and its terms after an Evaluate() with this workspace.
   const CostBreakdown& LastBreakdown(const Workspace& workspace) const;
   /// Everything for reporting: the terms, every pose and every trajectory record, with the
@@ -106,6 +138,15 @@ class CostModel {
   struct SlotModel;
 
   void EvaluateInto(const double* x, Workspace* ws, bool record) const;
+  void PlaceBases(const double* x, Workspace* ws) const;
+  /// IK, branch choice and criteria of one robot-trajectory pair into the workspace.
+  void EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const;
+  /// Clearance penalty of the combination `digits` (grid indices per robot) over the slots of
+  /// trajectory `trajectory`, or of every trajectory when it is -1, from the roll table; exact
+  /// when at most `limit` (ClearanceQuery::limit).
+  double TablePenalty(int trajectory, double limit, const ClearancePairs& pairs,
+                      Workspace* ws) const;
+  void FillSolutions(const SlotModel& slot, Workspace* ws, int* count) const;
   std::string DescribeFailure(const SlotModel& slot, const Workspace& ws,
                               const std::array<bool, 8>& valid,
                               const std::array<double, 8>& violation) const;
@@ -114,6 +155,8 @@ class CostModel {
   std::shared_ptr<const ClearanceTerm> clearance_;
   int num_variables_ = 0;
   double infeasible_offset_ = 1e3;
+  /// Insertion poses per trajectory (entry, samples, target) when a robot inserts, else 1.
+  int insertion_points_ = 1;
   std::vector<RobotModel> robots_;
   std::vector<SlotModel> slots_;            ///< Robot-trajectory pairs, robot-major.
   std::vector<Vector3> p_WE_, p_WG_, d_W_;  ///< [trajectory] entry, target, unit axis in W.

@@ -5,15 +5,21 @@
 //   - ceres: a Ceres least-squares problem whose residuals r satisfy 0.5 |r|^2 = Q (numeric
 //     central differences for the IK-dependent terms, auto-diff for a tiny roll regularisation),
 //     from each start;
-//   - auto (default): Nelder-Mead from each start, then Nelder-Mead restarted and Ceres polishing
-//     the best result; the best point found is kept.
+//   - auto (default): with one roll per trajectory, the rolls eliminated: for given bases the best
+//     rolls on a 30 degree grid are found exactly from a table of every robot-trajectory pair at
+//     every grid roll (CostModel::SelectGridRolls), so that Nelder-Mead searches the 2N base
+//     coordinates only (the "projected search"). Each start: a short projected search, then the
+//     rolls refined locally (roll_search.h); the best start: a longer projected search and the
+//     rolls refined again. With one roll per robot (the paper's 3N variables, coupled through
+//     every trajectory), Nelder-Mead over all variables from each start. Then, in both modes,
+//     Nelder-Mead restarted and Ceres polish the best result; the best point found is kept.
 // Starts (scene.options.starts): the first one from the scene's `start` keys when every robot has
 // one; the others sampled inside the floor regions of workspace_hull.h (the base positions from
 // which every wrist centre a robot needs lies in its sampled reachable hull), each the best of a
-// few draws. Start k draws from its own generator seeded by (options.seed, k) and the results are
-// reduced in start order, so the plan depends on the seed only, not on options.threads.
-// Bounds (the scene's or each robot's floor region) are respected; rolls are unbounded and
-// reported wrapped to (-180, 180] degrees.
+// few draws (auto scores each draw with its best grid rolls). Start k draws from its own generator
+// seeded by (options.seed, k) and the results are reduced in start order, so the plan depends on
+// the seed only, not on options.threads. Bounds (the scene's or each robot's floor region) are
+// respected; rolls are unbounded and reported wrapped to (-180, 180] degrees.
 //
 // The library never prints: progress goes to the optional callback, serialized (never called
 // concurrently), from whichever thread finished the work.
@@ -55,8 +61,9 @@ struct PlannerSettings {
   /// When set and true, every search stops at its next evaluation; the plan then holds the best
   /// point found so far with status infeasible and reason "cancelled".
   const std::atomic<bool>* cancel = nullptr;
-  /// Draws per start of the workspace-region sampling; the best of them starts the search.
-  int draws_per_start = 8;
+  /// Draws per start of the workspace-region sampling; the best of them starts the search. 0:
+  /// 4 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
+  int draws_per_start = 0;
 };
 
 /// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid

@@ -1,0 +1,78 @@
+#include "roll_search.h"
+
+#include <cmath>
+#include <functional>
+
+#include "nelder_mead.h"
+
+namespace roboplace::planner {
+namespace {
+
+/// Nelder-Mead budget per roll searched, and the first simplex of the local scope (rad).
+constexpr int kLocalEvaluationsPerRoll = 12;
+constexpr double kLocalStep = 0.15;
+
+// Searches the entries `indices` of *x on f (which reads the whole vector); returns the calls.
+int SearchRollSet(const std::function<double(const double*)>& f, const std::vector<int>& indices,
+                  RollSearchScope scope, int grid, const std::atomic<bool>* cancel,
+                  std::vector<double>* x) {
+  auto cancelled = [&] { return cancel != nullptr && cancel->load(std::memory_order_relaxed); };
+  const int m = static_cast<int>(indices.size());
+  int calls = 0;
+  std::vector<double> best = *x, trial = *x;
+  double best_f = f(best.data());
+  ++calls;
+  const double step = scope == RollSearchScope::kGlobal ? kPi / grid : kLocalStep;
+  if (!cancelled()) {
+    NelderMeadSettings settings;
+    settings.lower.assign(m, -HUGE_VAL);
+    settings.upper.assign(m, HUGE_VAL);
+    settings.steps.assign(m, step);
+    settings.max_evaluations = kLocalEvaluationsPerRoll * m;
+    settings.ftol_rel = 1e-6;
+    std::vector<double> rolls(m);
+    for (int a = 0; a < m; ++a) rolls[a] = best[indices[a]];
+    trial = best;
+    calls += MinimizeNelderMead(
+        [&](const double* r, bool* stop) {
+          for (int a = 0; a < m; ++a) trial[indices[a]] = r[a];
+          const double value = f(trial.data());
+          if (value < best_f) best_f = value, best = trial;
+          *stop = cancelled();
+          return value;
+        },
+        settings, &rolls);
+  }
+  *x = best;
+  return calls;
+}
+
+}  // namespace
+
+void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSearchScope scope,
+                 std::vector<double>* x, RollSearchCount* count, const std::atomic<bool>* cancel) {
+  const Scene& scene = model.scene();
+  const int n = model.num_robots();
+  const int T = static_cast<int>(scene.trajectories.size());
+  const int grid = RollGrid(scene);
+  if (scope == RollSearchScope::kGlobal) {
+    model.SelectGridRolls(x->data(), grid, workspace);
+    count->evaluations += grid;
+  }
+  std::vector<int> indices(n);
+  if (scene.options.roll == RollMode::kPerRobot) {
+    for (int r = 0; r < n; ++r) indices[r] = 2 * n + r;
+    count->evaluations +=
+        SearchRollSet([&](const double* v) { return model.Evaluate(v, workspace); }, indices, scope,
+                      grid, cancel, x);
+    return;
+  }
+  for (int i = 0; i < T; ++i) {
+    for (int r = 0; r < n; ++r) indices[r] = 2 * n + r * T + i;
+    count->trajectory_evaluations +=
+        SearchRollSet([&](const double* v) { return model.EvaluateTrajectory(i, v, workspace); },
+                      indices, scope, grid, cancel, x);
+  }
+}
+
+}  // namespace roboplace::planner

@@ -1,0 +1,201 @@
+// The rolls eliminated for fixed bases: Q_i of one trajectory (CostModel::EvaluateTrajectory)
+// against Q, and the grid-roll table (CostModel::SelectGridRolls) against a brute-force search of
+// every grid combination, with the clearance term (own pairs, pairs between robots, the bounded
+// penalty) and without it, for per-trajectory and shared rolls, and the coordinate sweeps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/cost.h"
+#include "roll_search.h"
+#include "test_support.h"
+
+namespace roboplace::planner {
+namespace {
+
+double GridRoll(int k, int grid) { return -kPi + 2.0 * kPi * k / grid; }
+
+// The shipped default: two KR6, per-trajectory rolls, the FCL clearance term.
+const Scene& DefaultScene() {
+  static const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  return scene;
+}
+
+// Bases where the default scene is feasible (a plan of an earlier version), rolls 0.
+std::vector<double> DefaultBases(const Scene& scene) {
+  std::vector<double> x(NumVariables(scene), 0.0);
+  x[0] = -0.446, x[1] = -0.647, x[2] = 0.020, x[3] = 0.750;
+  return x;
+}
+
+std::shared_ptr<const ClearanceTerm> Clearance(const Scene& scene) {
+  return scene.weights.k_clearance > 0.0 ? MakeClearanceTerm(scene) : nullptr;
+}
+
+TEST(EvaluateTrajectory, IsQWhenTheSceneHasOneTrajectory) {
+  Scene scene = DefaultScene();
+  scene.trajectories.resize(1);
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  model.SelectGridRolls(x.data(), 12, ws.get());
+  const double Q = model.Evaluate(x.data(), ws.get());
+  ASSERT_TRUE(model.LastBreakdown(*ws).feasible);
+  EXPECT_NEAR(model.EvaluateTrajectory(0, x.data(), ws.get()), Q, 1e-12 * Q);
+}
+
+TEST(EvaluateTrajectory, AveragesToQWhenPhiDoesNotCount) {
+  // Q = mean of the Q_i exactly but for phi's std over all poses; with k2 = 0 it is exact.
+  Scene scene = DefaultScene();
+  scene.weights.k2 = 0.0;
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  model.SelectGridRolls(x.data(), 12, ws.get());
+  // Some collision, so that the clearance term is tested too.
+  x[4] += 0.3;
+  const double Q = model.Evaluate(x.data(), ws.get());
+  ASSERT_TRUE(model.LastBreakdown(*ws).feasible);
+  double mean = 0.0;
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (int i = 0; i < T; ++i) mean += model.EvaluateTrajectory(i, x.data(), ws.get()) / T;
+  EXPECT_NEAR(mean, Q, 1e-12 * Q);
+  // And it leaves the breakdown of the last Evaluate() alone.
+  EXPECT_EQ(model.LastBreakdown(*ws).Q, Q);
+}
+
+TEST(EvaluateTrajectory, DependsOnlyOnTheBasesAndItsOwnRolls) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  model.SelectGridRolls(x.data(), 12, ws.get());
+  const double Q2 = model.EvaluateTrajectory(2, x.data(), ws.get());
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (int r = 0; r < 2; ++r) {
+    for (int i = 0; i < T; ++i) {
+      if (i != 2) x[4 + r * T + i] += 1.0;
+    }
+  }
+  EXPECT_EQ(model.EvaluateTrajectory(2, x.data(), ws.get()), Q2);
+  x[4 + 2] += 1.0;
+  EXPECT_NE(model.EvaluateTrajectory(2, x.data(), ws.get()), Q2);
+}
+
+// Brute force: every grid combination of every trajectory's rolls, scored with EvaluateTrajectory.
+void ExpectBestPerTrajectory(const Scene& scene, int grid) {
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  const int n = static_cast<int>(scene.robots.size());
+  const int T = static_cast<int>(scene.trajectories.size());
+  std::vector<double> x = DefaultBases(scene);
+  const double score = model.SelectGridRolls(x.data(), grid, ws.get());
+  double mean = 0.0;
+  int feasible = 0;
+  for (int i = 0; i < T; ++i) {
+    const double chosen = model.EvaluateTrajectory(i, x.data(), ws.get());
+    mean += chosen / T;
+    feasible += chosen < model.infeasible_offset();
+    std::vector<double> trial = x;
+    int combinations = 1;
+    for (int r = 0; r < n; ++r) combinations *= grid;
+    for (int code = 0; code < combinations; ++code) {
+      int rest = code;
+      for (int r = 0; r < n; ++r)
+        trial[2 * n + r * T + i] = GridRoll(rest % grid, grid), rest /= grid;
+      ASSERT_GE(model.EvaluateTrajectory(i, trial.data(), ws.get()), chosen - 1e-12 * chosen)
+          << "trajectory " << i << " combination " << code;
+    }
+    for (int r = 0; r < n; ++r) {
+      // The rolls written are grid rolls.
+      const double k = (x[2 * n + r * T + i] + kPi) / (2.0 * kPi / grid);
+      EXPECT_NEAR(k, std::round(k), 1e-9);
+    }
+  }
+  EXPECT_NEAR(score, mean, 1e-12 * mean);
+  EXPECT_GT(feasible, 0);
+}
+
+TEST(SelectGridRolls, FindsTheBestGridCombinationOfEachTrajectory) {
+  ExpectBestPerTrajectory(DefaultScene(), 8);
+}
+
+TEST(SelectGridRolls, FindsTheBestGridCombinationWithoutTheClearanceTerm) {
+  Scene scene = DefaultScene();
+  scene.weights.k_clearance = 0.0;
+  ExpectBestPerTrajectory(scene, 8);
+}
+
+TEST(SelectGridRolls, FindsTheBestSharedRollsOnQItself) {
+  // One roll per robot: the table's score is Q, exactly, and no grid combination beats it.
+  Scene scene = DefaultScene();
+  scene.options.roll = RollMode::kPerRobot;
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  const int grid = 10;
+  const double score = model.SelectGridRolls(x.data(), grid, ws.get());
+  const double Q = model.Evaluate(x.data(), ws.get());
+  EXPECT_NEAR(score, Q, 1e-12 * Q);
+  std::vector<double> trial = x;
+  for (int a = 0; a < grid; ++a) {
+    for (int b = 0; b < grid; ++b) {
+      trial[4] = GridRoll(a, grid), trial[5] = GridRoll(b, grid);
+      ASSERT_GE(model.Evaluate(trial.data(), ws.get()), Q - 1e-12 * Q) << a << " " << b;
+    }
+  }
+}
+
+TEST(SelectGridRolls, SweepsCoordinatesWhenThereAreTooManyCombinations) {
+  const Scene scene = LoadScene(testing::DataPath("scenes/three_robots.yaml"));
+  ASSERT_EQ(scene.robots.size(), 3u);
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x(NumVariables(scene), 0.0);
+  for (int r = 0; r < 3; ++r) {
+    const Bounds& b = scene.RobotBounds(r);
+    x[2 * r] = 0.5 * (b.x_min + b.x_max), x[2 * r + 1] = 0.5 * (b.y_min + b.y_max);
+  }
+  const int grid = 28;  // 28^3 > kMaxRollCombinations
+  ASSERT_GT(grid * grid * grid, CostModel::kMaxRollCombinations);
+  std::vector<double> start = x;  // rolls 0: where the sweeps begin
+  const double score = model.SelectGridRolls(x.data(), grid, ws.get());
+  const int T = static_cast<int>(scene.trajectories.size());
+  double mean = 0.0;
+  for (int i = 0; i < T; ++i) {
+    const double chosen = model.EvaluateTrajectory(i, x.data(), ws.get());
+    mean += chosen / T;
+    EXPECT_LE(chosen, model.EvaluateTrajectory(i, start.data(), ws.get()));
+  }
+  EXPECT_NEAR(score, mean, 1e-12 * mean);
+}
+
+TEST(SearchRolls, GlobalThenLocalNeverWorsensAndLocalKeepsTheBases) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  RollSearchCount count;
+  SearchRolls(model, ws.get(), RollSearchScope::kGlobal, &x, &count);
+  EXPECT_EQ(count.evaluations, RollGrid(scene));
+  EXPECT_GT(count.trajectory_evaluations, 0);
+  std::vector<double> grid_only = DefaultBases(scene);
+  model.SelectGridRolls(grid_only.data(), RollGrid(scene), ws.get());
+  const int T = static_cast<int>(scene.trajectories.size());
+  for (int i = 0; i < T; ++i) {
+    EXPECT_LE(model.EvaluateTrajectory(i, x.data(), ws.get()),
+              model.EvaluateTrajectory(i, grid_only.data(), ws.get()));
+  }
+  const std::vector<double> before = x;
+  SearchRolls(model, ws.get(), RollSearchScope::kLocal, &x, &count);
+  for (int j = 0; j < 4; ++j) EXPECT_EQ(x[j], before[j]);
+  for (int i = 0; i < T; ++i) {
+    EXPECT_LE(model.EvaluateTrajectory(i, x.data(), ws.get()),
+              model.EvaluateTrajectory(i, before.data(), ws.get()));
+  }
+}
+
+}  // namespace
+}  // namespace roboplace::planner
