@@ -23,16 +23,16 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// auto: evaluations of the projected search (rolls eliminated) screening each start, and of the
 /// one polishing the best start.
-constexpr int kScreenProjectedCalls = 30;
+constexpr int kScreenProjectedCalls = 20;
 /// auto, one roll per robot: evaluations screening each start (its draws included).
 constexpr int kScreenEvaluations = 150;
-constexpr int kPolishProjectedCalls = 80;
+constexpr int kPolishProjectedCalls = 24;
 /// auto, per-trajectory rolls: draws per start (each scored with its best grid rolls).
-constexpr int kProjectedDrawsPerStart = 4;
+constexpr int kProjectedDrawsPerStart = 3;
 
 /// auto: budgets of the polishing Nelder-Mead and of the Ceres iterations after it.
 constexpr int kPolishEvaluations = 800;
-constexpr int kPolishCeresIterations = 10;
+constexpr int kPolishCeresIterations = 5;
 /// auto: relative tolerances of the screening and polishing searches.
 constexpr double kScreenTolerance = 1e-4;
 constexpr double kPolishTolerance = 1e-8;

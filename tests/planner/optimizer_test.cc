@@ -230,6 +230,21 @@ TEST(Plan, StopsWhenCancelled) {
   EXPECT_LT(plan.solver.evaluations, 200);
 }
 
+TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
+  // The projected search (rolls eliminated): the default starts reach the basin that many starts
+  // find. Before it, 8 starts stopped 7 % above the best of 200 on this scene.
+  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  ASSERT_EQ(scene.options.roll, RollMode::kPerTrajectory);
+  ASSERT_EQ(scene.options.starts, 8);
+  const PlanResult plan = Plan(scene);
+  scene.options.starts = 32;
+  scene.options.threads = 2;
+  const PlanResult many = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  ASSERT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
+  EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
+}
+
 TEST(Plan, RejectsAnInvalidScene) {
   Scene scene = DefaultScene();
   scene.weights = Weights{0, 0, 0, 0, 0};

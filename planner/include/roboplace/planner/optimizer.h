@@ -62,7 +62,7 @@ struct PlannerSettings {
   /// point found so far with status infeasible and reason "cancelled".
   const std::atomic<bool>* cancel = nullptr;
   /// Draws per start of the workspace-region sampling; the best of them starts the search. 0:
-  /// 4 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
+  /// 3 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
   int draws_per_start = 0;
 };
 
