@@ -93,45 +93,29 @@ struct SearchState {
   }
 };
 
-// Nelder-Mead from x0 inside the bounds, over every variable or only those in *subset (the others
-// stay at x0's values); the best point is in *state.
+// Nelder-Mead over every variable from x0 inside the bounds; the best point is in *state.
 void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<double>& x0,
-                   int max_evaluations, double step_scale, double ftol_rel,
-                   const std::vector<int>* subset = nullptr) {
+                   int max_evaluations, double step_scale, double ftol_rel) {
   if (max_evaluations < 1) return;
   const int n = static_cast<int>(x0.size());
-  std::vector<double> lower, upper;
-  VariableBounds(scene, &lower, &upper);
-  std::vector<int> indices;
-  if (subset != nullptr) {
-    indices = *subset;
-  } else {
-    for (int i = 0; i < n; ++i) indices.push_back(i);
-  }
-  const int m = static_cast<int>(indices.size());
   NelderMeadSettings settings;
+  VariableBounds(scene, &settings.lower, &settings.upper);
   settings.max_evaluations = max_evaluations;
   settings.ftol_rel = ftol_rel;
-  std::vector<double> y(m);
-  for (int a = 0; a < m; ++a) {
-    const int i = indices[a];
-    settings.lower.push_back(lower[i]);
-    settings.upper.push_back(upper[i]);
+  for (int i = 0; i < n; ++i) {
     // 5 cm on the floor, 0.3 rad of roll: the scale of a useful first simplex (NLopt shrinks a
     // step that would leave the bounds).
     settings.steps.push_back((i < 2 * static_cast<int>(scene.robots.size()) ? 0.05 : 0.3) *
                              step_scale);
-    y[a] = x0[i];
   }
   std::vector<double> x = x0;
   MinimizeNelderMead(
       [&](const double* v, bool* stop) {
-        for (int a = 0; a < m; ++a) x[indices[a]] = v[a];
-        const double Q = state->Evaluate(x.data());
+        const double Q = state->Evaluate(v);
         *stop = state->ShouldStop();
         return Q;
       },
-      settings, &y);
+      settings, &x);
 }
 
 // One start: its result and its search record.
@@ -153,6 +137,10 @@ std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
 void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls, double step_scale,
                         double ftol_rel) {
   const Scene& scene = state->model->scene();
+  // Each call costs a table (RollGrid evaluations) and Q: within the local search's budget.
+  const int left = scene.options.max_evaluations - state->evaluations;
+  max_calls = std::min(max_calls, left / (RollGrid(scene) + 1));
+  if (max_calls < 1) return;
   const int m = 2 * static_cast<int>(scene.robots.size());
   std::vector<double> lower, upper;
   VariableBounds(scene, &lower, &upper);
@@ -181,7 +169,9 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
   const Scene& scene = state->model->scene();
   if (scene.options.roll == RollMode::kPerRobot) {
     // The paper's few variables, all coupled: Nelder-Mead over all of them.
-    RunNelderMead(scene, state, x0, kScreenEvaluations - state->evaluations, 1.0, kScreenTolerance);
+    RunNelderMead(scene, state, x0,
+                  std::min(scene.options.max_evaluations, kScreenEvaluations) - state->evaluations,
+                  1.0, kScreenTolerance);
     return;
   }
   RunProjectedSearch(state, x0, kScreenProjectedCalls, 1.0, kScreenTolerance);
