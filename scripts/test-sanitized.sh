@@ -17,11 +17,16 @@ built=$(date +%s)
 # Leaks count as failures too; a report stops the process with a stack trace.
 export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The slowest tests (about 250 s of the 700 s under ASan on 2 cores) run in the normal Release
-# suite only: they repeat the code paths of faster tests many times over (every pose of four
-# scenes recomputed, 500 random REPL lines, plans at 1-8 threads, a plan interrupted in a tmux
-# terminal on a timer).
-slow='CostModel.EqualsAnIndependentRecomputationFromItsPoses|ReplWithScene.SurvivesRandomLines|Plan.IsDeterministicForASeedWhateverTheThreads|ReplTerminal.CtrlCCancelsARunningPlan'
+# The slowest tests (about 350 s of the 1250 s of CPU under ASan) run in the normal Release suite
+# only: they repeat the code paths of faster tests many times over (every pose of four scenes
+# recomputed, 500 random REPL lines, plans at 1-8 threads, a plan interrupted in a tmux terminal
+# on a timer, the REPL planning transcript's six plans, a sweep run three times over in shards,
+# an exhaustive grid search of a cost the other tests evaluate too).
+slow='CostModel.EqualsAnIndependentRecomputationFromItsPoses|ReplWithScene.SurvivesRandomLines'
+slow+='|Plan.IsDeterministicForASeedWhateverTheThreads|ReplTerminal.CtrlCCancelsARunningPlan'
+slow+='|Repl/GoldenSession.MatchesItsTranscript/planning'
+slow+='|SweepCli.ThreeShardsMergeToTheUnshardedSweepAndJobsDoNotMatter'
+slow+='|Plan.RecoversTheOptimumOfAGridSearch'
 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$slow"
 end=$(date +%s)
 echo "test-sanitized: build $((built - start)) s, tests $((end - built)) s"
