@@ -18,6 +18,7 @@ namespace roboplace::planner {
 namespace {
 
 constexpr int kBranches = 8;
+constexpr double kNoLimit = std::numeric_limits<double>::infinity();
 constexpr double kTwoPi = 2.0 * kPi;
 /// Condition numbers above this count as this: a pose that close to a singularity is as bad as
 /// one at it, and the cap keeps Q finite (+inf at an exact singularity).
@@ -568,15 +569,8 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
   if (clearance_ && w.k_clearance > 0.0) {
     int count = 0;
     for (const SlotModel& slot : slots_) FillSolutions(slot, ws, &count);
-    ClearanceQuery query{&scene,
-                         ws->X_WB.data(),
-                         ws->solutions.data(),
-                         count,
-                         std::numeric_limits<double>::infinity(),
-                         ClearancePairs{}};
-    double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
-    if (!(penalty >= 0.0)) penalty = 0.0;  // NaN or negative: the term is off for this call.
-    out.clearance = std::min(penalty, kClearanceCap);
+    out.clearance =
+        std::min(SolutionsPenalty(count, kNoLimit, ClearancePairs{}, ws), kClearanceCap);
     out.Q += w.k_clearance * out.clearance;
   }
 }
@@ -626,15 +620,8 @@ double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace*
   if (clearance_ && w.k_clearance > 0.0) {
     int count = 0;
     for (int r = 0; r < n; ++r) FillSolutions(slots_[r * T + trajectory], ws, &count);
-    ClearanceQuery query{&scene,
-                         ws->X_WB.data(),
-                         ws->solutions.data(),
-                         count,
-                         std::numeric_limits<double>::infinity(),
-                         ClearancePairs{}};
     // The term is the mean over trajectories: this one alone is T times its share.
-    double penalty = T * clearance_->Penalty(query, ws->clearance_scratch.get());
-    if (!(penalty >= 0.0)) penalty = 0.0;
+    const double penalty = T * SolutionsPenalty(count, kNoLimit, ClearancePairs{}, ws);
     Q += w.k_clearance * std::min(penalty, kClearanceCap);
   }
   return Q;
@@ -644,23 +631,30 @@ double CostModel::TablePenalty(int trajectory, double limit, const ClearancePair
                                Workspace* ws) const {
   const int n = static_cast<int>(robots_.size());
   const int T = static_cast<int>(scene_->trajectories.size());
-  const int grid = ws->table_grid;
   int count = 0;
   for (int r = 0; r < n; ++r) {
     for (int i = 0; i < T; ++i) {
       if (trajectory >= 0 && i != trajectory) continue;
-      const int slot_index = r * T + i;
-      const SlotModel& slot = slots_[slot_index];
-      const int entry = slot_index * grid + ws->digits[r];
-      for (size_t j = 0; j < slot.s.size(); ++j) {
-        PoseSolution& solution = ws->solutions[count++];
-        solution.robot = r;
-        solution.trajectory = i;
-        solution.s = slot.s[j];
-        solution.q = ws->table_q[static_cast<size_t>(entry) * ws->max_points + j];
-      }
+      FillTableSolutions(r * T + i, ws->digits[r], ws, &count);
     }
   }
+  return SolutionsPenalty(count, limit, pairs, ws);
+}
+
+void CostModel::FillTableSolutions(int slot_index, int k, Workspace* ws, int* count) const {
+  const SlotModel& slot = slots_[slot_index];
+  const size_t first = static_cast<size_t>(slot_index * ws->table_grid + k) * ws->max_points;
+  for (size_t j = 0; j < slot.s.size(); ++j) {
+    PoseSolution& solution = ws->solutions[(*count)++];
+    solution.robot = slot.robot;
+    solution.trajectory = slot.trajectory;
+    solution.s = slot.s[j];
+    solution.q = ws->table_q[first + j];
+  }
+}
+
+double CostModel::SolutionsPenalty(int count, double limit, const ClearancePairs& pairs,
+                                   Workspace* ws) const {
   ClearanceQuery query{scene_, ws->X_WB.data(), ws->solutions.data(), count, limit, pairs};
   const double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
   return penalty >= 0.0 ? penalty : 0.0;  // NaN or negative: the term is off for this call.
@@ -721,25 +715,11 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   auto own_penalty = [&](int slot_index, int k) {
     Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
     if (entry.own >= 0.0) return entry.own;
-    const SlotModel& slot = slots_[slot_index];
-    const size_t first = static_cast<size_t>(slot_index * grid + k) * P;
-    for (size_t j = 0; j < slot.s.size(); ++j) {
-      PoseSolution& solution = ws->solutions[j];
-      solution.robot = slot.robot;
-      solution.trajectory = slot.trajectory;
-      solution.s = slot.s[j];
-      solution.q = ws->table_q[first + j];
-    }
-    const ClearancePairs own{ClearancePairs::Kind::kOwn, slot.robot};
-    ClearanceQuery query{&scene,
-                         ws->X_WB.data(),
-                         ws->solutions.data(),
-                         static_cast<int>(slot.s.size()),
-                         std::numeric_limits<double>::infinity(),
-                         own};
-    const double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
-    entry.own =
-        (penalty >= 0.0 ? penalty : 0.0) * (robots_[slot.robot].guide ? insertion_points_ : 1);
+    int count = 0;
+    FillTableSolutions(slot_index, k, ws, &count);
+    const ClearancePairs own{ClearancePairs::Kind::kOwn, slots_[slot_index].robot};
+    entry.own = SolutionsPenalty(count, kNoLimit, own, ws) *
+                (robots_[slots_[slot_index].robot].guide ? insertion_points_ : 1);
     return entry.own;
   };
 

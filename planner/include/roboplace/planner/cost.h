@@ -147,6 +147,11 @@ class CostModel {
   double TablePenalty(int trajectory, double limit, const ClearancePairs& pairs,
                       Workspace* ws) const;
   void FillSolutions(const SlotModel& slot, Workspace* ws, int* count) const;
+  /// The table's poses of pair slot_index at grid roll k, appended to ws->solutions.
+  void FillTableSolutions(int slot_index, int k, Workspace* ws, int* count) const;
+  /// The clearance term's penalty of ws->solutions[0, count) (>= 0; exact up to `limit`).
+  double SolutionsPenalty(int count, double limit, const ClearancePairs& pairs,
+                          Workspace* ws) const;
   std::string DescribeFailure(const SlotModel& slot, const Workspace& ws,
                               const std::array<bool, 8>& valid,
                               const std::array<double, 8>& violation) const;
