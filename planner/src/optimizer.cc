@@ -24,14 +24,26 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// auto: evaluations of the projected search (rolls eliminated) screening each start, and of the
 /// one polishing the best start.
 constexpr int kScreenProjectedCalls = 20;
-/// auto, one roll per robot: evaluations screening each start (its draws included).
-constexpr int kScreenEvaluations = 150;
 constexpr int kPolishProjectedCalls = 24;
 /// auto, per-trajectory rolls: draws per start (each scored with its best grid rolls).
 constexpr int kProjectedDrawsPerStart = 3;
 
-/// auto: budgets of the polishing Nelder-Mead and of the Ceres iterations after it.
+/// auto, one roll per robot: evaluations screening each start (its draws included), and of each
+/// continuation of the successive halving that follows (RaceStarts).
+constexpr int kScreenEvaluations = 120;
+constexpr int kRaceEvaluations = 60;
+/// auto, one roll per robot, after the polish (HopRobots): each robot's base over a grid of
+/// kHopGrid x kHopGrid points of its floor box, its roll at the plan's +- k * kHopRollStep
+/// (k <= kHopRollOffsets); a point better than the plan starts a Nelder-Mead of kHopEvaluations.
+constexpr int kHopGrid = 7;
+constexpr int kHopRollOffsets = 2;
+constexpr double kHopRollStep = 12.0 * kPi / 180.0;
+constexpr int kHopEvaluations = 250;
+
+/// auto: budgets of the polishing Nelder-Mead (per-trajectory rolls, one roll per robot) and of
+/// the Ceres iterations after it.
 constexpr int kPolishEvaluations = 800;
+constexpr int kPolishEvaluationsPerRobot = 250;
 constexpr int kPolishCeresIterations = 5;
 /// auto: relative tolerances of the screening and polishing searches.
 constexpr double kScreenTolerance = 1e-4;
@@ -178,6 +190,141 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
   if (state->ShouldStop()) return;
   std::vector<double> x = state->best_x;
   state->SearchRollsAt(RollSearchScope::kLocal, &x);
+}
+
+// The best start polished: a smaller simplex (after the projected search and the rolls when each
+// trajectory has its own rolls), then a few Ceres steps. Returns the best point seen, and its Q.
+struct PolishResult {
+  std::vector<double> x;
+  double Q = kInfinity;
+  int evaluations = 0;
+  bool cancelled = false;
+};
+
+PolishResult Polish(const CostModel& model, const std::vector<double>& x, double Q,
+                    const std::atomic<bool>* cancel) {
+  const Scene& scene = model.scene();
+  const PlanOptions& options = scene.options;
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  SearchState state;
+  state.model = &model;
+  state.workspace = workspace.get();
+  state.cancel = cancel;
+  state.best_x = x;
+  state.best_Q = Q;
+  const bool per_trajectory = options.roll == RollMode::kPerTrajectory;
+  if (per_trajectory) {
+    RunProjectedSearch(&state, x, kPolishProjectedCalls, 0.5, kPolishTolerance);
+    std::vector<double> rolled = state.best_x;
+    state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+  }
+  RunNelderMead(scene, &state, state.best_x,
+                std::min(options.max_evaluations,
+                         per_trajectory ? kPolishEvaluations : kPolishEvaluationsPerRobot),
+                0.5, kPolishTolerance);
+  PolishResult result;
+  result.x = state.best_x;
+  result.Q = state.best_Q;
+  int ceres_evaluations = 0;
+  if (!state.cancelled) {
+    RunCeres(
+        model, workspace.get(), state.best_x,
+        std::min(options.max_evaluations, kPolishCeresIterations * (2 * model.num_variables() + 2)),
+        &result.x, &result.Q, &ceres_evaluations);
+  }
+  result.evaluations = state.evaluations + ceres_evaluations;
+  result.cancelled = state.cancelled;
+  return result;
+}
+
+// auto, one roll per robot: successive halving of the screened starts. The screening's short
+// searches rank their starts poorly (a start 20th after screening may polish best), so instead of
+// polishing the first only, the better half is searched further (a fresh simplex, kRaceEvaluations
+// each, within max_evaluations per start), ranked again, and so on until one is left.
+void RaceStarts(const CostModel& model, std::vector<StartResult>* results,
+                const std::atomic<bool>* cancel) {
+  const Scene& scene = model.scene();
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  std::vector<int> order(results->size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  auto better = [&](int a, int b) { return (*results)[a].Q < (*results)[b].Q; };
+  size_t left = order.size();
+  while (left > 1) {
+    // Ties keep the lower start index: the order does not depend on threads.
+    std::stable_sort(order.begin(), order.begin() + static_cast<long>(left), better);
+    left = (left + 1) / 2;
+    for (size_t t = 0; t < left; ++t) {
+      StartResult& result = (*results)[order[t]];
+      if (!(result.Q < model.infeasible_offset())) continue;
+      SearchState state;
+      state.model = &model;
+      state.workspace = workspace.get();
+      state.cancel = cancel;
+      state.best_x = result.x;
+      state.best_Q = result.Q;
+      RunNelderMead(scene, &state, result.x,
+                    std::min(kRaceEvaluations, scene.options.max_evaluations - result.evaluations),
+                    1.0, kScreenTolerance);
+      // Its own history continues where the screening's ended.
+      for (const auto& [evaluation, Q] : state.history) {
+        result.history.emplace_back(result.evaluations + evaluation, Q);
+      }
+      result.x = state.best_x;
+      result.Q = state.best_Q;
+      result.evaluations += state.evaluations;
+      if (state.cancelled) {
+        result.cancelled = true;
+        return;
+      }
+    }
+  }
+}
+
+// auto, one roll per robot, after the polish: moves Nelder-Mead cannot make. Its basins are
+// narrow (one roll must suit every trajectory) and separated in the floor plane by ridges, so
+// each robot in turn is moved over a grid of its floor box, its roll turned a little with it (the
+// roll that suits a trajectory depends on where the base is); the best point, if better than the
+// plan, starts a Nelder-Mead, whose result replaces the plan when better.
+void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* evaluations,
+               bool* cancelled, const std::atomic<bool>* cancel) {
+  const Scene& scene = model.scene();
+  const int n = model.num_robots();
+  const int rolls_per_robot = (model.num_variables() - 2 * n) / n;
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  std::vector<double> trial(x->size()), best(x->size());
+  for (int r = 0; r < n && !*cancelled; ++r) {
+    const Bounds& bounds = scene.RobotBounds(r);
+    double best_Q = *Q;
+    for (int i = 0; i < kHopGrid; ++i) {
+      for (int j = 0; j < kHopGrid; ++j) {
+        for (int k = -kHopRollOffsets; k <= kHopRollOffsets; ++k) {
+          trial = *x;
+          trial[2 * r] = bounds.x_min + (bounds.x_max - bounds.x_min) * i / (kHopGrid - 1);
+          trial[2 * r + 1] = bounds.y_min + (bounds.y_max - bounds.y_min) * j / (kHopGrid - 1);
+          for (int t = 0; t < rolls_per_robot; ++t) {
+            trial[2 * n + r * rolls_per_robot + t] += k * kHopRollStep;
+          }
+          const double trial_Q = model.Evaluate(trial.data(), workspace.get());
+          ++*evaluations;
+          if (trial_Q < best_Q) best_Q = trial_Q, best = trial;
+        }
+      }
+    }
+    if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) *cancelled = true;
+    if (!(best_Q < *Q) || *cancelled) continue;
+    SearchState state;
+    state.model = &model;
+    state.workspace = workspace.get();
+    state.cancel = cancel;
+    state.best_x = best;
+    state.best_Q = best_Q;
+    RunNelderMead(scene, &state, best, std::min(kHopEvaluations, scene.options.max_evaluations),
+                  0.5, kPolishTolerance);
+    *evaluations += state.evaluations;
+    *cancelled = state.cancelled;
+    *x = state.best_x;
+    *Q = state.best_Q;
+  }
 }
 
 }  // namespace
@@ -354,6 +501,16 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     if (failure) std::rethrow_exception(failure);
   }
 
+  // One roll per robot: the screened starts raced (successive halving), on this thread.
+  const bool per_robot_auto =
+      options.solver == SolverKind::kAuto && options.roll == RollMode::kPerRobot;
+  bool any_cancelled = false;
+  for (const StartResult& result : results) any_cancelled = any_cancelled || result.cancelled;
+  if (per_robot_auto && !any_cancelled) {
+    report("race");
+    RaceStarts(model, &results, settings.cancel);
+  }
+
   // Reduce in start order: the best Q, ties to the lower index; the history as if sequential.
   PlanResult plan;
   int best = 0;
@@ -376,40 +533,27 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   double Q = results[best].Q;
 
   // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
+  // One roll per robot: then the hops (HopRobots).
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
-    CostModel::WorkspacePtr workspace = model.MakeWorkspace();
-    SearchState state;
-    state.model = &model;
-    state.workspace = workspace.get();
-    state.cancel = settings.cancel;
-    state.best_x = x;
-    state.best_Q = Q;
-    if (scene.options.roll == RollMode::kPerTrajectory) {
-      RunProjectedSearch(&state, x, kPolishProjectedCalls, 0.5, kPolishTolerance);
-      std::vector<double> rolled = state.best_x;
-      state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
-    }
-    RunNelderMead(scene, &state, state.best_x,
-                  std::min(options.max_evaluations, kPolishEvaluations), 0.5, kPolishTolerance);
-    std::vector<double> polished = state.best_x;
-    double polished_Q = state.best_Q;
-    int ceres_evaluations = 0;
-    RunCeres(model, workspace.get(), polished,
-             std::min(options.max_evaluations, kPolishCeresIterations * (2 * n_vars + 2)),
-             &polished, &polished_Q, &ceres_evaluations);
-    const int used = state.evaluations + ceres_evaluations;
+    PolishResult polished = Polish(model, x, Q, settings.cancel);
 #ifdef ROBOPLACE_TUNING
-    std::fprintf(stderr, "screen best %.9g (%d evals) nm %.9g (%d) ceres %.9g (%d)\n", Q,
-                 evaluations, state.best_Q, state.evaluations, polished_Q, ceres_evaluations);
+    std::fprintf(stderr, "screen best %.9g (%d evals) polished %.9g (%d)\n", Q, evaluations,
+                 polished.Q, polished.evaluations);
 #endif
-    if (polished_Q < Q) {
-      x = polished;
-      Q = polished_Q;
-      plan.solver.history.emplace_back(evaluations + used, Q);
+    evaluations += polished.evaluations;
+    if (polished.Q < Q) {
+      x = polished.x;
+      Q = polished.Q;
+      plan.solver.history.emplace_back(evaluations, Q);
     }
-    evaluations += used;
-    cancelled = cancelled || state.cancelled;
+    cancelled = cancelled || polished.cancelled;
+    if (per_robot_auto && !cancelled) {
+      report("hop");
+      const double before = Q;
+      HopRobots(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
+      if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
+    }
   }
 
   x = WrapRolls(scene, x);

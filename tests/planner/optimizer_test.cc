@@ -86,7 +86,9 @@ TEST(Plan, RecoversTheOptimumOfAGridSearch) {
   EXPECT_GE(plan.cost.Q, best - 0.002 * best);  // which is within 0.2 % of it
   EXPECT_NEAR(plan.placement.base_xy[0].x(), best_x[0], 0.01);
   EXPECT_NEAR(plan.placement.base_xy[0].y(), best_x[1], 0.01);
-  EXPECT_NEAR(WrapToPi(plan.placement.roll[0][0] - best_x[2]), 0.0, DegToRad(2.0));
+  // Q is flat along the roll near the optimum: a plan 2-3 degrees from the grid's best roll can
+  // be better than it (the grid's step is 0.5 degrees, 2 mm).
+  EXPECT_NEAR(WrapToPi(plan.placement.roll[0][0] - best_x[2]), 0.0, DegToRad(4.0));
 }
 
 // Mean distance from each robot's shoulder (joint-2 height on the base axis) to its targets.
@@ -243,6 +245,23 @@ TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
   ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
   ASSERT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
   EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
+}
+
+TEST(Plan, WithOneRollPerRobotEightStartsMatchFourTimesAsMany) {
+  // One roll per robot: the successive halving of the starts and the hops after the polish reach
+  // the basin that many starts find (the guide at the corner of its floor box). Before them, 8
+  // starts stopped 2 % above the best of 200 on this scene (Q 2.4735 against 2.4241).
+  Scene scene = LoadScene(testing::DataPath("scenes/clearance_demo.yaml"));
+  ASSERT_EQ(scene.options.roll, RollMode::kPerRobot);
+  ASSERT_EQ(scene.options.starts, 8);
+  const PlanResult plan = Plan(scene);
+  scene.options.starts = 32;
+  scene.options.threads = 2;
+  const PlanResult many = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  ASSERT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
+  EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
+  EXPECT_LT(plan.cost.Q, 2.45);
 }
 
 TEST(Plan, RejectsAnInvalidScene) {

@@ -37,7 +37,7 @@
 namespace roboplace::planner {
 
 struct PlanProgress {
-  std::string stage;      ///< "regions", "starts", "polish" or "done".
+  std::string stage;      ///< "regions", "starts", "race", "polish", "hop" or "done".
   int starts_done = 0;    ///< Starts finished so far.
   int starts = 0;         ///< Starts in total.
   int evaluations = 0;    ///< Cost evaluations so far (all threads).
