@@ -19,6 +19,69 @@ Jacobian NormalizedJacobian(const Jacobian& J, double characteristic_length) {
 
 namespace {
 
+// The extreme eigenvalues of the symmetric tridiagonal 6x6 matrix T (diagonal d, off-diagonal
+// e), by Laguerre's method on p(s) = det(T - s I), from below the spectrum (s = 0: T is positive
+// semi-definite) and from above it (Gershgorin's bound). p has only real roots, so from outside
+// them the iteration moves monotonically to the nearest one, cubically once near. The moments
+// S1 = sum 1/(lambda_j - s) = -p'/p and S2 = sum 1/(lambda_j - s)^2 come from the LDL^T pivots of
+// T - s I and their derivatives in s; the pivots also tell when s has crossed the root through
+// rounding (a pivot changes sign), and the search stops at the last s before.
+void TridiagonalExtremes(const double* d, const double* e, double* lambda_min, double* lambda_max) {
+  constexpr int n = 6;
+  double e2[n];
+  bool diagonal = true;
+  double upper = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    e2[k] = k + 1 < n ? e[k] * e[k] : 0.0;
+    diagonal = diagonal && e2[k] == 0.0;
+    const double radius = (k > 0 ? std::abs(e[k - 1]) : 0.0) + (k + 1 < n ? std::abs(e[k]) : 0.0);
+    upper = std::max(upper, d[k] + radius);
+  }
+  if (diagonal) {
+    *lambda_min = std::max(*std::min_element(d, d + n), 0.0);
+    *lambda_max = *std::max_element(d, d + n);
+    return;
+  }
+  // One Laguerre step from s; false when a pivot has the wrong sign (s is past the root).
+  auto step = [&](double s, double sign, double* next) {
+    double q = d[0] - s, dq = -1.0, ddq = 0.0;
+    if (!(sign * q > 0.0)) return false;
+    double inverse = 1.0 / q;
+    double s1 = -dq * inverse, s2 = (dq * dq - ddq * q) * inverse * inverse;
+    for (int k = 1; k < n; ++k) {
+      const double t = e2[k - 1] * inverse * inverse;
+      const double ddq_k = t * (ddq - 2.0 * dq * dq * inverse);
+      const double dq_k = -1.0 + t * dq;
+      q = d[k] - s - e2[k - 1] * inverse;
+      dq = dq_k, ddq = ddq_k;
+      if (!(sign * q > 0.0)) return false;
+      inverse = 1.0 / q;
+      s1 -= dq * inverse;
+      s2 += (dq * dq - ddq * q) * inverse * inverse;
+    }
+    const double root = std::sqrt(std::max(0.0, (n - 1) * (n * s2 - s1 * s1)));
+    *next = s + n / (s1 + std::copysign(root, s1));
+    return true;
+  };
+  auto solve = [&](double s, double sign) {
+    for (int iteration = 0; iteration < 50; ++iteration) {
+      double next;
+      if (!step(s, sign, &next)) break;
+      if (!(sign * (next - s) < 0.0)) {  // moved towards the root
+        if (std::abs(next - s) <= 2.0 * std::numeric_limits<double>::epsilon() * std::abs(next)) {
+          return next;
+        }
+        s = next;
+      } else {
+        break;
+      }
+    }
+    return s;
+  };
+  *lambda_min = std::max(solve(0.0, 1.0), 0.0);
+  *lambda_max = solve(upper, -1.0);
+}
+
 // Extreme eigenvalues of the symmetric 6x6 Gram matrix G = J_N^T J_N, exactly (to rounding):
 // Householder reduction to tridiagonal form, then implicit symmetric QR steps with a Wilkinson
 // shift (Golub & Van Loan, algorithms 8.3.1 and 8.3.3), eigenvalues only. About 1 us, against
@@ -62,44 +125,7 @@ void GramExtremes(const Jacobian& J_N, double* lambda_min, double* lambda_max) {
   for (int i = 0; i + 1 < n; ++i) e[i] = A(i + 1, i);
   e[n - 1] = 0.0;
 
-  constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
-  auto negligible = [&](int i) { return std::abs(e[i]) <= kEpsilon * (std::abs(d[i]) + std::abs(d[i + 1])); };
-  int end = n - 1;
-  for (int iteration = 0; end > 0 && iteration < 30 * n; ++iteration) {
-    while (end > 0 && negligible(end - 1)) {
-      e[end - 1] = 0.0;
-      --end;
-    }
-    if (end == 0) break;
-    int start = end - 1;
-    while (start > 0 && !negligible(start - 1)) --start;
-    // Wilkinson shift from the trailing 2x2 block.
-    const double half_gap = 0.5 * (d[end - 1] - d[end]);
-    const double e2 = e[end - 1] * e[end - 1];
-    const double root = std::sqrt(half_gap * half_gap + e2);
-    const double mu = d[end] - e2 / (half_gap + (half_gap >= 0.0 ? root : -root));
-    double x = d[start] - mu;
-    double z = e[start];
-    for (int k = start; k < end; ++k) {
-      // Givens rotation that zeroes z against x (sqrt, not hypot: hypot costs 3x, and the
-      // entries of a Gram matrix of a Jacobian are far from overflow).
-      const double r = std::sqrt(x * x + z * z);
-      const double c = r > 0.0 ? x / r : 1.0;
-      const double s = r > 0.0 ? -z / r : 0.0;
-      const double dk = d[k], dk1 = d[k + 1], ek = e[k];
-      d[k] = c * c * dk - 2.0 * c * s * ek + s * s * dk1;
-      d[k + 1] = s * s * dk + 2.0 * c * s * ek + c * c * dk1;
-      e[k] = c * s * (dk - dk1) + (c * c - s * s) * ek;
-      if (k > start) e[k - 1] = c * e[k - 1] - s * z;
-      x = e[k];
-      if (k + 1 < end) {
-        z = -s * e[k + 1];
-        e[k + 1] = c * e[k + 1];
-      }
-    }
-  }
-  *lambda_min = std::max(*std::min_element(d, d + n), 0.0);
-  *lambda_max = *std::max_element(d, d + n);
+  TridiagonalExtremes(d, e, lambda_min, lambda_max);
 }
 
 }  // namespace

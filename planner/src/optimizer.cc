@@ -552,6 +552,14 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       report("hop");
       const double before = Q;
       HopRobots(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
+      if (Q < before && !cancelled) {
+        // A new basin: polished as the first one was (its Nelder-Mead stalls at a bound, where
+        // the best plans often are; Ceres's bounded steps do not).
+        PolishResult hopped = Polish(model, x, Q, settings.cancel);
+        evaluations += hopped.evaluations;
+        if (hopped.Q < Q) x = hopped.x, Q = hopped.Q;
+        cancelled = cancelled || hopped.cancelled;
+      }
       if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
     }
   }

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <array>
 #include <random>
 
 #include "roboplace/core/kinematics.h"
@@ -46,6 +49,44 @@ TEST(ConditionNumber, AgreesWithAnSvdOnRandomMatrices) {
   }
 }
 
+// J = U diag(sigma) V^T with random orthogonal U, V: the condition number is known exactly.
+Jacobian WithSingularValues(const std::array<double, 6>& sigma, std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  auto orthogonal = [&] {
+    Jacobian M;
+    for (int k = 0; k < 36; ++k) M.data()[k] = n(*rng);
+    return Jacobian(Eigen::HouseholderQR<Jacobian>(M).householderQ());
+  };
+  Eigen::Matrix<double, 6, 1> s;
+  for (int k = 0; k < 6; ++k) s[k] = sigma[k];
+  return orthogonal() * s.asDiagonal() * orthogonal().transpose();
+}
+
+TEST(ConditionNumber, IsExactForRepeatedClusteredAndWideSpectra) {
+  // Repeated extreme singular values (a multiple root of the characteristic polynomial), near
+  // repeats, all equal, and condition numbers up to 1e5.
+  const std::vector<std::array<double, 6>> spectra = {{1, 1, 1, 1, 1, 1},
+                                                      {1, 1, 1, 2, 3, 4},
+                                                      {1, 2, 3, 4, 4, 4},
+                                                      {1, 1, 2, 2, 3, 3},
+                                                      {1, 1 + 1e-9, 2, 3, 5, 5 - 1e-9},
+                                                      {0.01, 0.01, 1, 1, 1, 1},
+                                                      {1e-3, 1, 1, 1, 1, 1e2},
+                                                      {1e-5, 1e-5, 1, 1, 1, 1},
+                                                      {0.2, 0.3, 0.5, 0.7, 1.1, 1.3}};
+  std::mt19937 rng(7);
+  for (const auto& sigma : spectra) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const Jacobian J = WithSingularValues(sigma, &rng);
+      const double expected = *std::max_element(sigma.begin(), sigma.end()) /
+                              *std::min_element(sigma.begin(), sigma.end());
+      const double tolerance = 1e-9 + 1e-14 * expected * expected;
+      EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, tolerance)
+          << "sigma = " << sigma[0] << ", ..., " << sigma[5];
+    }
+  }
+}
+
 TEST(ConditionNumber, IsInfiniteAndItsInverseZeroForASingularJacobian) {
   Jacobian J = Jacobian::Identity();
   J.col(4) = J.col(3);
@@ -55,8 +96,8 @@ TEST(ConditionNumber, IsInfiniteAndItsInverseZeroForASingularJacobian) {
 }
 
 TEST(CharacteristicLength, NoRandomPostureOrLengthConditionsTheKr6Better) {
-  const Robot robot =
-      LoadRobotFromUrdf(testing::DataPath("robots/kuka_kr6r900sixx.urdf"), {.kinematics_only = true});
+  const Robot robot = LoadRobotFromUrdf(testing::DataPath("robots/kuka_kr6r900sixx.urdf"),
+                                        {.kinematics_only = true});
   const CharacteristicLength L = ComputeCharacteristicLength(robot);
   EXPECT_GT(L.length, 0.05);
   EXPECT_LT(L.length, 1.5);
@@ -76,7 +117,8 @@ TEST(CharacteristicLength, NoRandomPostureOrLengthConditionsTheKr6Better) {
 }
 
 TEST(CharacteristicLength, IsDeterministic) {
-  const Robot robot = LoadRobotFromUrdf(testing::DataPath("robots/ur5.urdf"), {.kinematics_only = true});
+  const Robot robot =
+      LoadRobotFromUrdf(testing::DataPath("robots/ur5.urdf"), {.kinematics_only = true});
   const CharacteristicLength a = ComputeCharacteristicLength(robot);
   const CharacteristicLength b = ComputeCharacteristicLength(robot);
   EXPECT_EQ(a.length, b.length);
