@@ -83,9 +83,10 @@ void TridiagonalExtremes(const double* d, const double* e, double* lambda_min, d
 }
 
 // Extreme eigenvalues of the symmetric 6x6 Gram matrix G = J_N^T J_N, exactly (to rounding):
-// Householder reduction to tridiagonal form, then implicit symmetric QR steps with a Wilkinson
-// shift (Golub & Van Loan, algorithms 8.3.1 and 8.3.3), eigenvalues only. About 1 us, against
-// 1.5 us for Eigen's general solver and 5 us for a JacobiSVD of J_N.
+// Householder reduction to tridiagonal form (Golub & Van Loan, algorithm 8.3.1), then only the
+// two extreme eigenvalues, by Laguerre's method (TridiagonalExtremes). About 0.64 us, against
+// 1.0 us for implicit symmetric QR steps on the tridiagonal (all six eigenvalues), 1.5 us for
+// Eigen's general solver and 5 us for a JacobiSVD of J_N (BM_ConditionNumber).
 void GramExtremes(const Jacobian& J_N, double* lambda_min, double* lambda_max) {
   constexpr int n = 6;
   Jacobian A = J_N.transpose() * J_N;
