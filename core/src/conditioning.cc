@@ -63,28 +63,39 @@ void TridiagonalExtremes(const double* d, const double* e, double* lambda_min, d
     *next = s + n / (s1 + std::copysign(root, s1));
     return true;
   };
-  auto solve = [&](double s, double sign) {
-    for (int iteration = 0; iteration < 50; ++iteration) {
+  // Both extremes at once (independent chains of divisions, which the processor overlaps). A
+  // search ends when its step would cross the root or leave s as it is, and also once a step
+  // is below 1e-8 of s after one at least 100 times larger: the convergence is then cubic, and
+  // the error left about the cube of that step. (Near a multiple root it is only linear, steps
+  // shrink slowly, and the search goes on to rounding.)
+  double s[2] = {0.0, upper};
+  const double sign[2] = {1.0, -1.0};
+  double last_step[2] = {std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::infinity()};
+  bool done[2] = {false, false};
+  for (int iteration = 0; iteration < 50 && !(done[0] && done[1]); ++iteration) {
+    for (int side = 0; side < 2; ++side) {
+      if (done[side]) continue;
       double next;
-      if (!step(s, sign, &next)) break;
-      if (!(sign * (next - s) < 0.0)) {  // moved towards the root
-        if (std::abs(next - s) <= 2.0 * std::numeric_limits<double>::epsilon() * std::abs(next)) {
-          return next;
-        }
-        s = next;
-      } else {
-        break;
+      if (!step(s[side], sign[side], &next) || !(sign[side] * (next - s[side]) >= 0.0)) {
+        done[side] = true;
+        continue;
       }
+      const double change = std::abs(next - s[side]);
+      const double size = std::abs(next);
+      done[side] = change <= 2.0 * std::numeric_limits<double>::epsilon() * size ||
+                   (change <= 1e-8 * size && change <= 0.01 * last_step[side]);
+      last_step[side] = change;
+      s[side] = next;
     }
-    return s;
-  };
-  *lambda_min = std::max(solve(0.0, 1.0), 0.0);
-  *lambda_max = solve(upper, -1.0);
+  }
+  *lambda_min = std::max(s[0], 0.0);
+  *lambda_max = s[1];
 }
 
 // Extreme eigenvalues of the symmetric 6x6 Gram matrix G = J_N^T J_N, exactly (to rounding):
 // Householder reduction to tridiagonal form (Golub & Van Loan, algorithm 8.3.1), then only the
-// two extreme eigenvalues, by Laguerre's method (TridiagonalExtremes). About 0.64 us, against
+// two extreme eigenvalues, by Laguerre's method (TridiagonalExtremes). About 0.49 us, against
 // 1.0 us for implicit symmetric QR steps on the tridiagonal (all six eigenvalues), 1.5 us for
 // Eigen's general solver and 5 us for a JacobiSVD of J_N (BM_ConditionNumber).
 void GramExtremes(const Jacobian& J_N, double* lambda_min, double* lambda_max) {

@@ -43,7 +43,7 @@ TEST(ConditionNumber, AgreesWithAnSvdOnRandomMatrices) {
     const Eigen::JacobiSVD<Jacobian> svd(J);
     const double expected = svd.singularValues()(0) / svd.singularValues()(5);
     // Through the Gram matrix the relative error is about epsilon * c^2.
-    const double tolerance = 1e-9 + 1e-14 * expected * expected;
+    const double tolerance = 1e-12 + 1e-14 * expected * expected;
     EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, tolerance) << "c = " << expected;
     EXPECT_NEAR(InverseConditionNumber(J) * expected, 1.0, tolerance) << "c = " << expected;
   }
@@ -80,7 +80,7 @@ TEST(ConditionNumber, IsExactForRepeatedClusteredAndWideSpectra) {
       const Jacobian J = WithSingularValues(sigma, &rng);
       const double expected = *std::max_element(sigma.begin(), sigma.end()) /
                               *std::min_element(sigma.begin(), sigma.end());
-      const double tolerance = 1e-9 + 1e-14 * expected * expected;
+      const double tolerance = 1e-12 + 1e-14 * expected * expected;
       EXPECT_NEAR(ConditionNumber(J) / expected, 1.0, tolerance)
           << "sigma = " << sigma[0] << ", ..., " << sigma[5];
     }
