@@ -247,11 +247,14 @@ void RaceStarts(const CostModel& model, std::vector<StartResult>* results,
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
   std::vector<int> order(results->size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-  auto better = [&](int a, int b) { return (*results)[a].Q < (*results)[b].Q; };
+  // Ties to the lower start index: the order does not depend on threads.
+  auto better = [&](int a, int b) {
+    const double Q_a = (*results)[a].Q, Q_b = (*results)[b].Q;
+    return Q_a < Q_b || (Q_a == Q_b && a < b);
+  };
   size_t left = order.size();
   while (left > 1) {
-    // Ties keep the lower start index: the order does not depend on threads.
-    std::stable_sort(order.begin(), order.begin() + static_cast<long>(left), better);
+    std::sort(order.begin(), order.begin() + static_cast<long>(left), better);
     left = (left + 1) / 2;
     for (size_t t = 0; t < left; ++t) {
       StartResult& result = (*results)[order[t]];
