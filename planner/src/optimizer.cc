@@ -81,6 +81,19 @@ struct SearchState {
   std::vector<std::pair<int, double>> history;  ///< (evaluation in this search, best Q)
   bool cancelled = false;
 
+  /// A search that continues from a point already evaluated (x, Q): none of its evaluations
+  /// counted here.
+  static SearchState From(const CostModel& model, CostModel::Workspace* workspace,
+                          const std::atomic<bool>* cancel, const std::vector<double>& x, double Q) {
+    SearchState state;
+    state.model = &model;
+    state.workspace = workspace;
+    state.cancel = cancel;
+    state.best_x = x;
+    state.best_Q = Q;
+    return state;
+  }
+
   double Evaluate(const double* x) {
     const double Q = model->Evaluate(x, workspace);
     ++evaluations;
@@ -206,12 +219,7 @@ PolishResult Polish(const CostModel& model, const std::vector<double>& x, double
   const Scene& scene = model.scene();
   const PlanOptions& options = scene.options;
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
-  SearchState state;
-  state.model = &model;
-  state.workspace = workspace.get();
-  state.cancel = cancel;
-  state.best_x = x;
-  state.best_Q = Q;
+  SearchState state = SearchState::From(model, workspace.get(), cancel, x, Q);
   const bool per_trajectory = options.roll == RollMode::kPerTrajectory;
   if (per_trajectory) {
     RunProjectedSearch(&state, x, kPolishProjectedCalls, 0.5, kPolishTolerance);
@@ -259,12 +267,7 @@ void RaceStarts(const CostModel& model, std::vector<StartResult>* results,
     for (size_t t = 0; t < left; ++t) {
       StartResult& result = (*results)[order[t]];
       if (!(result.Q < model.infeasible_offset())) continue;
-      SearchState state;
-      state.model = &model;
-      state.workspace = workspace.get();
-      state.cancel = cancel;
-      state.best_x = result.x;
-      state.best_Q = result.Q;
+      SearchState state = SearchState::From(model, workspace.get(), cancel, result.x, result.Q);
       RunNelderMead(scene, &state, result.x,
                     std::min(kRaceEvaluations, scene.options.max_evaluations - result.evaluations),
                     1.0, kScreenTolerance);
@@ -315,12 +318,7 @@ void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* e
     }
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) *cancelled = true;
     if (!(best_Q < *Q) || *cancelled) continue;
-    SearchState state;
-    state.model = &model;
-    state.workspace = workspace.get();
-    state.cancel = cancel;
-    state.best_x = best;
-    state.best_Q = best_Q;
+    SearchState state = SearchState::From(model, workspace.get(), cancel, best, best_Q);
     RunNelderMead(scene, &state, best, std::min(kHopEvaluations, scene.options.max_evaluations),
                   0.5, kPolishTolerance);
     *evaluations += state.evaluations;

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "roboplace/planner/plan.h"
 #include "test_support.h"
@@ -232,18 +234,27 @@ TEST(Plan, StopsWhenCancelled) {
   EXPECT_LT(plan.solver.evaluations, 200);
 }
 
-TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
-  // The projected search (rolls eliminated): the default starts reach the basin that many starts
-  // find. Before it, 8 starts stopped 7 % above the best of 200 on this scene.
-  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
-  ASSERT_EQ(scene.options.roll, RollMode::kPerTrajectory);
-  ASSERT_EQ(scene.options.starts, 8);
+// The plan of the scene with its own options (8 starts) and with four times as many starts;
+// expects both feasible.
+std::pair<PlanResult, PlanResult> PlanWithEightAndThirtyTwoStarts(const std::string& scene_file,
+                                                                  RollMode roll) {
+  Scene scene = LoadScene(testing::DataPath(scene_file));
+  EXPECT_EQ(scene.options.roll, roll);
+  EXPECT_EQ(scene.options.starts, 8);
   const PlanResult plan = Plan(scene);
   scene.options.starts = 32;
   scene.options.threads = 2;
   const PlanResult many = Plan(scene);
-  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
-  ASSERT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
+  EXPECT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
+  return {plan, many};
+}
+
+TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
+  // The projected search (rolls eliminated): the default starts reach the basin that many starts
+  // find. Before it, 8 starts stopped 7 % above the best of 200 on this scene.
+  const auto [plan, many] =
+      PlanWithEightAndThirtyTwoStarts("scenes/single_kr6.yaml", RollMode::kPerTrajectory);
   EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
 }
 
@@ -251,15 +262,8 @@ TEST(Plan, WithOneRollPerRobotEightStartsMatchFourTimesAsMany) {
   // One roll per robot: the successive halving of the starts and the hops after the polish reach
   // the basin that many starts find (the guide at the corner of its floor box). Before them, 8
   // starts stopped 2 % above the best of 200 on this scene (Q 2.4735 against 2.4241).
-  Scene scene = LoadScene(testing::DataPath("scenes/clearance_demo.yaml"));
-  ASSERT_EQ(scene.options.roll, RollMode::kPerRobot);
-  ASSERT_EQ(scene.options.starts, 8);
-  const PlanResult plan = Plan(scene);
-  scene.options.starts = 32;
-  scene.options.threads = 2;
-  const PlanResult many = Plan(scene);
-  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
-  ASSERT_EQ(many.status, PlanStatus::kFeasible) << many.reason;
+  const auto [plan, many] =
+      PlanWithEightAndThirtyTwoStarts("scenes/clearance_demo.yaml", RollMode::kPerRobot);
   EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
   EXPECT_LT(plan.cost.Q, 2.45);
 }
