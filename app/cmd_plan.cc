@@ -307,12 +307,14 @@ void PrintVerification(const Scene& scene, const planner::VerificationResult& v,
 }
 
 std::string RenderPlanHtml(const Scene& scene, const PlanResult& plan,
-                           const std::string& command_line) {
+                           const std::string& command_line,
+                           const std::vector<planner::InputChange>& changed_inputs) {
   report::ReportInput input;
   input.scene = &scene;
   input.plan = &plan;
   input.version = ROBOPLACE_VERSION;
   input.generated_by = command_line;
+  input.changed_inputs = changed_inputs;
   for (const planner::FloorRegion& region : planner::ComputeFloorRegions(scene)) {
     if (static_cast<int>(input.workspace_regions.size()) <= region.robot) {
       input.workspace_regions.resize(region.robot + 1);
@@ -401,7 +403,13 @@ int RunEvaluate(const EvaluateOptions& o, const Io& io) {
   return evaluation.cost.feasible ? kExitOk : kExitNegative;
 }
 
-PlanResult ReadPlanFile(const Scene& scene, const std::string& path) {
+// A plan file read back, and which of the scene's input files differ from those it was made from.
+struct PlanFile {
+  PlanResult plan;
+  std::vector<planner::InputChange> changed_inputs;
+};
+
+PlanFile ReadPlanFile(const Scene& scene, const std::string& path) {
   const std::string text = ReadTextFile(path);
   json value;
   try {
@@ -409,24 +417,58 @@ PlanResult ReadPlanFile(const Scene& scene, const std::string& path) {
   } catch (const json::parse_error& e) {
     throw std::runtime_error(path + ": not valid JSON: " + e.what());
   }
-  return planner::PlanFromJson(scene, value, path);
+  PlanFile file;
+  file.plan = planner::PlanFromJson(scene, value, path);
+  file.changed_inputs = planner::ChangedInputs(scene, value);
+  return file;
+}
+
+// "  " before each line of text.
+std::string Indented(const std::string& text) {
+  std::string out;
+  size_t begin = 0;
+  while (begin < text.size()) {
+    const size_t end = text.find('\n', begin);
+    out += "  " + text.substr(begin, end == std::string::npos ? std::string::npos : end - begin) +
+           "\n";
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  return out;
 }
 
 struct CheckOptions {
   std::string scene;
   std::string plan;
   bool json = false;
+  bool same_inputs = false;
 };
 
 int RunCheck(const CheckOptions& o, const Io& io) {
   const Scene scene = planner::LoadScene(o.scene);
-  PlanResult plan = ReadPlanFile(scene, o.plan);
-  const planner::VerificationResult v = planner::VerifyPlan(scene, plan);
+  const PlanFile file = ReadPlanFile(scene, o.plan);
+  const planner::VerificationResult v = planner::VerifyPlan(scene, file.plan);
+  const bool inputs_changed = !file.changed_inputs.empty();
   if (o.json) {
-    *io.out << DumpJson(planner::VerificationToJson(v)) << "\n";
+    json out = planner::VerificationToJson(v);
+    json changes = json::array();
+    for (const planner::InputChange& change : file.changed_inputs) {
+      changes.push_back({{"path", change.path},
+                         {"planned", change.planned.empty() ? json() : json(change.planned)},
+                         {"now", change.now.empty() ? json() : json(change.now)}});
+    }
+    out["inputs"] = {{"unchanged", !inputs_changed}, {"changes", changes}};
+    *io.out << DumpJson(out) << "\n";
   } else {
+    if (inputs_changed) {
+      *io.out << fmt::format(
+          "inputs: {} file(s) differ from those the plan was made from; the plan is checked "
+          "against the scene as it is now:\n{}\n",
+          file.changed_inputs.size(), Indented(planner::DescribeInputChanges(file.changed_inputs)));
+    }
     PrintVerification(scene, v, *io.out);
   }
+  if (o.same_inputs && inputs_changed) return kExitNegative;
   return v.all_pass() ? kExitOk : kExitNegative;
 }
 
@@ -434,6 +476,7 @@ struct ReportOptions {
   std::string plan;
   std::string scene;
   std::string output;
+  bool allow_changed_inputs = false;
 };
 
 int RunReport(const ReportOptions& o, const Io& io) {
@@ -459,10 +502,19 @@ int RunReport(const ReportOptions& o, const Io& io) {
   }
   const Scene scene = planner::LoadScene(scene_path);
   RefuseOverwritingInput(o.output, {o.plan, scene_path});
-  const PlanResult plan = ReadPlanFile(scene, o.plan);
+  const PlanFile file = ReadPlanFile(scene, o.plan);
+  if (!file.changed_inputs.empty() && !o.allow_changed_inputs) {
+    // The report would draw the scene as it is now beside numbers from other inputs.
+    throw std::runtime_error(fmt::format(
+        "{}: scene.checksums: {} input file(s) of '{}' differ from those the plan was made "
+        "from:\n{}plan again, or give --allow-changed-inputs to draw it anyway (with a warning)",
+        o.plan, file.changed_inputs.size(), scene_path,
+        Indented(planner::DescribeInputChanges(file.changed_inputs))));
+  }
   const std::string command_line =
       fmt::format("roboplace report {}", fs::path(o.plan).filename().string());
-  WriteFileAtomically(o.output, RenderPlanHtml(scene, plan, command_line));
+  WriteFileAtomically(o.output,
+                      RenderPlanHtml(scene, file.plan, command_line, file.changed_inputs));
   *io.out << fmt::format("report written to {}\n", o.output);
   return kExitOk;
 }
@@ -500,6 +552,8 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
     cmd->add_option("plan", o->plan, "Plan JSON file")->required();
     cmd->add_flag("--json", o->json, "Print JSON");
+    cmd->add_flag("--same-inputs", o->same_inputs,
+                  "Exit 1 when the scene's files differ from those the plan was made from");
     cmd->callback([runner, o] { *runner = [o](const Io& io) { return RunCheck(*o, io); }; });
   }
   {
@@ -508,6 +562,8 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
     cmd->add_option("plan", o->plan, "Plan JSON file")->required();
     cmd->add_option("--scene", o->scene, "Scene YAML (default: the plan's scene file beside it)");
     cmd->add_option("-o,--output", o->output, "HTML file to write")->required();
+    cmd->add_flag("--allow-changed-inputs", o->allow_changed_inputs,
+                  "Draw the report even when the scene's files differ from the plan's (warned)");
     cmd->callback([runner, o] { *runner = [o](const Io& io) { return RunReport(*o, io); }; });
   }
 }

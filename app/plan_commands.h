@@ -42,6 +42,7 @@ void PrintVerification(const planner::Scene& scene, const planner::VerificationR
 
 /// The self-contained HTML report of a plan (computes the dexterity maps and workspace regions).
 std::string RenderPlanHtml(const planner::Scene& scene, const planner::PlanResult& plan,
-                           const std::string& command_line);
+                           const std::string& command_line,
+                           const std::vector<planner::InputChange>& changed_inputs = {});
 
 }  // namespace roboplace::app

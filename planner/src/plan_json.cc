@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "roboplace/core/input_checks.h"
@@ -275,6 +276,49 @@ json VerificationToJson(const VerificationResult& verification) {
 
 VerificationResult VerificationFromJson(const json& json_value, const std::string& source) {
   return VerificationFromJsonImpl(json_value, Reader(source), "verification");
+}
+
+std::vector<InputChange> ChangedInputs(const Scene& scene, const json& plan) {
+  std::map<std::string, std::string> planned;
+  if (plan.is_object() && plan.contains("scene") && plan["scene"].is_object() &&
+      plan["scene"].contains("checksums") && plan["scene"]["checksums"].is_object()) {
+    for (const auto& [path, sha] : plan["scene"]["checksums"].items()) {
+      planned[path] = sha.is_string() ? sha.get<std::string>() : std::string();
+    }
+  }
+  std::vector<InputChange> changes;
+  auto p = planned.begin();
+  auto n = scene.input_checksums.begin();
+  // Both maps are sorted by path: one merge.
+  while (p != planned.end() || n != scene.input_checksums.end()) {
+    if (n == scene.input_checksums.end() || (p != planned.end() && p->first < n->first)) {
+      changes.push_back({p->first, p->second, ""});
+      ++p;
+    } else if (p == planned.end() || n->first < p->first) {
+      changes.push_back({n->first, "", n->second});
+      ++n;
+    } else {
+      if (p->second != n->second) changes.push_back({p->first, p->second, n->second});
+      ++p, ++n;
+    }
+  }
+  return changes;
+}
+
+std::string DescribeInputChanges(const std::vector<InputChange>& changes) {
+  auto shortened = [](const std::string& sha) { return sha.substr(0, 8) + "..."; };
+  std::string text;
+  for (const InputChange& change : changes) {
+    if (change.planned.empty()) {
+      text += change.path + ": not recorded in the plan\n";
+    } else if (change.now.empty()) {
+      text += change.path + ": read by the plan's scene, no longer by this one\n";
+    } else {
+      text += fmt::format("{}: {} when planned, {} now\n", change.path, shortened(change.planned),
+                          shortened(change.now));
+    }
+  }
+  return text;
 }
 
 json PlanToJson(const Scene& scene, const PlanResult& plan) {

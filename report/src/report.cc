@@ -224,6 +224,12 @@ std::string SummarySection(const PlanContext& ctx) {
     h += "<p class=\"alert\"><b>Verification failed</b> on at least one trajectory: see the "
          "trajectory table.</p>";
   }
+  if (!ctx.input.changed_inputs.empty()) {
+    h += "<p class=\"alert\"><b>Inputs changed since planning:</b> this report draws the scene "
+         "as its files are now and the plan as it was made; " +
+         std::to_string(ctx.input.changed_inputs.size()) +
+         " file(s) differ (see Traceability). Plan again before use.</p>";
+  }
 
   // Key figures.
   h += "<div class=\"kpis\">";
@@ -562,6 +568,17 @@ std::string TraceabilitySection(const PlanContext& ctx) {
     h += "<table class=\"sums\"><tr><th>file</th><th>SHA-256</th></tr>";
     for (const auto& [path, sum] : scene.input_checksums) {
       h += "<tr><td class=\"mono\">" + E(path) + "</td><td class=\"mono\">" + E(sum) + "</td></tr>";
+    }
+    h += "</table>";
+  }
+  if (!ctx.input.changed_inputs.empty()) {
+    h += "<h3>Changed since planning</h3><table class=\"sums\"><tr><th>file</th><th>SHA-256 "
+         "when planned</th><th>now</th></tr>";
+    for (const planner::InputChange& change : ctx.input.changed_inputs) {
+      h += "<tr><td class=\"mono\">" + E(change.path) + "</td><td class=\"mono\">" +
+           E(change.planned.empty() ? "(not recorded)" : change.planned) +
+           "</td><td class=\"mono\">" + E(change.now.empty() ? "(not read)" : change.now) +
+           "</td></tr>";
     }
     h += "</table>";
   }

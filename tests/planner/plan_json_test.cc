@@ -196,5 +196,58 @@ TEST(PlanStatus, HasItsJsonName) {
   EXPECT_STREQ(ToString(PlanStatus::kInfeasible), "infeasible");
 }
 
+TEST(ChangedInputs, IsEmptyForThePlanOfTheSameFiles) {
+  const Scene& scene = PaperScene();
+  ASSERT_GE(scene.input_checksums.size(), 3u);  // Scene, URDF, tools.
+  EXPECT_TRUE(ChangedInputs(scene, PlanToJson(scene, SamplePlan())).empty());
+}
+
+TEST(ChangedInputs, NamesEveryFileThatDiffersAppearsOrDisappears) {
+  const Scene& scene = PaperScene();
+  json plan = PlanToJson(scene, SamplePlan());
+  json& sums = plan["scene"]["checksums"];
+  const std::string changed = sums.begin().key();
+  const std::string kept_sha = sums[changed].get<std::string>();
+  sums[changed] = std::string(64, 'a');
+  sums["gone.urdf"] = std::string(64, 'b');
+  const std::string missing = std::next(sums.begin(), 1).key();
+  ASSERT_NE(missing, changed);
+  ASSERT_NE(missing, "gone.urdf");
+  const std::string missing_sha = sums[missing].get<std::string>();
+  sums.erase(missing);
+
+  const std::vector<InputChange> changes = ChangedInputs(scene, plan);
+  ASSERT_EQ(changes.size(), 3u);
+  // In path order: ../ paths sort before letters, so find each by name.
+  auto find = [&](const std::string& path) {
+    for (const InputChange& change : changes) {
+      if (change.path == path) return change;
+    }
+    ADD_FAILURE() << path << " not reported";
+    return InputChange{};
+  };
+  EXPECT_EQ(find(changed).planned, std::string(64, 'a'));
+  EXPECT_EQ(find(changed).now, kept_sha);
+  EXPECT_EQ(find("gone.urdf").now, "");
+  EXPECT_EQ(find(missing).planned, "");
+  EXPECT_EQ(find(missing).now, missing_sha);
+  for (size_t k = 1; k < changes.size(); ++k) EXPECT_LT(changes[k - 1].path, changes[k].path);
+
+  const std::string text = DescribeInputChanges(changes);
+  EXPECT_THAT(text, HasSubstr(changed + ": aaaaaaaa... when planned, " + kept_sha.substr(0, 8) +
+                              "... now"));
+  EXPECT_THAT(text, HasSubstr("gone.urdf: read by the plan's scene, no longer by this one"));
+  EXPECT_THAT(text, HasSubstr(missing + ": not recorded in the plan"));
+}
+
+TEST(ChangedInputs, APlanWithoutChecksumsRecordsNone) {
+  const Scene& scene = PaperScene();
+  json plan = PlanToJson(scene, SamplePlan());
+  plan.erase("scene");
+  EXPECT_EQ(ChangedInputs(scene, plan).size(), scene.input_checksums.size());
+  plan["scene"] = {{"checksums", "not an object"}};
+  EXPECT_EQ(ChangedInputs(scene, plan).size(), scene.input_checksums.size());
+}
+
 }  // namespace
 }  // namespace roboplace::planner

@@ -25,8 +25,8 @@ struct PoseRecord {
   bool reachable = false;
   JointVector q = JointVector::Zero();  ///< rad
   IkBranch branch;
-  double condition_number = 0.0;  ///< Normalized, >= 1.
-  double phi = 0.0;               ///< Joint-limit term of this pose alone (mean + std of k).
+  double condition_number = 0.0;    ///< Normalized, >= 1.
+  double phi = 0.0;                 ///< Joint-limit term of this pose alone (mean + std of k).
   Vector3 p_WJ5 = Vector3::Zero();  ///< Origin of joint 5 in W.
 };
 
@@ -73,6 +73,20 @@ nlohmann::json PlanToJson(const Scene& scene, const PlanResult& plan);
 /// Reads a plan JSON back (for `roboplace check` and `roboplace report`). Throws
 /// std::runtime_error naming `source`, the key and the value on bad input.
 PlanResult PlanFromJson(const Scene& scene, const nlohmann::json& json, const std::string& source);
+
+/// An input file of the scene whose checksum differs from the one its plan recorded.
+struct InputChange {
+  std::string path;     ///< As the plan records it: relative to the scene file.
+  std::string planned;  ///< SHA-256 (hex) in the plan; "" when the plan does not record it.
+  std::string now;      ///< SHA-256 of the file now; "" when the scene no longer reads it.
+};
+
+/// The inputs that differ between the plan JSON's "scene.checksums" and the scene as loaded now
+/// (Scene::input_checksums), in path order; empty when the plan was made from these very files.
+/// A plan without readable checksums records none: every input counts as changed.
+std::vector<InputChange> ChangedInputs(const Scene& scene, const nlohmann::json& plan);
+/// One line per change, e.g. "../robots/kr6.urdf: d601ffc5... when planned, 1a2b3c4d... now".
+std::string DescribeInputChanges(const std::vector<InputChange>& changes);
 
 /// The "verification" object of the plan JSON (docs/plan-format.md); angles in *_deg keys.
 nlohmann::json VerificationToJson(const VerificationResult& verification);

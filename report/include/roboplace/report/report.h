@@ -55,6 +55,9 @@ struct ReportInput {
   std::vector<Heatmap> dexterity;  ///< Optional dexterity maps.
   std::string version;             ///< Program version, e.g. "0.1.0".
   std::string generated_by;        ///< The command line that produced the report.
+  /// Input files that differ from those the plan was made from (planner::ChangedInputs), when
+  /// the report is drawn anyway: named in an alert at the top and in the traceability section.
+  std::vector<planner::InputChange> changed_inputs;
 };
 
 /// A planner dexterity map as a heat map: infeasible cells become NaN, the title names the

@@ -1,0 +1,92 @@
+// `roboplace check` and `roboplace report` on a plan whose scene files changed after planning:
+// check names the changed files and still checks (exit 1 only with --same-inputs); report
+// refuses (exit 2, no file) unless --allow-changed-inputs, and then warns in the page.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "test_support.h"
+
+namespace roboplace::app {
+namespace {
+namespace fs = std::filesystem;
+using roboplace::testing::MakeTempDir;
+using roboplace::testing::ReadFile;
+using roboplace::testing::RunRoboplace;
+using roboplace::testing::SourcePath;
+using roboplace::testing::WriteFile;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+class CheckAndReportOverChangedInputs : public ::testing::Test {
+ protected:
+  // A copy of data/ (scene, robots, tools) and a plan of its single-robot scene.
+  void SetUp() override {
+    fs::copy(SourcePath("data"), dir_ + "/data", fs::copy_options::recursive);
+    const auto plan = RunRoboplace("plan '" + scene_ + "' -o '" + plan_ + "'");
+    ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  }
+  std::string dir_ = MakeTempDir();
+  std::string scene_ = dir_ + "/data/scenes/single_kr6.yaml";
+  std::string tool_ = dir_ + "/data/tools/guide_tube.yaml";
+  std::string plan_ = dir_ + "/plan.json";
+};
+
+TEST_F(CheckAndReportOverChangedInputs, NoneWhenThePlanIsCheckedAgainstItsOwnFiles) {
+  const auto check = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --same-inputs");
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  EXPECT_THAT(check.out, Not(HasSubstr("inputs:")));
+  const auto json = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json inputs = nlohmann::json::parse(json.out).at("inputs");
+  EXPECT_TRUE(inputs.at("unchanged").get<bool>());
+  EXPECT_TRUE(inputs.at("changes").empty());
+}
+
+TEST_F(CheckAndReportOverChangedInputs, CheckNamesTheEditedToolAndStillChecks) {
+  WriteFile(tool_, ReadFile(tool_) + "# edited after planning\n");
+  const auto check = RunRoboplace("check '" + scene_ + "' '" + plan_ + "'");
+  EXPECT_EQ(check.exit_code, 0) << check.err;  // A comment: the plan still executes.
+  EXPECT_THAT(check.out, HasSubstr("inputs: 1 file(s) differ from those the plan was made from"));
+  EXPECT_THAT(check.out, HasSubstr("../tools/guide_tube.yaml: "));
+  EXPECT_THAT(check.out, HasSubstr("when planned"));
+  EXPECT_THAT(check.out, HasSubstr("T1        pass"));
+
+  const auto strict = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --same-inputs");
+  EXPECT_EQ(strict.exit_code, 1);
+
+  const auto json = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json inputs = nlohmann::json::parse(json.out).at("inputs");
+  EXPECT_FALSE(inputs.at("unchanged").get<bool>());
+  ASSERT_EQ(inputs.at("changes").size(), 1u);
+  EXPECT_EQ(inputs["changes"][0].at("path"), "../tools/guide_tube.yaml");
+  EXPECT_EQ(inputs["changes"][0].at("now").get<std::string>().size(), 64u);
+  EXPECT_NE(inputs["changes"][0].at("now"), inputs["changes"][0].at("planned"));
+}
+
+TEST_F(CheckAndReportOverChangedInputs, ReportRefusesUnlessAllowedAndThenWarns) {
+  WriteFile(scene_, ReadFile(scene_) + "# edited after planning\n");
+  const std::string html = dir_ + "/report.html";
+  const auto refused =
+      RunRoboplace("report '" + plan_ + "' --scene '" + scene_ + "' -o '" + html + "'");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_THAT(refused.err, HasSubstr("plan.json: scene.checksums: 1 input file(s)"));
+  EXPECT_THAT(refused.err, HasSubstr("single_kr6.yaml: "));
+  EXPECT_THAT(refused.err, HasSubstr("--allow-changed-inputs"));
+  EXPECT_FALSE(fs::exists(html));
+
+  const auto allowed = RunRoboplace("report '" + plan_ + "' --scene '" + scene_ + "' -o '" + html +
+                                    "' --allow-changed-inputs");
+  ASSERT_EQ(allowed.exit_code, 0) << allowed.err;
+  const std::string page = ReadFile(html);
+  EXPECT_THAT(page, HasSubstr("Inputs changed since planning"));
+  EXPECT_THAT(page, HasSubstr("Changed since planning"));
+  EXPECT_THAT(page, HasSubstr("single_kr6.yaml"));
+}
+
+}  // namespace
+}  // namespace roboplace::app
