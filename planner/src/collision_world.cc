@@ -693,6 +693,14 @@ void CollisionWorld::SetConfiguration(int robot, const Isometry3& X_WB,
   impl_->PlaceRobot(robot, X_WB, state);
 }
 
+void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_WS) {
+  const int index = FindBody(name);
+  if (index < 0 || impl_->bodies[index].robot >= 0) {
+    throw std::invalid_argument("no environment object '" + name + "' in the collision world");
+  }
+  impl_->PlaceBody(&impl_->bodies[index], X_WS);
+}
+
 ClearanceRecord CollisionWorld::MinimumClearance() const {
   const auto [pair, distance] = impl_->Nearest();
   return impl_->Record(pair, distance);

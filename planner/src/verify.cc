@@ -17,6 +17,7 @@
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
 #include "roboplace/planner/placement.h"
+#include "roboplace/planner/study.h"
 
 namespace roboplace::planner {
 namespace {
@@ -416,6 +417,8 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   result.worst_min_clearance = kInfinity;
   std::mt19937 rng(scene.options.seed);
   Scene perturbed = scene;
+  // The patient's own body (the environment objects around P's origin: the head) moves with it.
+  const std::vector<std::string> carried = ObjectsAtPatientOrigin(scene);
   int executable = 0;
   double worst_rate = kInfinity, worst_rate_clearance = kInfinity;
   for (int k = 0; k < options.robustness_samples; ++k) {
@@ -425,6 +428,14 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
     for (int axis = 0; axis < 3; ++axis)
       rpy[axis] = options.robustness_rotation * UniformSymmetric(&rng);
     perturbed.X_WP = scene.X_WP * MakePose(p_PP, rpy);
+    // A carried object keeps its pose in P: X_WS' = X_WP' X_WP^-1 X_WS.
+    const Isometry3 X_WWnew = perturbed.X_WP * scene.X_WP.inverse();
+    for (size_t i = 0; i < scene.environment.size(); ++i) {
+      const EnvironmentObject& object = scene.environment[i];
+      if (std::find(carried.begin(), carried.end(), object.name) == carried.end()) continue;
+      perturbed.environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
+      world->SetObjectPose(object.name, perturbed.environment[i].shape.X_LS);
+    }
     const VerificationResult v = VerifyTrajectories(perturbed, plan, characteristic_lengths, world);
     result.worst_min_clearance = std::min(result.worst_min_clearance, v.min_clearance.distance);
     if (v.all_pass()) {
@@ -444,6 +455,11 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
           k, Millimetres(p_PP.x()), Millimetres(p_PP.y()), Millimetres(p_PP.z()), RadToDeg(rpy.x()),
           RadToDeg(rpy.y()), RadToDeg(rpy.z()), v.execution_rate, failed->name, failed->failure,
           failed->detail);
+    }
+  }
+  for (const EnvironmentObject& object : scene.environment) {
+    if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
+      world->SetObjectPose(object.name, object.shape.X_LS);  // Back where the scene has it.
     }
   }
   result.executable_fraction = options.robustness_samples > 0

@@ -273,6 +273,22 @@ TEST(CollisionWorld, ReportsTheLinkThatHitsTheTableByName) {
   EXPECT_NEAR(gap.distance, 0.02, 1e-4);
 }
 
+TEST(CollisionWorld, MovesAnEnvironmentObjectInPlace) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  scene.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.27))};
+  CollisionWorld world(scene);
+  EXPECT_NEAR(world.MinimumClearance().distance, -0.01, 1e-4);
+  // The same 3 cm lower as a world rebuilt with the block there (previous test): the cached
+  // distances of its pairs are not reused.
+  world.SetObjectPose("block", At(0.3, 0, 0.24));
+  const ClearanceRecord gap = world.MinimumClearance();
+  EXPECT_EQ(gap.body_b, "block");
+  EXPECT_NEAR(gap.distance, 0.02, 1e-4);
+  EXPECT_THROW(world.SetObjectPose("table", At(0, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(world.SetObjectPose("guide/link_2", At(0, 0, 0)), std::invalid_argument);
+}
+
 TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};

@@ -393,6 +393,44 @@ TEST(CheckRobustness, FractionIsAFractionAndTheSameOnEveryRun) {
   EXPECT_THAT(broken.worst_failure, HasSubstr("perturbation "));
 }
 
+TEST(CheckRobustness, CarriesTheHeadWithThePatient) {
+  // The default scene's guide alone over the head sphere at P's origin, its tube tip 3 mm above
+  // the skull on a radial trajectory, no contact allowed: the tube's end face is the nearest
+  // body to the head. A registration error moves P, and the head with it, so the gap stays 3 mm
+  // in every sample; a head left behind would change it by up to the error.
+  Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  scene.robots = {scene.robots[0]};
+  scene.allowed_contacts.clear();
+  scene.environment.erase(
+      std::remove_if(scene.environment.begin(), scene.environment.end(),
+                     [](const EnvironmentObject& object) { return object.name != "head"; }),
+      scene.environment.end());
+  ASSERT_EQ(scene.environment.size(), 1u);
+  const double radius = scene.environment[0].shape.shape.radius;
+  const Vector3 u_P = Vector3(0.0252, 0.0177, 0.0846).normalized();
+  scene.trajectories = {Trajectory{"radial", (radius + 0.003) * u_P, 0.07 * u_P}};  // In P.
+  scene.verification.clearance_margin = 0.001;
+  scene.verification.robustness_samples = 8;
+  scene.verification.robustness_translation = 0.003;
+  scene.verification.robustness_rotation = 0.0;
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+
+  const VerificationResult v = VerifyPlan(scene, plan);
+  ASSERT_TRUE(v.all_pass());
+  EXPECT_EQ(v.min_clearance.body_b, "head");
+  EXPECT_NEAR(v.min_clearance.distance, 0.003, 1e-6);
+  ASSERT_TRUE(v.robustness.has_value());
+  EXPECT_EQ(v.robustness->executable_fraction, 1.0);
+  EXPECT_NEAR(v.robustness->worst_min_clearance, v.min_clearance.distance, 1e-6);
+
+  // The world it used is left with the head where the scene has it.
+  CollisionWorld world(scene);
+  const RobustnessResult again = CheckRobustness(scene, plan, &world);
+  EXPECT_EQ(again.worst_min_clearance, v.robustness->worst_min_clearance);
+  EXPECT_EQ(VerifyPlan(scene, plan, &world).min_clearance.distance, v.min_clearance.distance);
+}
+
 // --- The vendor meshes. ------------------------------------------------------------------------
 
 TEST(VerifyPlan, RunsOnTheVendorCollisionMeshesWhenPresent) {

@@ -88,6 +88,10 @@ class CollisionWorld {
   void SetConfiguration(int robot, const Isometry3& X_WB, const JointVector& q);
   /// Same with forward kinematics already computed by the caller (state.q must be its q).
   void SetConfiguration(int robot, const Isometry3& X_WB, const KinematicState& state);
+  /// Moves the environment object `name` to the pose X_WS in W (its shape frame, as
+  /// EnvironmentObject::shape.X_LS). Throws std::invalid_argument naming an unknown object or a
+  /// robot body.
+  void SetObjectPose(const std::string& name, const Isometry3& X_WS);
 
   /// Smallest signed distance over the checked pairs, with the two body names (s left 0).
   /// Distance +infinity and empty names when no pair is checked.
