@@ -2,28 +2,37 @@
 
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include "repl.h"
 
 namespace roboplace::app {
 
-void PrintErrorChain(std::ostream& err, const std::exception& e) {
-  err << "roboplace: error: " << e.what() << "\n";
-  const std::exception* current = &e;
-  for (;;) {
-    try {
-      std::rethrow_if_nested(*current);
-      break;
-    } catch (const std::exception& cause) {
-      err << "  caused by: " << cause.what() << "\n";
-      // The nested exception object lives as long as this handler; walk it recursively.
-      PrintErrorChain(err, cause);
-      return;
-    } catch (...) {
-      err << "  caused by: unknown error\n";
-      break;
+namespace {
+
+// The causes nested in e, one "caused by" line each; a cause whose text the lines above already
+// hold (a message that quotes its cause) is not repeated.
+void PrintCauses(std::ostream& err, const std::exception& e, std::string* printed) {
+  try {
+    std::rethrow_if_nested(e);
+  } catch (const std::exception& cause) {
+    const std::string what = cause.what();
+    if (printed->find(what) == std::string::npos) {
+      err << "  caused by: " << what << "\n";
+      *printed += "\n" + what;
     }
+    PrintCauses(err, cause, printed);
+  } catch (...) {
+    err << "  caused by: unknown error\n";
   }
+}
+
+}  // namespace
+
+void PrintErrorChain(std::ostream& err, const std::exception& e) {
+  std::string printed = e.what();
+  err << "roboplace: error: " << printed << "\n";
+  PrintCauses(err, e, &printed);
 }
 
 int RunCli(int argc, const char* const* argv, const Io& io) {

@@ -142,12 +142,14 @@ struct LoadedRobot {
   double characteristic_length = 0.0;
 };
 
-LoadedRobot LoadRobotWithTool(const std::string& urdf, const std::string& tool) {
+LoadedRobot LoadRobotWithTool(const std::string& urdf, const std::string& tool,
+                              bool collision_meshes) {
   static std::map<std::string, LoadedRobot> cache;
-  const std::string key = urdf + "\n" + tool;
+  const std::string key = urdf + "\n" + tool + (collision_meshes ? "" : "\nno meshes");
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   RobotLoadOptions options;
   options.tool_file = tool;
+  options.kinematics_only = !collision_meshes;
   LoadedRobot loaded;
   loaded.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf, options));
   loaded.characteristic_length = ComputeCharacteristicLength(*loaded.robot).length;
@@ -821,7 +823,8 @@ int ReplSession::Impl::RunSetRobot() {
   }
   LoadedRobot loaded;
   try {
-    loaded = LoadRobotWithTool(RequireScene(what).scene.robots[r].urdf_path, tool_path);
+    const planner::SceneRobot& robot = RequireScene(what).scene.robots[r];
+    loaded = LoadRobotWithTool(robot.urdf_path, tool_path, robot.collision_meshes);
   } catch (const std::exception&) {
     std::throw_with_nested(BadInput(what + ": cannot load the robot with this tool"));
   }

@@ -78,16 +78,19 @@ struct LoadedRobot {
 };
 
 LoadedRobot LoadRobotCached(const std::string& urdf_path, const std::string& urdf_sha,
-                            const std::string& tool_path, const std::string& tool_sha) {
+                            const std::string& tool_path, const std::string& tool_sha,
+                            bool collision_meshes) {
   static std::mutex mutex;
   static std::map<std::string, LoadedRobot> cache;
-  const std::string key = urdf_path + "\n" + urdf_sha + "\n" + tool_path + "\n" + tool_sha;
+  const std::string key = urdf_path + "\n" + urdf_sha + "\n" + tool_path + "\n" + tool_sha +
+                          (collision_meshes ? "" : "\nno meshes");
   {
     std::lock_guard<std::mutex> lock(mutex);
     if (auto it = cache.find(key); it != cache.end()) return it->second;
   }
   RobotLoadOptions options;
   options.tool_file = tool_path;
+  options.kinematics_only = !collision_meshes;
   LoadedRobot loaded;
   loaded.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf_path, options));
   loaded.characteristic_length = ComputeCharacteristicLength(*loaded.robot).length;
@@ -267,7 +270,8 @@ class SceneReader {
 
   SceneRobot ReadRobot(const YAML::Node& node, const std::string& key, Scene* scene) const {
     ExpectMap(node, key);
-    CheckKeys(node, key, {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds"});
+    CheckKeys(node, key,
+              {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds", "collision"});
     SceneRobot robot;
     if (!node["name"]) Fail(key, "missing key 'name'");
     robot.name = String(node["name"], key + ".name");
@@ -299,13 +303,24 @@ class SceneReader {
     }
     if (node["posture"]) robot.posture = ReadPosture(node["posture"], key + ".posture");
     if (node["bounds"]) robot.bounds = ReadBounds(node["bounds"], key + ".bounds");
+    if (node["collision"]) {
+      const std::string collision = String(node["collision"], key + ".collision");
+      if (collision != "urdf" && collision != "primitives") {
+        Fail(key + ".collision",
+             "expected 'urdf' (all of its collision geometry) or 'primitives' (its meshes "
+             "skipped), got '" +
+                 collision + "'");
+      }
+      robot.collision_meshes = collision == "urdf";
+    }
 
     const std::string urdf_sha = Checksum(robot.urdf_path, key + ".urdf", scene);
     const std::string tool_sha =
         robot.tool_path.empty() ? "" : Checksum(robot.tool_path, key + ".tool", scene);
     LoadedRobot loaded;
     try {
-      loaded = LoadRobotCached(robot.urdf_path, urdf_sha, robot.tool_path, tool_sha);
+      loaded = LoadRobotCached(robot.urdf_path, urdf_sha, robot.tool_path, tool_sha,
+                               robot.collision_meshes);
     } catch (const std::exception& e) {
       std::throw_with_nested(std::runtime_error(
           fmt::format("{}: {}: cannot load robot '{}': {}", source_, key, robot.name, e.what())));
@@ -828,6 +843,7 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
       out << YAML::Key << "bounds" << YAML::Value;
       EmitBounds(out, *robot.bounds);
     }
+    if (!robot.collision_meshes) out << YAML::Key << "collision" << YAML::Value << "primitives";
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;

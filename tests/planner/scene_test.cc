@@ -15,6 +15,7 @@ namespace roboplace::planner {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 std::string ErrorOf(const std::string& yaml, const std::string& name = "scene.yaml") {
@@ -300,6 +301,52 @@ TEST(LoadScene, KeepsTheLoaderErrorAsTheNestedCause) {
     }
     EXPECT_TRUE(nested);
   }
+}
+
+int LinksWithShapes(const SceneRobot& robot) {
+  int count = 0;
+  for (const ChainLink& link : robot.robot->links()) count += link.collision.empty() ? 0 : 1;
+  return count;
+}
+
+TEST(LoadScene, SkipsTheUrdfsCollisionMeshesOnRequestAndKeepsItsPrimitives) {
+  const std::string dir = testing::MakeTempDir();
+  testing::WriteFile(dir + "/urdf.yaml", MinimalScene("    collision: urdf\n"));
+  testing::WriteFile(dir + "/primitives.yaml", MinimalScene("    collision: primitives\n"));
+  const Scene with = LoadScene(dir + "/urdf.yaml");
+  const Scene without = LoadScene(dir + "/primitives.yaml");
+  EXPECT_TRUE(with.robots[0].collision_meshes);
+  EXPECT_FALSE(without.robots[0].collision_meshes);
+  // The shipped URDF has primitives only: the same shapes either way.
+  EXPECT_GT(LinksWithShapes(with.robots[0]), 3);
+  EXPECT_EQ(LinksWithShapes(without.robots[0]), LinksWithShapes(with.robots[0]));
+  EXPECT_EQ(without.robots[0].robot->tool().geometry.size(),
+            with.robots[0].robot->tool().geometry.size());
+  // Written back as it was read.
+  const std::string yaml = SceneToYaml(without, dir + "/primitives.yaml");
+  EXPECT_THAT(yaml, HasSubstr("collision: primitives"));
+  EXPECT_FALSE(LoadSceneFromString(yaml, dir + "/primitives.yaml").robots[0].collision_meshes);
+  EXPECT_THAT(SceneToYaml(with, dir + "/urdf.yaml"), Not(HasSubstr("collision:")));
+
+  EXPECT_THAT(ErrorOf(MinimalScene("    collision: none\n")),
+              HasSubstr("scene.yaml: robots[0].collision: expected 'urdf' (all of its collision "
+                        "geometry) or 'primitives' (its meshes skipped), got 'none'"));
+}
+
+TEST(LoadScene, ReadsAVendorUrdfWhoseMeshesAreMissingWhenToldToSkipThem) {
+  const std::string vendor = testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "../shared/vendor-urdf is absent";
+  auto with_urdf = [&](std::string yaml) {
+    const std::string kr6 = testing::DataPath("robots/kuka_kr6r900sixx.urdf");
+    return yaml.replace(yaml.find(kr6), kr6.size(), vendor + "/no_meshes/irb1200_7_70.urdf");
+  };
+  EXPECT_THAT(ErrorOf(with_urdf(MinimalScene())), HasSubstr("collision mesh not found"));
+  const std::string path = testing::MakeTempDir() + "/abb.yaml";
+  testing::WriteFile(path, with_urdf(MinimalScene("    collision: primitives\n")));
+  const Scene scene = LoadScene(path);
+  EXPECT_EQ(scene.robots[0].robot->name(), "abb_irb1200_7_70");
+  EXPECT_EQ(LinksWithShapes(scene.robots[0]), 0);  // Its geometry is all meshes.
+  EXPECT_FALSE(scene.robots[0].robot->tool().geometry.empty());
 }
 
 TEST(SceneToYaml, WritesASceneThatLoadsBackTheSame) {

@@ -44,13 +44,18 @@ struct SceneRobot {
   std::string urdf_path;  ///< Absolute, resolved against the scene file.
   std::string tool_path;  ///< Absolute; "" = no tool.
   RobotRole role = RobotRole::kGuide;
-  double base_z = 0.0;    ///< m, fixed height of the base in W.
-  double base_yaw = 0.0;  ///< rad, fixed yaw of the base about W's z.
+  double base_z = 0.0;           ///< m, fixed height of the base in W.
+  double base_yaw = 0.0;         ///< rad, fixed yaw of the base about W's z.
   std::optional<Vector2> start;  ///< Initial guess of the base x, y in W (m).
   PostureChoice posture;
   /// Floor region allowed for this robot's base (scene key robots[i].bounds); when absent the
   /// scene's `bounds` apply. Our addition: keeps each cart on its side of the table.
   std::optional<Bounds> bounds;
+  /// Scene key robots[i].collision: true ("urdf", the default) loads all of the URDF's collision
+  /// geometry; false ("primitives") skips its meshes, for a URDF whose mesh files are not at
+  /// hand: the clearance term and the verification then see the tool and the links' primitive
+  /// shapes (boxes, cylinders, spheres) only.
+  bool collision_meshes = true;
   std::shared_ptr<const Robot> robot;  ///< Loaded URDF with its tool and IK model.
   double characteristic_length = 0.0;  ///< L of robot + tool, m (computed at load, cached).
 };
@@ -67,7 +72,7 @@ struct Weights {
   double k1 = 0.1;
   double k2 = 0.6;
   double k3 = 0.3;
-  double k_clearance = 0.0;       ///< Weight of the optional clearance penalty (0 = off).
+  double k_clearance = 0.0;        ///< Weight of the optional clearance penalty (0 = off).
   double clearance_margin = 0.02;  ///< m; clearances below this are penalised when k_clearance > 0.
 };
 
@@ -78,30 +83,30 @@ const char* ToString(RollMode mode);
 
 struct PlanOptions {
   SolverKind solver = SolverKind::kAuto;
-  int starts = 8;          ///< Multi-start count for kAuto.
-  unsigned seed = 1;       ///< Seed of every random choice: same seed, same plan.
+  int starts = 8;     ///< Multi-start count for kAuto.
+  unsigned seed = 1;  ///< Seed of every random choice: same seed, same plan.
   RollMode roll = RollMode::kPerRobot;
-  int threads = 1;         ///< Worker threads for the starts (results do not depend on it).
-  int insertion_samples = 0;  ///< Extra poses between entry and target in the criteria.
+  int threads = 1;             ///< Worker threads for the starts (results do not depend on it).
+  int insertion_samples = 0;   ///< Extra poses between entry and target in the criteria.
   int max_evaluations = 4000;  ///< Per local search.
 };
 
 /// Thresholds of the execution check (verification.h). Scene key `verification`.
 struct VerificationOptions {
-  double step = 0.001;                 ///< m, insertion sampling step (at most).
-  double joint_margin = DegToRad(2.0);  ///< rad, required distance from every joint limit.
-  double max_joint_step = DegToRad(5.0);  ///< rad per sample, larger is a jump (wrist flip).
-  double max_condition_number = 100.0;  ///< Worst allowed normalized condition number.
-  double clearance_margin = 0.005;      ///< m, minimum allowed distance between bodies.
-  int robustness_samples = 32;          ///< Perturbed patient poses to re-check (0 = off).
-  double robustness_translation = 0.002;  ///< m, +- per axis.
+  double step = 0.001;                         ///< m, insertion sampling step (at most).
+  double joint_margin = DegToRad(2.0);         ///< rad, required distance from every joint limit.
+  double max_joint_step = DegToRad(5.0);       ///< rad per sample, larger is a jump (wrist flip).
+  double max_condition_number = 100.0;         ///< Worst allowed normalized condition number.
+  double clearance_margin = 0.005;             ///< m, minimum allowed distance between bodies.
+  int robustness_samples = 32;                 ///< Perturbed patient poses to re-check (0 = off).
+  double robustness_translation = 0.002;       ///< m, +- per axis.
   double robustness_rotation = DegToRad(2.0);  ///< rad, +- per axis.
 };
 
 /// An obstacle in the world frame: table, head, frame, lamp...
 struct EnvironmentObject {
   std::string name;
-  PlacedShape shape;  ///< X_LS is the pose of the shape in W.
+  PlacedShape shape;                     ///< X_LS is the pose of the shape in W.
   std::string mesh_file;                 ///< kMesh: absolute path of the file ("" otherwise).
   Vector3 mesh_scale = Vector3::Ones();  ///< kMesh: scale applied at load.
 };
@@ -125,9 +130,7 @@ struct Scene {
   int FindRobot(const std::string& name) const;       ///< -1 when absent.
   int FindTrajectory(const std::string& name) const;  ///< -1 when absent.
   /// Floor region of robot r's base: its own bounds when given, else the scene's.
-  const Bounds& RobotBounds(int r) const {
-    return robots[r].bounds ? *robots[r].bounds : bounds;
-  }
+  const Bounds& RobotBounds(int r) const { return robots[r].bounds ? *robots[r].bounds : bounds; }
 };
 
 /// Reads and validates a scene file; loads its robots and tools. Throws std::runtime_error with
