@@ -12,6 +12,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "mesh_hull.h"
+
 namespace roboplace::planner {
 namespace {
 
@@ -82,6 +84,20 @@ std::shared_ptr<fcl::CollisionGeometryd> MakePrimitive(const Shape& shape) {
       break;
   }
   return nullptr;
+}
+
+// The convex hull of a mesh as an FCL convex shape (faces as [3, i, j, k, 3, ...]).
+std::shared_ptr<fcl::CollisionGeometryd> MakeConvexHull(const TriangleMesh& mesh) {
+  const TriangleMesh hull = ConvexHull(mesh);
+  auto vertices =
+      std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices.begin(), hull.vertices.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->reserve(4 * hull.triangles.size());
+  for (const auto& t : hull.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  auto convex =
+      std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.triangles.size()), faces);
+  convex->computeLocalAABB();
+  return convex;
 }
 
 std::shared_ptr<fcl::CollisionGeometryd> MakeMesh(const TriangleMesh& mesh) {
@@ -275,6 +291,7 @@ struct CollisionWorld::Impl {
   std::vector<CheckedPair> pairs;
   std::set<std::pair<int, int>> checked;  // (a < b) of `pairs`, for IsPairChecked.
   std::map<std::string, int> body_index;
+  MeshGeometry mesh_geometry = MeshGeometry::kExact;
   mutable CollisionStatistics statistics;
   // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
   mutable std::vector<std::pair<double, int>> candidates;
@@ -305,9 +322,11 @@ struct CollisionWorld::Impl {
         throw std::runtime_error(owner + ": mesh shape without triangles");
       }
       auto& shared = (*meshes)[placed.shape.mesh.get()];
-      if (!shared) shared = MakeMesh(*placed.shape.mesh);
+      const bool hull = mesh_geometry == MeshGeometry::kConvexHull;
+      if (!shared)
+        shared = hull ? MakeConvexHull(*placed.shape.mesh) : MakeMesh(*placed.shape.mesh);
       geometry = shared;
-      entry.is_mesh = true;
+      entry.is_mesh = !hull;  // A hull is convex: FCL's signed distance handles it.
     } else {
       geometry = MakePrimitive(placed.shape);
     }
@@ -538,9 +557,11 @@ struct CollisionWorld::Impl {
   }
 };
 
-CollisionWorld::CollisionWorld(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
+    : impl_(std::make_unique<Impl>()) {
   ValidateAllowedContacts(scene);
   Impl& w = *impl_;
+  w.mesh_geometry = mesh_geometry;
   std::map<const TriangleMesh*, std::shared_ptr<fcl::CollisionGeometryd>> meshes;
   w.robots.resize(scene.robots.size());
   for (std::size_t r = 0; r < scene.robots.size(); ++r) {
@@ -645,6 +666,7 @@ CollisionWorld CollisionWorld::Clone() const {
   }
   copy->robots = w.robots;
   copy->body_index = w.body_index;
+  copy->mesh_geometry = w.mesh_geometry;
   copy->checked = w.checked;
   for (const CheckedPair& pair : w.pairs) {
     CheckedPair& twin = copy->pairs.emplace_back();
@@ -758,7 +780,11 @@ namespace {
 
 class FclClearanceTerm final : public ClearanceTerm {
  public:
-  explicit FclClearanceTerm(const Scene& scene) : prototype_(scene) {}
+  // Mesh links as their convex hulls: GJK instead of a BVH traversal in every evaluation, and
+  // never more clearance than the meshes have (the verification measures the meshes).
+  explicit FclClearanceTerm(const Scene& scene)
+      : prototype_(scene, scene.options.clearance_exact_meshes ? MeshGeometry::kExact
+                                                               : MeshGeometry::kConvexHull) {}
 
   struct Worlds final : Scratch {
     // [trajectory] -> (s, world) for each insertion pose the cost evaluates there.

@@ -370,9 +370,9 @@ class SceneReader {
 
   PlanOptions ReadOptions(const YAML::Node& node, const std::string& key) const {
     ExpectMap(node, key);
-    CheckKeys(
-        node, key,
-        {"solver", "starts", "seed", "roll", "threads", "insertion_samples", "max_evaluations"});
+    CheckKeys(node, key,
+              {"solver", "starts", "seed", "roll", "threads", "insertion_samples",
+               "max_evaluations", "clearance_meshes"});
     PlanOptions options;
     if (node["solver"]) {
       const std::string solver = String(node["solver"], key + ".solver");
@@ -412,6 +412,13 @@ class SceneReader {
     if (node["max_evaluations"]) {
       options.max_evaluations = static_cast<int>(
           Integer(node["max_evaluations"], key + ".max_evaluations", 10, 100000000));
+    }
+    if (node["clearance_meshes"]) {
+      const std::string meshes = String(node["clearance_meshes"], key + ".clearance_meshes");
+      if (meshes != "hull" && meshes != "exact") {
+        Fail(key + ".clearance_meshes", "expected 'hull' or 'exact', got '" + meshes + "'");
+      }
+      options.clearance_exact_meshes = meshes == "exact";
     }
     return options;
   }
@@ -877,7 +884,9 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
   out << YAML::Key << "roll" << YAML::Value << ToString(o.roll);
   out << YAML::Key << "threads" << YAML::Value << o.threads;
   out << YAML::Key << "insertion_samples" << YAML::Value << o.insertion_samples;
-  out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations << YAML::EndMap;
+  out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations;
+  if (o.clearance_exact_meshes) out << YAML::Key << "clearance_meshes" << YAML::Value << "exact";
+  out << YAML::EndMap;
   const VerificationOptions& v = scene.verification;
   out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "step" << YAML::Value << v.step;

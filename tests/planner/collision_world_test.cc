@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mesh_hull.h"
 #include "roboplace/core/kinematics.h"
 #include "roboplace/core/urdf_loader.h"
 #include "test_support.h"
@@ -145,6 +146,59 @@ TEST(CollisionWorld, MeshAgainstPrimitiveMatchesTheBoxItTriangulates) {
   EXPECT_GT(box_distance, 0.05);
   EXPECT_NEAR(world.Distance("mesh", "far"), box_distance, 1e-6);
   EXPECT_LE(world.Distance("mesh", "touching"), 0.0);
+}
+
+// Two boxes of edge `size` as one mesh, their centres `gap` + size apart along x: concave as a
+// whole.
+Shape TwoBoxMesh(double size, double gap) {
+  Shape shape = MeshBox(Vector3::Constant(size));
+  auto mesh = std::make_shared<TriangleMesh>(*shape.mesh);
+  const int n = static_cast<int>(mesh->vertices.size());
+  for (int i = 0; i < n; ++i)
+    mesh->vertices.push_back(mesh->vertices[i] + Vector3(size + gap, 0, 0));
+  const size_t triangles = mesh->triangles.size();
+  for (size_t t = 0; t < triangles; ++t) {
+    const auto& tri = mesh->triangles[t];
+    mesh->triangles.push_back({tri[0] + n, tri[1] + n, tri[2] + n});
+  }
+  shape.mesh = mesh;
+  return shape;
+}
+
+TEST(ConvexHull, OfABoxIsTheBoxAndOfTwoBoxesSpansTheGap) {
+  const TriangleMesh box = *MeshBox(Vector3(0.2, 0.3, 0.1)).mesh;
+  const TriangleMesh box_hull = ConvexHull(box);
+  EXPECT_EQ(box_hull.vertices.size(), 8u);
+  EXPECT_EQ(box_hull.triangles.size(), 12u);
+  const TriangleMesh pair_hull = ConvexHull(*TwoBoxMesh(0.1, 0.2).mesh);
+  EXPECT_EQ(pair_hull.vertices.size(), 8u);  // The outer corners only.
+  for (const Vector3& v : pair_hull.vertices) {
+    EXPECT_TRUE(std::abs(v.x() + 0.05) < 1e-12 || std::abs(v.x() - 0.35) < 1e-12) << v.x();
+  }
+  // No solid: returned as it is.
+  TriangleMesh flat;
+  flat.vertices = {Vector3(0, 0, 0), Vector3(1, 0, 0), Vector3(0, 1, 0), Vector3(1, 1, 0)};
+  flat.triangles = {{0, 1, 2}, {1, 3, 2}};
+  EXPECT_EQ(ConvexHull(flat).vertices.size(), 4u);
+  EXPECT_EQ(ConvexHull(flat).triangles, flat.triangles);
+  EXPECT_THROW(ConvexHull(TriangleMesh{}), std::invalid_argument);
+}
+
+TEST(CollisionWorld, SeesAMeshAsItsConvexHullOnRequest) {
+  Scene scene;
+  // A ball in the 20 cm gap between two 10 cm boxes of one mesh: 5 cm from each box, inside
+  // the hull; and a ball 10 cm beyond the pair's end, where hull and mesh agree.
+  scene.environment = {Object("pair", TwoBoxMesh(0.1, 0.2), At(0, 0, 0.5)),
+                       Object("inside", Sphere(0.05), At(0.15, 0, 0.5)),
+                       Object("beyond", Sphere(0.05), At(0.5, 0, 0.5))};
+  const CollisionWorld exact(scene);
+  const CollisionWorld hull(scene, MeshGeometry::kConvexHull);
+  EXPECT_NEAR(exact.Distance("pair", "inside"), 0.05, 1e-6);
+  EXPECT_NEAR(hull.Distance("pair", "inside"), -0.1, 1e-3);  // Depth into the hull.
+  EXPECT_NEAR(exact.Distance("pair", "beyond"), 0.1, 1e-6);
+  EXPECT_NEAR(hull.Distance("pair", "beyond"), 0.1, 1e-6);
+  // Its clones keep the hulls.
+  EXPECT_NEAR(hull.Clone().Distance("pair", "inside"), hull.Distance("pair", "inside"), 1e-12);
 }
 
 // --- Which pairs are checked. ------------------------------------------------------------------

@@ -349,6 +349,21 @@ TEST(LoadScene, ReadsAVendorUrdfWhoseMeshesAreMissingWhenToldToSkipThem) {
   EXPECT_FALSE(scene.robots[0].robot->tool().geometry.empty());
 }
 
+TEST(LoadScene, ReadsHowTheClearanceTermSeesMeshes) {
+  EXPECT_FALSE(LoadSceneFromString(MinimalScene(), "s.yaml").options.clearance_exact_meshes);
+  const Scene exact = LoadSceneFromString(
+      MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
+                   "options: {clearance_meshes: exact}\n"),
+      "s.yaml");
+  EXPECT_TRUE(exact.options.clearance_exact_meshes);
+  EXPECT_THAT(SceneToYaml(exact, "s.yaml"), HasSubstr("clearance_meshes: exact"));
+  EXPECT_THAT(
+      ErrorOf(MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
+                           "options: {clearance_meshes: triangles}\n")),
+      HasSubstr("scene.yaml: options.clearance_meshes: expected 'hull' or 'exact', got "
+                "'triangles'"));
+}
+
 TEST(SceneToYaml, WritesASceneThatLoadsBackTheSame) {
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
   const std::string path = testing::DataPath("scenes/copy_of_default.yaml");  // never written

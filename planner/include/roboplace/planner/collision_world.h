@@ -55,12 +55,17 @@ struct CollisionStatistics {
   long fcl_queries = 0;   ///< Shape-pair distance calls into FCL.
 };
 
+/// How a world represents mesh shapes: exactly (a BVH of their triangles, for the verification)
+/// or by their convex hulls (fcl::Convex, GJK on the hull: many times faster, and a hull contains
+/// its mesh, so every distance is at most the exact one; for the cost's clearance term).
+enum class MeshGeometry { kExact, kConvexHull };
+
 class CollisionWorld {
  public:
   /// Builds every body and the checked pair list. Throws std::runtime_error on an unknown
   /// allowed-contact name (see ValidateAllowedContacts) or a shape FCL cannot represent.
   /// Until SetConfiguration is called, robot r stands at W's origin with q = 0.
-  explicit CollisionWorld(const Scene& scene);
+  explicit CollisionWorld(const Scene& scene, MeshGeometry meshes = MeshGeometry::kExact);
   ~CollisionWorld();
   CollisionWorld(CollisionWorld&&) noexcept;
   CollisionWorld& operator=(CollisionWorld&&) noexcept;

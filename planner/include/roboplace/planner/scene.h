@@ -89,6 +89,10 @@ struct PlanOptions {
   int threads = 1;             ///< Worker threads for the starts (results do not depend on it).
   int insertion_samples = 0;   ///< Extra poses between entry and target in the criteria.
   int max_evaluations = 4000;  ///< Per local search.
+  /// How the clearance term of Q sees mesh links (key clearance_meshes): by their convex hulls
+  /// (`hull`, the default: GJK, tens of times faster, never more clearance than the meshes) or
+  /// exactly (`exact`: a BVH of every triangle). The verification always measures the meshes.
+  bool clearance_exact_meshes = false;
 };
 
 /// Thresholds of the execution check (verification.h). Scene key `verification`.
