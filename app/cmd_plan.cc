@@ -423,20 +423,6 @@ PlanFile ReadPlanFile(const Scene& scene, const std::string& path) {
   return file;
 }
 
-// "  " before each line of text.
-std::string Indented(const std::string& text) {
-  std::string out;
-  size_t begin = 0;
-  while (begin < text.size()) {
-    const size_t end = text.find('\n', begin);
-    out += "  " + text.substr(begin, end == std::string::npos ? std::string::npos : end - begin) +
-           "\n";
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return out;
-}
-
 struct CheckOptions {
   std::string scene;
   std::string plan;
@@ -464,7 +450,7 @@ int RunCheck(const CheckOptions& o, const Io& io) {
       *io.out << fmt::format(
           "inputs: {} file(s) differ from those the plan was made from; the plan is checked "
           "against the scene as it is now:\n{}\n",
-          file.changed_inputs.size(), Indented(planner::DescribeInputChanges(file.changed_inputs)));
+          file.changed_inputs.size(), planner::DescribeInputChanges(file.changed_inputs, "  "));
     }
     PrintVerification(scene, v, *io.out);
   }
@@ -509,7 +495,7 @@ int RunReport(const ReportOptions& o, const Io& io) {
         "{}: scene.checksums: {} input file(s) of '{}' differ from those the plan was made "
         "from:\n{}plan again, or give --allow-changed-inputs to draw it anyway (with a warning)",
         o.plan, file.changed_inputs.size(), scene_path,
-        Indented(planner::DescribeInputChanges(file.changed_inputs))));
+        planner::DescribeInputChanges(file.changed_inputs, "  ")));
   }
   const std::string command_line =
       fmt::format("roboplace report {}", fs::path(o.plan).filename().string());

@@ -305,10 +305,12 @@ std::vector<InputChange> ChangedInputs(const Scene& scene, const json& plan) {
   return changes;
 }
 
-std::string DescribeInputChanges(const std::vector<InputChange>& changes) {
+std::string DescribeInputChanges(const std::vector<InputChange>& changes,
+                                 const std::string& indent) {
   auto shortened = [](const std::string& sha) { return sha.substr(0, 8) + "..."; };
   std::string text;
   for (const InputChange& change : changes) {
+    text += indent;
     if (change.planned.empty()) {
       text += change.path + ": not recorded in the plan\n";
     } else if (change.now.empty()) {

@@ -85,8 +85,10 @@ struct InputChange {
 /// (Scene::input_checksums), in path order; empty when the plan was made from these very files.
 /// A plan without readable checksums records none: every input counts as changed.
 std::vector<InputChange> ChangedInputs(const Scene& scene, const nlohmann::json& plan);
-/// One line per change, e.g. "../robots/kr6.urdf: d601ffc5... when planned, 1a2b3c4d... now".
-std::string DescribeInputChanges(const std::vector<InputChange>& changes);
+/// One line per change, each after `indent`, e.g.
+/// "../robots/kr6.urdf: d601ffc5... when planned, 1a2b3c4d... now".
+std::string DescribeInputChanges(const std::vector<InputChange>& changes,
+                                 const std::string& indent = "");
 
 /// The "verification" object of the plan JSON (docs/plan-format.md); angles in *_deg keys.
 nlohmann::json VerificationToJson(const VerificationResult& verification);
