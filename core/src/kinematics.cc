@@ -2,24 +2,37 @@
 
 namespace roboplace {
 
+namespace {
+
+// a * b of rotation blocks, as plain 3x3 matrices: Eigen's products of 3x3 blocks of 4x4
+// transforms are not inlined. Same arithmetic, in the same order.
+inline Matrix3 Times(const Matrix3& a, const Matrix3& b) { return a.lazyProduct(b); }
+
+}  // namespace
+
 void ForwardKinematics(const Robot& robot, const JointVector& q, KinematicState* state) {
   state->q = q;
   state->X_BL[0].setIdentity();
+  Matrix3 R_BP = Matrix3::Identity();
+  Vector3 p_BP = Vector3::Zero();
   for (int k = 0; k < kNumJoints; ++k) {
     const ChainJoint& joint = robot.joint(k);
     // Joint frame J_k = L_{k-1} * X_PJ, then the rotation about its axis.
-    const Isometry3& X_BP = state->X_BL[k];
-    const Matrix3 R_BJ = X_BP.linear() * joint.X_PJ.linear();
-    const Vector3 p_BJ = X_BP.translation() + X_BP.linear() * joint.X_PJ.translation();
+    const Matrix3 R_PJ = joint.X_PJ.linear();
+    const Vector3 p_PJ = joint.X_PJ.translation();
+    const Matrix3 R_BJ = Times(R_BP, R_PJ);
+    const Vector3 p_BJ = p_BP + R_BP * p_PJ;
     state->p_BJ[k] = p_BJ;
     state->w_BJ[k] = R_BJ * joint.axis;
+    R_BP = Times(R_BJ, AxisAngleRotation(joint.axis, q[k]));
+    p_BP = p_BJ;
     Isometry3& X_BL = state->X_BL[k + 1];
-    X_BL.linear() = R_BJ * AxisAngleRotation(joint.axis, q[k]);
+    X_BL.linear() = R_BP;
     X_BL.translation() = p_BJ;
     X_BL.makeAffine();
   }
-  state->X_BF = state->X_BL[kNumJoints] * robot.X_L6F();
-  state->X_BT = state->X_BF * robot.tool().X_FT;
+  state->X_BF = Compose(state->X_BL[kNumJoints], robot.X_L6F());
+  state->X_BT = Compose(state->X_BF, robot.tool().X_FT);
 }
 
 Isometry3 TcpPose(const Robot& robot, const JointVector& q) {

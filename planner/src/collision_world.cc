@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <set>
@@ -193,11 +195,78 @@ struct ShapeEntry {
   Vector3 p_WC = Vector3::Zero();
   Vector3 p_WA = Vector3::Zero();
   Vector3 p_WB = Vector3::Zero();
+  // For the separating-axis bound (SupportAlong): the primitive's kind and half sizes, and its
+  // current frame in W.
+  ShapeKind kind = ShapeKind::kMesh;
+  Vector3 half =
+      Vector3::Zero();  // kBox: half edges; kCylinder, kCapsule: (radius, 0, half length).
+  Matrix3 R_WS = Matrix3::Identity();
+  Vector3 p_WS = Vector3::Zero();
 };
+
+// max over the shape of u . x (u a unit vector in W): exact for primitives, the bounding sphere's
+// for meshes.
+double SupportAlong(const ShapeEntry& shape, const Vector3& u) {
+  switch (shape.kind) {
+    case ShapeKind::kBox: {
+      const Vector3 u_S = shape.R_WS.transpose() * u;
+      return u.dot(shape.p_WS) + shape.half.dot(u_S.cwiseAbs());
+    }
+    case ShapeKind::kCylinder: {
+      const double along = u.dot(shape.R_WS.col(2));
+      return u.dot(shape.p_WS) + shape.half.z() * std::abs(along) +
+             shape.half.x() * std::sqrt(std::max(0.0, 1.0 - along * along));
+    }
+    case ShapeKind::kCapsule:
+      return u.dot(shape.p_WS) + shape.half.z() * std::abs(u.dot(shape.R_WS.col(2))) +
+             shape.half.x();
+    case ShapeKind::kSphere:
+      return u.dot(shape.p_WS) + shape.half.x();
+    case ShapeKind::kMesh:
+      break;
+  }
+  return u.dot(shape.p_WC) + shape.radius;
+}
+
+// Gap between two shapes along the unit vector u (from a towards b): a lower bound of their
+// distance (projection onto u shortens no distance); negative when their projections overlap.
+double GapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
+  return -SupportAlong(b, -u) - SupportAlong(a, u);
+}
+
+// Largest gap over a few axes: the face normals of boxes, the axes of cylinders (their end
+// planes) and the line between the centres. Catches what capsules miss: a link above a table
+// top, two links meeting at a joint beyond each other's end faces.
+double SeparatingAxisBound(const ShapeEntry& a, const ShapeEntry& b) {
+  const Vector3 d = b.p_WS - a.p_WS;
+  double bound = -kInfinity;
+  auto axis = [&](const Vector3& u) {
+    const double side = u.dot(d);
+    bound = std::max(bound, GapAlong(a, b, side >= 0.0 ? u : Vector3(-u)));
+  };
+  for (const ShapeEntry* shape : {&a, &b}) {
+    if (shape->kind == ShapeKind::kBox) {
+      for (int i = 0; i < 3; ++i) axis(shape->R_WS.col(i));
+    } else if (shape->kind == ShapeKind::kCylinder) {
+      axis(shape->R_WS.col(2));
+    }
+  }
+  const double norm = d.norm();
+  if (norm > 0.0) axis(d / norm);
+  return bound;
+}
 
 // Lower bound of the distance between two shapes from their bounding capsules.
 double CapsuleBound(const ShapeEntry& a, const ShapeEntry& b) {
   return SegmentDistance(a.p_WA, a.p_WB, b.p_WA, b.p_WB) - a.capsule.radius - b.capsule.radius;
+}
+
+// Lower bound of the distance between two shapes, good enough to prune at `threshold` when it
+// is at least that: the capsules' bound, then the separating axes' when that falls short.
+double ShapeLowerBound(const ShapeEntry& a, const ShapeEntry& b, double threshold) {
+  const double capsules = CapsuleBound(a, b);
+  if (capsules >= threshold) return capsules;
+  return std::max(capsules, SeparatingAxisBound(a, b));
 }
 
 struct Body {
@@ -210,7 +279,9 @@ struct Body {
   double radius = 0.0;
   Vector3 p_WC = Vector3::Zero();  // Its current centre in W.
   Matrix3 R_WL = Matrix3::Identity();
-  unsigned version = 0;  // Bumped whenever the body moves; keys the pair cache.
+  // Names the body's placement, keys the pair cache: new at every move, unique across worlds
+  // (NewPlacementVersion), so a placement copied from another world keeps its cached pairs.
+  uint64_t version = 0;
 };
 
 // Pose of a body's bounding sphere when a pair distance was cached.
@@ -227,14 +298,21 @@ double MotionBound(const Body& body, const BodySnapshot& then) {
   return (body.p_WC - then.p_WC).norm() + body.radius * std::sqrt(std::max(0.0, 3.0 - trace));
 }
 
+// A placement version no body of any world has had: versions only compare equal for one
+// placement and its copies.
+uint64_t NewPlacementVersion() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 struct CheckedPair {
   int a = 0;
   int b = 0;
   // Cache of the last distance, valid while both bodies keep these versions; filled by const
   // queries.
   mutable bool cached = false;
-  mutable unsigned version_a = 0;
-  mutable unsigned version_b = 0;
+  mutable uint64_t version_a = 0;
+  mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
   // Where the bodies were then: once they move, |distance change| <= their motion bounds.
   mutable BodySnapshot then_a;
@@ -289,6 +367,8 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<RobotEntry> robots;
   std::vector<CheckedPair> pairs;
+  /// [robot] indices of the pairs between its own bodies or with the environment.
+  std::vector<std::vector<int>> own_pairs;
   std::set<std::pair<int, int>> checked;  // (a < b) of `pairs`, for IsPairChecked.
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
@@ -335,6 +415,12 @@ struct CollisionWorld::Impl {
     entry.X_LS = placed.X_LS;
     std::tie(entry.p_LC, entry.radius) = ShapeSphere(placed);
     entry.capsule = ShapeCapsule(placed.shape);
+    entry.kind = placed.shape.kind;
+    if (entry.kind == ShapeKind::kBox) {
+      entry.half = 0.5 * placed.shape.size;
+    } else if (entry.kind != ShapeKind::kMesh) {
+      entry.half = Vector3(placed.shape.radius, 0.0, 0.5 * placed.shape.length);
+    }
     entry.capsule.p_A = placed.X_LS * entry.capsule.p_A;
     entry.capsule.p_B = placed.X_LS * entry.capsule.p_B;
     return entry;
@@ -342,14 +428,17 @@ struct CollisionWorld::Impl {
 
   void PlaceBody(Body* body, const Isometry3& X_WL) {
     for (ShapeEntry& shape : body->shapes) {
-      shape.object->setTransform(X_WL * shape.X_LS);
+      const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
+      shape.object->setTransform(X_WS);
+      shape.R_WS = X_WS.linear();
+      shape.p_WS = X_WS.translation();
       shape.p_WC = X_WL * shape.p_LC;
       shape.p_WA = X_WL * shape.capsule.p_A;
       shape.p_WB = X_WL * shape.capsule.p_B;
     }
     body->p_WC = X_WL * body->p_LC;
     body->R_WL = X_WL.linear();
-    ++body->version;
+    body->version = NewPlacementVersion();
   }
 
   void PlaceRobot(int r, const Isometry3& X_WB, const KinematicState& state) {
@@ -359,7 +448,7 @@ struct CollisionWorld::Impl {
     entry.q = state.q;
     for (int i = entry.first_body; i < entry.end_body; ++i) {
       Body& body = bodies[i];
-      PlaceBody(&body, X_WB * state.X_BL[body.frame] * body.X_AL);
+      PlaceBody(&body, Compose(Compose(X_WB, state.X_BL[body.frame]), body.X_AL));
     }
   }
 
@@ -401,7 +490,7 @@ struct CollisionWorld::Impl {
     double best = kInfinity;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
-        if (CapsuleBound(sa, sb) >= best) continue;
+        if (ShapeLowerBound(sa, sb, best) >= best) continue;
         best = std::min(best, ShapeDistance(sa, sb, depth));
         if (!depth && best <= 0.0) return 0.0;
       }
@@ -428,11 +517,13 @@ struct CollisionWorld::Impl {
   }
 
   // Tighter and dearer: the smallest bound over the shape pairs' bounding capsules.
-  double CapsuleLowerBound(const CheckedPair& pair) const {
+  double CapsuleLowerBound(const CheckedPair& pair, double threshold) const {
     double bound = kInfinity;
     for (const ShapeEntry& sa : bodies[pair.a].shapes) {
-      for (const ShapeEntry& sb : bodies[pair.b].shapes)
-        bound = std::min(bound, CapsuleBound(sa, sb));
+      for (const ShapeEntry& sb : bodies[pair.b].shapes) {
+        bound = std::min(bound, ShapeLowerBound(sa, sb, threshold));
+        if (bound < threshold) return bound;  // Cannot prune: the rest does not matter.
+      }
     }
     return bound;
   }
@@ -478,7 +569,7 @@ struct CollisionWorld::Impl {
         statistics.pruned += static_cast<long>(candidates.size() - i);
         break;
       }
-      if (CapsuleLowerBound(pairs[p]) >= best) {
+      if (CapsuleLowerBound(pairs[p], best) >= best) {
         ++statistics.pruned;
         continue;
       }
@@ -504,7 +595,7 @@ struct CollisionWorld::Impl {
       if (Cached(pair)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (LowerBound(pair) >= threshold || CapsuleLowerBound(pair) >= threshold) {
+      } else if (LowerBound(pair) >= threshold || CapsuleLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
       } else if (depth) {
@@ -626,6 +717,12 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
       w.checked.emplace(a, b);
     }
   }
+  w.own_pairs.resize(w.robots.size());
+  for (int p = 0; p < static_cast<int>(w.pairs.size()); ++p) {
+    const int ra = w.bodies[w.pairs[p].a].robot, rb = w.bodies[w.pairs[p].b].robot;
+    if (ra >= 0 && rb >= 0 && ra != rb) continue;
+    w.own_pairs[ra >= 0 ? ra : rb].push_back(p);
+  }
   for (int r = 0; r < static_cast<int>(w.robots.size()); ++r) {
     SetConfiguration(r, Isometry3::Identity(), JointVector::Zero());
   }
@@ -649,6 +746,7 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.radius = body.radius;
     twin.p_WC = body.p_WC;
     twin.R_WL = body.R_WL;
+    twin.version = body.version;
     for (const ShapeEntry& shape : body.shapes) {
       ShapeEntry& shape_twin = twin.shapes.emplace_back();
       shape_twin.geometry = shape.geometry;
@@ -662,12 +760,17 @@ CollisionWorld CollisionWorld::Clone() const {
       shape_twin.p_WC = shape.p_WC;
       shape_twin.p_WA = shape.p_WA;
       shape_twin.p_WB = shape.p_WB;
+      shape_twin.kind = shape.kind;
+      shape_twin.half = shape.half;
+      shape_twin.R_WS = shape.R_WS;
+      shape_twin.p_WS = shape.p_WS;
     }
   }
   copy->robots = w.robots;
   copy->body_index = w.body_index;
   copy->mesh_geometry = w.mesh_geometry;
   copy->checked = w.checked;
+  copy->own_pairs = w.own_pairs;
   for (const CheckedPair& pair : w.pairs) {
     CheckedPair& twin = copy->pairs.emplace_back();
     twin.a = pair.a;
@@ -713,6 +816,49 @@ void CollisionWorld::SetConfiguration(int robot, const Isometry3& X_WB,
   RobotEntry& entry = impl_->robots.at(robot);
   if (entry.placed && entry.q == state.q && entry.X_WB.matrix() == X_WB.matrix()) return;
   impl_->PlaceRobot(robot, X_WB, state);
+}
+
+void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
+  Impl& to = *impl_;
+  const Impl& source = *from.impl_;
+  if (source.bodies.size() != to.bodies.size() || source.pairs.size() != to.pairs.size() ||
+      source.robots.size() != to.robots.size()) {
+    throw std::invalid_argument("CopyRobotPlacement: the worlds are not clones of one world");
+  }
+  const RobotEntry& placed = source.robots.at(robot);
+  RobotEntry& entry = to.robots.at(robot);
+  if (entry.placed && entry.q == placed.q && entry.X_WB.matrix() == placed.X_WB.matrix()) return;
+  entry.placed = placed.placed;
+  entry.X_WB = placed.X_WB;
+  entry.q = placed.q;
+  entry.state = placed.state;
+  for (int i = entry.first_body; i < entry.end_body; ++i) {
+    const Body& a = source.bodies[i];
+    Body& b = to.bodies[i];
+    for (size_t k = 0; k < a.shapes.size(); ++k) {
+      b.shapes[k].object->setTransform(a.shapes[k].object->getTransform());
+      b.shapes[k].p_WC = a.shapes[k].p_WC;
+      b.shapes[k].p_WA = a.shapes[k].p_WA;
+      b.shapes[k].p_WB = a.shapes[k].p_WB;
+      b.shapes[k].R_WS = a.shapes[k].R_WS;
+      b.shapes[k].p_WS = a.shapes[k].p_WS;
+    }
+    b.p_WC = a.p_WC;
+    b.R_WL = a.R_WL;
+    b.version = a.version;
+  }
+  // Its pairs with itself and the environment measured there hold here (the versions say
+  // whether the environment is placed alike).
+  for (const int p : source.own_pairs[robot]) {
+    const CheckedPair& a = source.pairs[p];
+    const CheckedPair& b = to.pairs[p];
+    b.cached = a.cached;
+    b.version_a = a.version_a;
+    b.version_b = a.version_b;
+    b.distance = a.distance;
+    b.then_a = a.then_a;
+    b.then_b = a.then_b;
+  }
 }
 
 void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_WS) {
@@ -791,6 +937,7 @@ class FclClearanceTerm final : public ClearanceTerm {
     std::vector<std::vector<std::pair<double, CollisionWorld>>> by_trajectory;
     std::vector<std::vector<const PoseSolution*>> poses;  // [trajectory], reused.
     std::vector<double> samples;                          // Reused.
+    std::vector<const PoseSolution*> held;                // [robot] its pose in the first world.
   };
 
   std::unique_ptr<Scratch> MakeScratch() const override { return std::make_unique<Worlds>(); }
@@ -825,6 +972,10 @@ class FclClearanceTerm final : public ClearanceTerm {
       std::sort(worlds->samples.begin(), worlds->samples.end());
       worlds->samples.erase(std::unique(worlds->samples.begin(), worlds->samples.end()),
                             worlds->samples.end());
+      // Every world of the trajectory made first: `first` must not move.
+      for (const double s : worlds->samples) WorldAt(worlds, i, s);
+      const CollisionWorld* first = nullptr;
+      worlds->held.assign(prototype_.num_robots(), nullptr);
       for (const double s : worlds->samples) {
         CollisionWorld& world = WorldAt(worlds, i, s);
         for (int r = 0; r < world.num_robots(); ++r) {
@@ -833,8 +984,17 @@ class FclClearanceTerm final : public ClearanceTerm {
           for (const PoseSolution* pose : poses) {
             if (pose->robot == r && pose->s <= s && (at == nullptr || pose->s > at->s)) at = pose;
           }
-          if (at != nullptr) world.SetConfiguration(r, query.X_WB[r], at->q);
+          if (at == nullptr) continue;
+          // A robot holding the pose it has in the first sample's world (a guide): copied from
+          // there with its own pairs, which are not measured again.
+          if (first != nullptr && worlds->held[r] == at) {
+            world.CopyRobotPlacement(r, *first);
+          } else {
+            world.SetConfiguration(r, query.X_WB[r], at->q);
+          }
+          if (first == nullptr) worlds->held[r] = at;
         }
+        if (first == nullptr) first = &world;
         // The limit is on the mean over trajectories.
         total += ClearancePenalty(world, margin, query.limit * trajectories - total, query.pairs);
         if (total / trajectories > query.limit) return total / trajectories;

@@ -19,6 +19,7 @@ namespace {
 
 constexpr int kBranches = 8;
 constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kTwoPi = 2.0 * kPi;
 /// Condition numbers above this count as this: a pose that close to a singularity is as bad as
 /// one at it, and the cap keeps Q finite (+inf at an exact singularity).
@@ -148,6 +149,9 @@ class CostModel::Workspace {
   std::vector<double> slot_violation;
   std::vector<int> slot_branch;
   std::vector<std::string> slot_failure;  ///< Only filled when recording.
+  /// The base position and roll the slot's entries above were computed for: a slot asked again
+  /// with the same ones is not recomputed (NaN: none yet).
+  std::vector<std::array<double, 3>> slot_inputs;
   std::vector<Isometry3> X_WB;
   std::vector<PoseSolution> solutions;
   std::unique_ptr<ClearanceTerm::Scratch> clearance_scratch;
@@ -164,6 +168,9 @@ class CostModel::Workspace {
     Vector3 p_WJ5 = Vector3::Zero();  ///< At the entry.
   };
   int table_grid = 0;
+  /// [slot] the base position its table rows were computed at (NaN: none): the rows of a robot
+  /// whose base has not moved since are kept, their own penalties with them.
+  std::vector<std::array<double, 2>> table_base;
   std::vector<RollEntry> table;      ///< [slot * grid + k]
   std::vector<JointVector> table_q;  ///< [(slot * grid + k) * max_points + point]
   std::vector<double> robot_c, robot_phi, robot_violation;  ///< [robot * grid + k] (per robot)
@@ -321,6 +328,7 @@ CostModel::WorkspacePtr CostModel::MakeWorkspace() const {
   ws->slot_violation.resize(slots_.size());
   ws->slot_branch.resize(slots_.size());
   ws->slot_failure.resize(slots_.size());
+  ws->slot_inputs.assign(slots_.size(), {kNaN, kNaN, kNaN});
   ws->X_WB.resize(robots_.size());
   ws->solutions.resize(poses);
   if (clearance_) ws->clearance_scratch = clearance_->MakeScratch();
@@ -358,6 +366,10 @@ void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool re
   const int points = static_cast<int>(slot.s.size());
   const Vector3& p_WE = p_WE_[slot.trajectory];
   const Vector3 p_WB = ws->X_WB[slot.robot].translation();
+  // The same inputs as last time: the slot's results are still in *ws (a pure function of them).
+  std::array<double, 3>& inputs = ws->slot_inputs[slot_index];
+  if (!record && inputs[0] == p_WB.x() && inputs[1] == p_WB.y() && inputs[2] == roll) return;
+  inputs = {p_WB.x(), p_WB.y(), roll};
   // R_WT is the same at every point of the axis (the roll reference only depends on the axis).
   const Isometry3 X_WT_entry = ToolPose(p_WE, d_W_[slot.trajectory], p_WB, roll);
   const Matrix3 R_BT = m.R_BW * X_WT_entry.linear();
@@ -679,6 +691,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
     ws->robot_failures.resize(static_cast<size_t>(n) * grid);
     ws->robot_own.resize(static_cast<size_t>(n) * grid);
     ws->table_grid = grid;
+    ws->table_base.assign(S, {kNaN, kNaN});
   }
   auto grid_roll = [grid](int k) { return -kPi + 2.0 * kPi * k / grid; };
 
@@ -688,6 +701,10 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
     const SlotModel& slot = slots_[slot_index];
     const RobotModel& m = robots_[slot.robot];
     const int points = static_cast<int>(slot.s.size());
+    const Vector3 p_WB = ws->X_WB[slot.robot].translation();
+    std::array<double, 2>& base = ws->table_base[slot_index];
+    if (base[0] == p_WB.x() && base[1] == p_WB.y()) continue;
+    base = {p_WB.x(), p_WB.y()};
     for (int k = 0; k < grid; ++k) {
       EvaluateSlot(slot_index, grid_roll(k), ws, false);
       const int index = slot_index * grid + k;

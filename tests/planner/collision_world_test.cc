@@ -430,6 +430,68 @@ TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {
   }
 }
 
+TEST(CollisionWorld, CopiesARobotPlacementWithTheDistancesMeasuredThere) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld first(scene);
+  CollisionWorld second = first.Clone();
+  CollisionWorld fresh = first.Clone();
+  std::mt19937 rng(3);
+  const Isometry3 X_WB0 = BaseAt(0.0, -0.6, kPi / 2);
+  const JointVector q0 = roboplace::testing::RandomJoints(*scene.robots[0].robot, rng);
+  first.SetConfiguration(0, X_WB0, q0);
+  first.SetConfiguration(1, BaseAt(1.0, 0.6, -kPi / 2), JointVector::Zero());
+  (void)first.ClearancesBelow(10.0);  // Every pair measured there.
+  const Isometry3 X_WB1 = BaseAt(0.9, 0.5, -kPi / 2);
+  const JointVector q1 = roboplace::testing::RandomJoints(*scene.robots[1].robot, rng);
+  second.CopyRobotPlacement(0, first);
+  second.SetConfiguration(1, X_WB1, q1);
+  fresh.SetConfiguration(0, X_WB0, q0);
+  fresh.SetConfiguration(1, X_WB1, q1);
+  const long second_before = second.statistics().fcl_queries;
+  const long fresh_before = fresh.statistics().fcl_queries;
+  const std::vector<ClearanceRecord> copied = second.ClearancesBelow(10.0);
+  const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(10.0);
+  // The same answers, the guide's own pairs not measured again.
+  ASSERT_EQ(copied.size(), measured.size());
+  for (std::size_t k = 0; k < copied.size(); ++k) {
+    EXPECT_EQ(copied[k].body_a, measured[k].body_a);
+    EXPECT_EQ(copied[k].body_b, measured[k].body_b);
+    EXPECT_EQ(copied[k].distance, measured[k].distance);
+  }
+  EXPECT_LT(second.statistics().fcl_queries - second_before,
+            fresh.statistics().fcl_queries - fresh_before);
+  // Placed again the same way: nothing to do; a world of another scene is refused.
+  second.CopyRobotPlacement(0, first);
+  Scene other = scene;
+  other.environment.clear();
+  const CollisionWorld stranger(other);
+  EXPECT_THROW(second.CopyRobotPlacement(0, stranger), std::invalid_argument);
+}
+
+TEST(CollisionWorld, PrunesALinkAboveABoxOnTheBoxsFaceNormalWithoutAnFclQuery) {
+  // The upper arm 3 cm above a block: their bounding capsules overlap (the block's is 12 cm
+  // round), the block's top face says 3 cm. Below a 2 cm threshold the pair needs no query.
+  Scene bare;
+  bare.robots = {Member("guide", Kr6("guide_tube.yaml"))};
+  Scene with_block = bare;
+  with_block.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.27 - 0.04))};
+  CollisionWorld world(with_block), alone(bare);
+  ASSERT_NEAR(world.Distance("guide/link_2", "block"), 0.03, 1e-4);
+  const long with_before = world.statistics().fcl_queries;
+  const long alone_before = alone.statistics().fcl_queries;
+  EXPECT_EQ(ClearancePenalty(world, 0.02), ClearancePenalty(alone, 0.02));
+  EXPECT_EQ(world.statistics().fcl_queries - with_before,
+            alone.statistics().fcl_queries - alone_before);
+  // At a 5 cm threshold it is measured, and found.
+  bool found = false;
+  for (const ClearanceRecord& record : world.ClearancesBelow(0.05)) {
+    found = found || (record.body_a == "guide/link_2" && record.body_b == "block");
+  }
+  EXPECT_TRUE(found);
+}
+
 // --- The clearance term of the cost. -----------------------------------------------------------
 
 TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {

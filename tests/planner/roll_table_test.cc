@@ -118,6 +118,53 @@ void ExpectBestPerTrajectory(const Scene& scene, int grid) {
   EXPECT_GT(feasible, 0);
 }
 
+// A workspace keeps the results of the pairs (and table rows) whose inputs have not changed: a
+// sequence of evaluations that moves one variable, one robot or all of them must give, bit for
+// bit, what a fresh workspace gives for each point.
+TEST(CostModel, ReusesUnchangedPairsAndTableRowsAndAnswersAsAFreshWorkspace) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene, Clearance(scene));
+  auto kept = model.MakeWorkspace();
+  std::vector<double> x = DefaultBases(scene);
+  model.SelectGridRolls(x.data(), 12, kept.get());
+  const int T = static_cast<int>(scene.trajectories.size());
+  auto fresh_Q = [&](const std::vector<double>& v) {
+    auto ws = model.MakeWorkspace();
+    return model.Evaluate(v.data(), ws.get());
+  };
+  auto fresh_table = [&](std::vector<double> v) {
+    auto ws = model.MakeWorkspace();
+    const double Q = model.SelectGridRolls(v.data(), 12, ws.get());
+    return std::make_pair(Q, v);
+  };
+  for (int step = 0; step < 8; ++step) {
+    std::vector<double> y = x;
+    switch (step % 4) {
+      case 0:
+        y[4 + step] += 0.05;
+        break;  // one roll
+      case 1:
+        y[3] += 0.01;
+        break;  // the second robot's base, along y
+      case 2:
+        y[0] -= 0.01, y[5] -= 0.1;
+        break;
+      case 3:
+        break;  // nothing
+    }
+    EXPECT_EQ(model.Evaluate(y.data(), kept.get()), fresh_Q(y)) << "step " << step;
+    EXPECT_EQ(model.EvaluateTrajectory(step % T, y.data(), kept.get()),
+              model.EvaluateTrajectory(step % T, y.data(), model.MakeWorkspace().get()))
+        << "step " << step;
+    std::vector<double> z = y;
+    const double table_Q = model.SelectGridRolls(z.data(), 12, kept.get());
+    const auto [expected_Q, expected_z] = fresh_table(y);
+    EXPECT_EQ(table_Q, expected_Q) << "step " << step;
+    EXPECT_EQ(z, expected_z) << "step " << step;
+    x = y;
+  }
+}
+
 TEST(SelectGridRolls, FindsTheBestGridCombinationOfEachTrajectory) {
   ExpectBestPerTrajectory(DefaultScene(), 8);
 }

@@ -93,6 +93,10 @@ class CollisionWorld {
   void SetConfiguration(int robot, const Isometry3& X_WB, const JointVector& q);
   /// Same with forward kinematics already computed by the caller (state.q must be its q).
   void SetConfiguration(int robot, const Isometry3& X_WB, const KinematicState& state);
+  /// Places robot r as it is in `from`, a clone of the same world (Clone), with the distances
+  /// already measured there between its own bodies and with the environment: they are not
+  /// measured again. Throws std::invalid_argument when the worlds are not clones of one world.
+  void CopyRobotPlacement(int robot, const CollisionWorld& from);
   /// Moves the environment object `name` to the pose X_WS in W (its shape frame, as
   /// EnvironmentObject::shape.X_LS). Throws std::invalid_argument naming an unknown object or a
   /// robot body.
