@@ -60,9 +60,16 @@ void BM_CostEvaluation(benchmark::State& state) {
   const PlanResult& plan = PlanOf(clearance ? "paper+clearance" : "paper", scene);
   const CostModel model(scene, clearance ? MakeClearanceTerm(scene) : nullptr);
   auto workspace = model.MakeWorkspace();
+  // Two points a micrometre apart, in turn: every evaluation works in full (a workspace does not
+  // recompute a robot-trajectory pair whose inputs it has just seen).
   const std::vector<double> x = Pack(plan.placement);
+  std::vector<double> nudged = x;
+  for (double& v : nudged) v += 1e-6;
+  const double* points[2] = {x.data(), nudged.data()};
+  int turn = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(model.Evaluate(x.data(), workspace.get()));
+    benchmark::DoNotOptimize(model.Evaluate(points[turn], workspace.get()));
+    turn ^= 1;
   }
   state.counters["poses"] = model.num_poses();
   state.SetLabel(clearance ? "6 variables, with FCL clearance" : "6 variables, paper's Q");

@@ -27,6 +27,14 @@ slow+='|Plan.IsDeterministicForASeedWhateverTheThreads|ReplTerminal.CtrlCCancels
 slow+='|Repl/GoldenSession.MatchesItsTranscript/planning'
 slow+='|SweepCli.ThreeShardsMergeToTheUnshardedSweepAndJobsDoNotMatter'
 slow+='|Plan.RecoversTheOptimumOfAGridSearch'
+# Whole plans repeated for their figures (starts, solvers, sweeps): the code they run is the
+# code the other plan tests run once, and under ASan they took 10-23 s each.
+slow+='|Plan.RunsEverySolver|Plan.WithOneRollPerRobotEightStartsMatchFourTimesAsMany'
+slow+='|Plan.WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene'
+slow+='|NonFiniteOutputs.WeightsAtTheSimplexCornersAreFinite'
+slow+='|SweepCli.MonteCarloRunsShardsAndReports|SweepCli.ResumeSkipsRowsAlreadyInTheOutput'
+slow+='|SweepCli.Fig4AndFig2StudiesPrintTheirFigures'
+slow+='|Fig4.ComparesPlansWithAndWithoutSeparationOverEnoughTrajectories'
 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E "$slow"
 end=$(date +%s)
 echo "test-sanitized: build $((built - start)) s, tests $((end - built)) s"

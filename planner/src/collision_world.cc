@@ -367,8 +367,11 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<RobotEntry> robots;
   std::vector<CheckedPair> pairs;
-  /// [robot] indices of the pairs between its own bodies or with the environment.
+  /// Indices into `pairs`, ascending: all of them; [robot] those between its own bodies or with
+  /// the environment; those between bodies of two robots.
+  std::vector<int> all_pairs;
   std::vector<std::vector<int>> own_pairs;
+  std::vector<int> between_pairs;
   std::set<std::pair<int, int>> checked;  // (a < b) of `pairs`, for IsPairChecked.
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
@@ -587,10 +590,10 @@ struct CollisionWorld::Impl {
   template <typename Visit>
   void ForEachBelow(double threshold, Visit&& visit, bool depth = true,
                     const ClearancePairs& selection = {}) const {
-    statistics.pair_queries += static_cast<long>(pairs.size());
-    for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
+    const std::vector<int>& selected = SelectedPairs(selection);
+    statistics.pair_queries += static_cast<long>(selected.size());
+    for (const int p : selected) {
       const CheckedPair& pair = pairs[p];
-      if (!Selected(pair, selection)) continue;
       double d;
       if (Cached(pair)) {
         ++statistics.cache_hits;
@@ -613,17 +616,17 @@ struct CollisionWorld::Impl {
     }
   }
 
-  bool Selected(const CheckedPair& pair, const ClearancePairs& selection) const {
-    const int ra = bodies[pair.a].robot, rb = bodies[pair.b].robot;
+  // The pairs of a selection, in index order.
+  const std::vector<int>& SelectedPairs(const ClearancePairs& selection) const {
     switch (selection.kind) {
       case ClearancePairs::Kind::kAll:
-        return true;
+        break;
       case ClearancePairs::Kind::kOwn:
-        return (ra == selection.robot || ra < 0) && (rb == selection.robot || rb < 0);
+        return own_pairs.at(selection.robot);
       case ClearancePairs::Kind::kBetweenRobots:
-        return ra >= 0 && rb >= 0 && ra != rb;
+        return between_pairs;
     }
-    return true;
+    return all_pairs;
   }
 
   int BodyOrThrow(const std::string& name) const {
@@ -719,9 +722,13 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
   }
   w.own_pairs.resize(w.robots.size());
   for (int p = 0; p < static_cast<int>(w.pairs.size()); ++p) {
+    w.all_pairs.push_back(p);
     const int ra = w.bodies[w.pairs[p].a].robot, rb = w.bodies[w.pairs[p].b].robot;
-    if (ra >= 0 && rb >= 0 && ra != rb) continue;
-    w.own_pairs[ra >= 0 ? ra : rb].push_back(p);
+    if (ra >= 0 && rb >= 0 && ra != rb) {
+      w.between_pairs.push_back(p);
+    } else {
+      w.own_pairs[ra >= 0 ? ra : rb].push_back(p);
+    }
   }
   for (int r = 0; r < static_cast<int>(w.robots.size()); ++r) {
     SetConfiguration(r, Isometry3::Identity(), JointVector::Zero());
@@ -770,7 +777,9 @@ CollisionWorld CollisionWorld::Clone() const {
   copy->body_index = w.body_index;
   copy->mesh_geometry = w.mesh_geometry;
   copy->checked = w.checked;
+  copy->all_pairs = w.all_pairs;
   copy->own_pairs = w.own_pairs;
+  copy->between_pairs = w.between_pairs;
   for (const CheckedPair& pair : w.pairs) {
     CheckedPair& twin = copy->pairs.emplace_back();
     twin.a = pair.a;
