@@ -925,6 +925,21 @@ double ClearancePenalty(const CollisionWorld& world, double margin, double limit
   return penalty;
 }
 
+double TouchingClearancePenalty(const CollisionWorld& world, double margin,
+                                const ClearancePairs& pairs, bool* contact) {
+  if (!(margin > 0.0)) return 0.0;
+  double penalty = 0.0;
+  world.impl_->ForEachBelow(
+      margin,
+      [&](int, double d) {
+        const double shortfall = (margin - d) / margin;
+        penalty += shortfall * shortfall;
+        if (d <= 0.0) *contact = true;
+      },
+      false, pairs);
+  return penalty;
+}
+
 double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_WB,
                         const std::vector<JointVector>& q, double margin) {
   for (int r = 0; r < world->num_robots(); ++r) world->SetConfiguration(r, X_WB.at(r), q.at(r));
@@ -1004,6 +1019,10 @@ class FclClearanceTerm final : public ClearanceTerm {
           if (first == nullptr) worlds->held[r] = at;
         }
         if (first == nullptr) first = &world;
+        if (query.contact != nullptr) {
+          total += TouchingClearancePenalty(world, margin, query.pairs, query.contact);
+          continue;
+        }
         // The limit is on the mean over trajectories.
         total += ClearancePenalty(world, margin, query.limit * trajectories - total, query.pairs);
         if (total / trajectories > query.limit) return total / trajectories;

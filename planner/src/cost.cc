@@ -163,6 +163,8 @@ class CostModel::Workspace {
     bool ok = false;
     double violation = 0.0;
     double own = 0.0;                 ///< Clearance penalty of the robot's own pairs (Q's units).
+    double own_touching = 0.0;        ///< Its lower bound with contacts as touching (-1: not yet).
+    bool own_contact = false;         ///< Whether that bound met a contact (else it is `own`).
     double c = 0.0;                   ///< Mean over the pair's poses.
     double phi = 0.0;                 ///< mean + std over the pair's poses.
     Vector3 p_WJ5 = Vector3::Zero();  ///< At the entry.
@@ -177,6 +179,7 @@ class CostModel::Workspace {
   std::vector<int> robot_failures;                          ///< [robot * grid + k] (per robot)
   std::vector<double> robot_own;                            ///< [robot * grid + k] (per robot)
   std::vector<std::pair<double, int>> combinations;         ///< (Q without clearance, code)
+  std::vector<std::pair<double, int>> deferred;             ///< (lower bound of Q, code)
   std::vector<int> digits;                                  ///< [robot] grid index
   std::vector<double> combo_c, combo_phi;                   ///< [robot]
   int max_points = 1;
@@ -640,7 +643,7 @@ double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace*
 }
 
 double CostModel::TablePenalty(int trajectory, double limit, const ClearancePairs& pairs,
-                               Workspace* ws) const {
+                               Workspace* ws, bool* contact) const {
   const int n = static_cast<int>(robots_.size());
   const int T = static_cast<int>(scene_->trajectories.size());
   int count = 0;
@@ -650,7 +653,7 @@ double CostModel::TablePenalty(int trajectory, double limit, const ClearancePair
       FillTableSolutions(r * T + i, ws->digits[r], ws, &count);
     }
   }
-  return SolutionsPenalty(count, limit, pairs, ws);
+  return SolutionsPenalty(count, limit, pairs, ws, contact);
 }
 
 void CostModel::FillTableSolutions(int slot_index, int k, Workspace* ws, int* count) const {
@@ -666,8 +669,8 @@ void CostModel::FillTableSolutions(int slot_index, int k, Workspace* ws, int* co
 }
 
 double CostModel::SolutionsPenalty(int count, double limit, const ClearancePairs& pairs,
-                                   Workspace* ws) const {
-  ClearanceQuery query{scene_, ws->X_WB.data(), ws->solutions.data(), count, limit, pairs};
+                                   Workspace* ws, bool* contact) const {
+  ClearanceQuery query{scene_, ws->X_WB.data(), ws->solutions.data(), count, limit, pairs, contact};
   const double penalty = clearance_->Penalty(query, ws->clearance_scratch.get());
   return penalty >= 0.0 ? penalty : 0.0;  // NaN or negative: the term is off for this call.
 }
@@ -723,7 +726,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       entry.c = c_sum / points;
       entry.phi = phi.Value();
       entry.p_WJ5 = ws->pose_p_WJ5[slot.first_pose];
-      entry.own = -1.0;  // Computed when needed (own_penalty).
+      entry.own = -1.0;  // Computed when needed (own_penalty, own_touching).
+      entry.own_touching = -1.0;
     }
   }
   // The clearance penalty of a pair's robot with itself and the environment at grid roll k (in
@@ -738,6 +742,27 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
     entry.own = SolutionsPenalty(count, kNoLimit, own, ws) *
                 (robots_[slots_[slot_index].robot].guide ? insertion_points_ : 1);
     return entry.own;
+  };
+  // Its lower bound that skips penetration depths (ClearanceQuery::contact); exact, and then
+  // also own_penalty's value, when the entry has no contact. Sets *contact when it has one.
+  auto own_touching = [&](int slot_index, int k, bool* contact) {
+    Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
+    if (entry.own_touching < 0.0) {
+      if (entry.own >= 0.0) {
+        entry.own_touching = entry.own;
+      } else {
+        int count = 0;
+        FillTableSolutions(slot_index, k, ws, &count);
+        const ClearancePairs own{ClearancePairs::Kind::kOwn, slots_[slot_index].robot};
+        bool met = false;
+        entry.own_touching = SolutionsPenalty(count, kNoLimit, own, ws, &met) *
+                             (robots_[slots_[slot_index].robot].guide ? insertion_points_ : 1);
+        entry.own_contact = met;
+        if (!met) entry.own = entry.own_touching;
+      }
+    }
+    *contact = *contact || entry.own_contact;
+    return entry.own_touching;
   };
 
   // Per robot (per-robot rolls): its terms of Q at each grid roll, over all its pairs.
@@ -875,9 +900,53 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
         }
       }
       std::sort(ws->combinations.begin(), ws->combinations.end());
+      if (per_robot) {
+        for (const auto& [rest, code] : ws->combinations) {
+          if (rest >= best_Q) break;
+          decode(code);
+          const double own = combination_own(i);
+          if (rest + clearance_term(own) >= best_Q) continue;
+          const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
+          if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+        }
+        decode(best_code);
+        return best_Q;
+      }
+      // Per-trajectory rolls: penetration depths (the dear query) only for a combination that
+      // can still win. Its clearance is first bounded from below with contacts as touching; a
+      // combination with a contact waits (deferred, with that bound) until the others have set
+      // a best score, which its bound then almost always reaches.
+      ws->deferred.clear();
       for (const auto& [rest, code] : ws->combinations) {
         if (rest >= best_Q) break;
         decode(code);
+        bool contact = false;
+        double own = 0.0;
+        for (int r = 0; r < n; ++r) own += own_touching(r * T + i, ws->digits[r], &contact);
+        if (rest + clearance_term(own) >= best_Q) continue;
+        if (contact) {
+          ws->deferred.emplace_back(rest + clearance_term(own), static_cast<int>(code));
+          continue;
+        }
+        double Q;
+        if (best_Q < std::numeric_limits<double>::infinity() || n < 2) {
+          Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
+        } else {
+          const double between = TablePenalty(
+              i, kNoLimit, ClearancePairs{ClearancePairs::Kind::kBetweenRobots, -1}, ws, &contact);
+          Q = rest + clearance_term(own + between);
+          if (contact) {
+            ws->deferred.emplace_back(Q, static_cast<int>(code));
+            continue;
+          }
+        }
+        if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+      }
+      std::sort(ws->deferred.begin(), ws->deferred.end());
+      for (const auto& [bound, code] : ws->deferred) {
+        if (bound >= best_Q) break;
+        decode(code);
+        const double rest = partial_score(i, &feasible);
         const double own = combination_own(i);
         if (rest + clearance_term(own) >= best_Q) continue;
         const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));

@@ -554,6 +554,43 @@ TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   EXPECT_GT(colliding, 0);  // The bounded path met contacts.
 }
 
+TEST(TouchingClearancePenalty, IsALowerBoundExactWithoutContactAndFlagsContacts) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld world(scene);
+  CollisionWorld fresh = world.Clone();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> spread(-0.2, 0.2);
+  const double margin = 0.05;
+  int contacts = 0, clear = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Isometry3 X_WB0 = BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2);
+    const Isometry3 X_WB1 = BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2);
+    const JointVector q0 = roboplace::testing::RandomJoints(*scene.robots[0].robot, rng);
+    const JointVector q1 = roboplace::testing::RandomJoints(*scene.robots[1].robot, rng);
+    for (CollisionWorld* w : {&world, &fresh}) {
+      w->SetConfiguration(0, X_WB0, q0);
+      w->SetConfiguration(1, X_WB1, q1);
+    }
+    const double exact = ClearancePenalty(fresh, margin);
+    bool contact = false;
+    const double touching = TouchingClearancePenalty(world, margin, {}, &contact);
+    EXPECT_LE(touching, exact) << "trial " << trial;
+    EXPECT_EQ(contact, fresh.MinimumClearance().distance <= 0.0) << "trial " << trial;
+    if (contact) {
+      ++contacts;
+      EXPECT_GE(touching, 1.0) << "trial " << trial;  // (m - 0)^2 / m^2 for each contact at least
+    } else {
+      ++clear;
+      EXPECT_EQ(touching, exact) << "trial " << trial;  // bit for bit
+    }
+  }
+  EXPECT_GT(contacts, 0);
+  EXPECT_GT(clear, 0);
+}
+
 // --- The vendor meshes. ------------------------------------------------------------------------
 
 TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {

@@ -116,6 +116,8 @@ class CollisionWorld {
  private:
   friend double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
                                  const ClearancePairs& pairs);
+  friend double TouchingClearancePenalty(const CollisionWorld& world, double margin,
+                                         const ClearancePairs& pairs, bool* contact);
   struct Impl;
   explicit CollisionWorld(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
@@ -131,6 +133,12 @@ double ClearancePenalty(const CollisionWorld& world, double margin);
 /// the value returned is exact when it is at most `limit` and otherwise some value above it.
 double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
                         const ClearancePairs& pairs = {});
+
+/// A lower bound of ClearancePenalty(world, margin) over `pairs` that never computes a penetration
+/// depth: a pair in contact counts as touching (distance 0) and sets *contact. Without a contact
+/// it equals the exact penalty, bit for bit.
+double TouchingClearancePenalty(const CollisionWorld& world, double margin,
+                                const ClearancePairs& pairs, bool* contact);
 
 /// Same after placing every robot: X_WB[r] and q[r] for r = 0..num_robots-1.
 double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_WB,

@@ -63,6 +63,11 @@ struct ClearanceQuery {
   /// value above it (and so skip work).
   double limit = std::numeric_limits<double>::infinity();
   ClearancePairs pairs;
+  /// When set, the caller asks for a lower bound that skips the dear part, the penetration depth
+  /// of pairs in contact: such pairs count as touching (distance 0), and the term sets *contact
+  /// when it met one. Without a contact the value is the exact penalty. A term that ignores this
+  /// (returns the exact penalty, leaves *contact alone) is correct too.
+  bool* contact = nullptr;
 };
 
 /// Extension point for the optional clearance term of Q (k_clearance, clearance_margin): the
@@ -143,15 +148,17 @@ class CostModel {
   void EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const;
   /// Clearance penalty of the combination `digits` (grid indices per robot) over the slots of
   /// trajectory `trajectory`, or of every trajectory when it is -1, from the roll table; exact
-  /// when at most `limit` (ClearanceQuery::limit).
-  double TablePenalty(int trajectory, double limit, const ClearancePairs& pairs,
-                      Workspace* ws) const;
+  /// when at most `limit` (ClearanceQuery::limit). With `contact`, the lower bound of
+  /// ClearanceQuery::contact instead.
+  double TablePenalty(int trajectory, double limit, const ClearancePairs& pairs, Workspace* ws,
+                      bool* contact = nullptr) const;
   void FillSolutions(const SlotModel& slot, Workspace* ws, int* count) const;
   /// The table's poses of pair slot_index at grid roll k, appended to ws->solutions.
   void FillTableSolutions(int slot_index, int k, Workspace* ws, int* count) const;
-  /// The clearance term's penalty of ws->solutions[0, count) (>= 0; exact up to `limit`).
-  double SolutionsPenalty(int count, double limit, const ClearancePairs& pairs,
-                          Workspace* ws) const;
+  /// The clearance term's penalty of ws->solutions[0, count) (>= 0; exact up to `limit`; with
+  /// `contact`, ClearanceQuery::contact's lower bound).
+  double SolutionsPenalty(int count, double limit, const ClearancePairs& pairs, Workspace* ws,
+                          bool* contact = nullptr) const;
   std::string DescribeFailure(const SlotModel& slot, const Workspace& ws,
                               const std::array<bool, 8>& valid,
                               const std::array<double, 8>& violation) const;
