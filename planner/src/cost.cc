@@ -728,6 +728,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       entry.p_WJ5 = ws->pose_p_WJ5[slot.first_pose];
       entry.own = -1.0;  // Computed when needed (own_penalty, own_touching).
       entry.own_touching = -1.0;
+      entry.own_contact = false;
     }
   }
   // The clearance penalty of a pair's robot with itself and the environment at grid roll k (in
@@ -749,7 +750,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
     Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
     if (entry.own_touching < 0.0) {
       if (entry.own >= 0.0) {
-        entry.own_touching = entry.own;
+        entry.own_touching = entry.own;  // Known exactly: the bound is the value.
+        entry.own_contact = false;
       } else {
         int count = 0;
         FillTableSolutions(slot_index, k, ws, &count);
