@@ -519,8 +519,9 @@ struct CollisionWorld::Impl {
     return bound;
   }
 
-  // Tighter and dearer: the smallest bound over the shape pairs' bounding capsules.
-  double CapsuleLowerBound(const CheckedPair& pair, double threshold) const {
+  // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
+  // as it is below `threshold`, when it cannot prune.
+  double ShapesLowerBound(const CheckedPair& pair, double threshold) const {
     double bound = kInfinity;
     for (const ShapeEntry& sa : bodies[pair.a].shapes) {
       for (const ShapeEntry& sb : bodies[pair.b].shapes) {
@@ -572,7 +573,7 @@ struct CollisionWorld::Impl {
         statistics.pruned += static_cast<long>(candidates.size() - i);
         break;
       }
-      if (CapsuleLowerBound(pairs[p], best) >= best) {
+      if (ShapesLowerBound(pairs[p], best) >= best) {
         ++statistics.pruned;
         continue;
       }
@@ -598,7 +599,7 @@ struct CollisionWorld::Impl {
       if (Cached(pair)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (LowerBound(pair) >= threshold || CapsuleLowerBound(pair, threshold) >= threshold) {
+      } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
       } else if (depth) {
