@@ -734,14 +734,17 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   // The clearance penalty of a pair's robot with itself and the environment at grid roll k (in
   // Q's units): it depends on that robot's roll only. A guide holds its pose through every
   // insertion pose, where Q counts these pairs again each time.
-  auto own_penalty = [&](int slot_index, int k) {
-    Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
-    if (entry.own >= 0.0) return entry.own;
+  auto own_query = [&](int slot_index, int k, bool* contact) {
     int count = 0;
     FillTableSolutions(slot_index, k, ws, &count);
-    const ClearancePairs own{ClearancePairs::Kind::kOwn, slots_[slot_index].robot};
-    entry.own = SolutionsPenalty(count, kNoLimit, own, ws) *
-                (robots_[slots_[slot_index].robot].guide ? insertion_points_ : 1);
+    const int robot = slots_[slot_index].robot;
+    return SolutionsPenalty(count, kNoLimit, ClearancePairs{ClearancePairs::Kind::kOwn, robot}, ws,
+                            contact) *
+           (robots_[robot].guide ? insertion_points_ : 1);
+  };
+  auto own_penalty = [&](int slot_index, int k) {
+    Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
+    if (entry.own < 0.0) entry.own = own_query(slot_index, k, nullptr);
     return entry.own;
   };
   // Its lower bound that skips penetration depths (ClearanceQuery::contact); exact, and then
@@ -749,19 +752,11 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   auto own_touching = [&](int slot_index, int k, bool* contact) {
     Workspace::RollEntry& entry = ws->table[slot_index * grid + k];
     if (entry.own_touching < 0.0) {
-      if (entry.own >= 0.0) {
-        entry.own_touching = entry.own;  // Known exactly: the bound is the value.
-        entry.own_contact = false;
-      } else {
-        int count = 0;
-        FillTableSolutions(slot_index, k, ws, &count);
-        const ClearancePairs own{ClearancePairs::Kind::kOwn, slots_[slot_index].robot};
-        bool met = false;
-        entry.own_touching = SolutionsPenalty(count, kNoLimit, own, ws, &met) *
-                             (robots_[slots_[slot_index].robot].guide ? insertion_points_ : 1);
-        entry.own_contact = met;
-        if (!met) entry.own = entry.own_touching;
-      }
+      entry.own_contact = false;
+      // Known exactly: the bound is the value.
+      entry.own_touching =
+          entry.own >= 0.0 ? entry.own : own_query(slot_index, k, &entry.own_contact);
+      if (!entry.own_contact) entry.own = entry.own_touching;
     }
     *contact = *contact || entry.own_contact;
     return entry.own_touching;
