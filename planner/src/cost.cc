@@ -897,14 +897,19 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
         }
       }
       std::sort(ws->combinations.begin(), ws->combinations.end());
+      // The decoded combination scored exactly (penetration depths included) when it can still
+      // win; kept when it does.
+      auto score_exactly = [&](double rest, long code) {
+        const double own = combination_own(i);
+        if (rest + clearance_term(own) >= best_Q) return;
+        const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
+        if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+      };
       if (per_robot) {
         for (const auto& [rest, code] : ws->combinations) {
           if (rest >= best_Q) break;
           decode(code);
-          const double own = combination_own(i);
-          if (rest + clearance_term(own) >= best_Q) continue;
-          const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
-          if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+          score_exactly(rest, code);
         }
         decode(best_code);
         return best_Q;
@@ -943,11 +948,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       for (const auto& [bound, code] : ws->deferred) {
         if (bound >= best_Q) break;
         decode(code);
-        const double rest = partial_score(i, &feasible);
-        const double own = combination_own(i);
-        if (rest + clearance_term(own) >= best_Q) continue;
-        const double Q = rest + clearance_term(own + between_robots(i, own, rest, best_Q));
-        if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
+        score_exactly(partial_score(i, &feasible), code);
       }
       decode(best_code);
       return best_Q;
