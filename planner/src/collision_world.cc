@@ -326,7 +326,7 @@ struct RobotEntry {
   bool placed = false;
   Isometry3 X_WB = Isometry3::Identity();
   JointVector q = JointVector::Zero();
-  KinematicState state;
+  KinematicState state;  // Scratch of SetConfiguration's forward kinematics; read nowhere else.
 };
 
 // Bounding sphere (centre in the body frame, radius) of one placed shape.
@@ -841,7 +841,6 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
   entry.placed = placed.placed;
   entry.X_WB = placed.X_WB;
   entry.q = placed.q;
-  entry.state = placed.state;
   for (int i = entry.first_body; i < entry.end_body; ++i) {
     const Body& a = source.bodies[i];
     Body& b = to.bodies[i];
