@@ -351,6 +351,34 @@ double CostModel::Evaluate(const double* x, Workspace* ws) const {
   return ws->breakdown.Q;
 }
 
+double CostModel::Evaluate(const double* x, Workspace* ws, double bound) const {
+  EvaluateInto(x, ws, false, bound);
+  return ws->breakdown.Q;
+}
+
+double CostModel::AddClearance(double Q0, int count, double scale, double bound, Workspace* ws,
+                               double* penalty) const {
+  const double k = scene_->weights.k_clearance;
+  if (!(bound < kNoLimit)) {
+    *penalty =
+        std::min(scale * SolutionsPenalty(count, kNoLimit, ClearancePairs{}, ws), kClearanceCap);
+    return Q0 + k * *penalty;
+  }
+  if (Q0 >= bound) {
+    *penalty = 0.0;
+    return Q0;
+  }
+  // The penalty that takes Q to the bound, a little above it so that rounding cannot make an
+  // exact value below the bound look like one above; beyond the cap only the cap matters.
+  const double reach = (bound - Q0) / k * (1.0 + 1e-12);
+  const double limit = std::min(reach, kClearanceCap);
+  const double measured = scale * SolutionsPenalty(count, limit / scale, ClearancePairs{}, ws);
+  *penalty = std::min(measured, kClearanceCap);
+  const double Q = Q0 + k * *penalty;
+  // Stopped above a limit below the cap: only known to be at least the bound.
+  return measured > limit && limit < kClearanceCap ? std::max(Q, bound) : Q;
+}
+
 void CostModel::PlaceBases(const double* x, Workspace* ws) const {
   for (size_t r = 0; r < robots_.size(); ++r) {
     ws->X_WB[r].linear() = robots_[r].R_BW.transpose();
@@ -523,7 +551,7 @@ void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool re
   }
 }
 
-void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const {
+void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record, double bound) const {
   const Scene& scene = *scene_;
   const Weights& w = scene.weights;
   const int n = static_cast<int>(robots_.size());
@@ -584,13 +612,16 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record) const 
   if (clearance_ && w.k_clearance > 0.0) {
     int count = 0;
     for (const SlotModel& slot : slots_) FillSolutions(slot, ws, &count);
-    out.clearance =
-        std::min(SolutionsPenalty(count, kNoLimit, ClearancePairs{}, ws), kClearanceCap);
-    out.Q += w.k_clearance * out.clearance;
+    out.Q = AddClearance(out.Q, count, 1.0, bound, ws, &out.clearance);
   }
 }
 
 double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace* ws) const {
+  return EvaluateTrajectory(trajectory, x, ws, kNoLimit);
+}
+
+double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace* ws,
+                                     double bound) const {
   const Scene& scene = *scene_;
   const Weights& w = scene.weights;
   const int n = static_cast<int>(robots_.size());
@@ -636,8 +667,8 @@ double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace*
     int count = 0;
     for (int r = 0; r < n; ++r) FillSolutions(slots_[r * T + trajectory], ws, &count);
     // The term is the mean over trajectories: this one alone is T times its share.
-    const double penalty = T * SolutionsPenalty(count, kNoLimit, ClearancePairs{}, ws);
-    Q += w.k_clearance * std::min(penalty, kClearanceCap);
+    double penalty = 0.0;
+    Q = AddClearance(Q, count, T, bound, ws, &penalty);
   }
   return Q;
 }

@@ -1,7 +1,21 @@
-// NLopt's Nelder-Mead (LN_NELDERMEAD, the paper's fminsearch) behind a callback (internal).
+// Nelder-Mead with bound constraints (internal): the rules of NLopt's LN_NELDERMEAD (the paper's
+// fminsearch), step for step, plus what NLopt's interface cannot say: the value below which the
+// search needs an evaluation exactly. A reflected or contracted point worse than the simplex's
+// worst is only rejected, and an expansion worse than the reflection only discarded, so the
+// objective may stop as soon as it has proved that (the cost skips the rest of its clearance
+// pairs). The search then takes the same steps as with exact values.
+//
+// Rules (Nelder and Mead 1965; bounds by pinning, Richardson and Kuester 1973, as NLopt does):
+// reflection 1, expansion 2, contraction 1/2 (inside when the reflection is no better than the
+// worst, else outside), shrink 1/2 towards the best; vertices ordered by value, ties by their
+// index; stops when the best and worst values agree within ftol_rel, when every vertex is within
+// xtol_abs of the centroid in every variable, when a step would coincide with the centroid or
+// the vertex it replaces, after max_evaluations, or when the objective asks. Variables whose
+// bounds are equal are held at them. Test: NelderMead.TakesNloptsStepsExactly.
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace roboplace::planner {
@@ -14,8 +28,17 @@ struct NelderMeadSettings {
   double xtol_abs = 1e-6;
 };
 
-/// Minimises f from *x (clamped into the bounds first); *x receives NLopt's final point. f may
-/// return false in *stop to end the search at once. Returns the number of calls of f.
+/// The objective at x. `bound`: the search needs f(x) exactly only when f(x) < bound; when
+/// f(x) >= bound the objective may return any value v with bound <= v <= f(x) (+inf: always
+/// exactly). Setting *stop ends the search after this call.
+using BoundedObjective = std::function<double(const double* x, double bound, bool* stop)>;
+
+/// Minimises f from *x (clamped into the bounds first); *x receives the best point (the last of
+/// equal values). Returns the number of calls of f.
+int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
+                       std::vector<double>* x);
+
+/// Same for an objective that always returns f(x) exactly.
 int MinimizeNelderMead(const std::function<double(const double* x, bool* stop)>& f,
                        const NelderMeadSettings& settings, std::vector<double>* x);
 

@@ -94,8 +94,10 @@ struct SearchState {
     return state;
   }
 
-  double Evaluate(const double* x) {
-    const double Q = model->Evaluate(x, workspace);
+  /// Q at x, exact below `bound` (CostModel::Evaluate); the best point and history unchanged by
+  /// a value at or above the bound, which is never below the best so far.
+  double Evaluate(const double* x, double bound = kInfinity) {
+    const double Q = model->Evaluate(x, workspace, bound);
     ++evaluations;
     if (Q < best_Q) {
       best_Q = Q;
@@ -135,8 +137,8 @@ void RunNelderMead(const Scene& scene, SearchState* state, const std::vector<dou
   }
   std::vector<double> x = x0;
   MinimizeNelderMead(
-      [&](const double* v, bool* stop) {
-        const double Q = state->Evaluate(v);
+      [&](const double* v, double bound, bool* stop) {
+        const double Q = state->Evaluate(v, bound);
         *stop = state->ShouldStop();
         return Q;
       },
@@ -177,11 +179,11 @@ void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls
   settings.ftol_rel = ftol_rel;
   std::vector<double> bases(x.begin(), x.begin() + m);
   MinimizeNelderMead(
-      [&](const double* v, bool* stop) {
+      [&](const double* v, double bound, bool* stop) {
         std::copy(v, v + m, x.begin());
         state->evaluations += RollGrid(scene);
         state->model->SelectGridRolls(x.data(), RollGrid(scene), state->workspace);
-        const double Q = state->Evaluate(x.data());
+        const double Q = state->Evaluate(x.data(), bound);
         *stop = state->ShouldStop();
         return Q;
       },

@@ -13,14 +13,14 @@ constexpr int kLocalEvaluationsPerRoll = 12;
 constexpr double kLocalStep = 0.15;
 
 // Searches the entries `indices` of *x on f (which reads the whole vector); returns the calls.
-int SearchRollSet(const std::function<double(const double*)>& f, const std::vector<int>& indices,
-                  RollSearchScope scope, int grid, const std::atomic<bool>* cancel,
-                  std::vector<double>* x) {
+int SearchRollSet(const std::function<double(const double*, double)>& f,
+                  const std::vector<int>& indices, RollSearchScope scope, int grid,
+                  const std::atomic<bool>* cancel, std::vector<double>* x) {
   auto cancelled = [&] { return cancel != nullptr && cancel->load(std::memory_order_relaxed); };
   const int m = static_cast<int>(indices.size());
   int calls = 0;
   std::vector<double> best = *x, trial = *x;
-  double best_f = f(best.data());
+  double best_f = f(best.data(), HUGE_VAL);
   ++calls;
   const double step = scope == RollSearchScope::kGlobal ? kPi / grid : kLocalStep;
   if (!cancelled()) {
@@ -34,9 +34,10 @@ int SearchRollSet(const std::function<double(const double*)>& f, const std::vect
     for (int a = 0; a < m; ++a) rolls[a] = best[indices[a]];
     trial = best;
     calls += MinimizeNelderMead(
-        [&](const double* r, bool* stop) {
+        [&](const double* r, double bound, bool* stop) {
           for (int a = 0; a < m; ++a) trial[indices[a]] = r[a];
-          const double value = f(trial.data());
+          // At or above the bound: above the best so far, so not kept.
+          const double value = f(trial.data(), bound);
           if (value < best_f) best_f = value, best = trial;
           *stop = cancelled();
           return value;
@@ -62,16 +63,18 @@ void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSe
   std::vector<int> indices(n);
   if (scene.options.roll == RollMode::kPerRobot) {
     for (int r = 0; r < n; ++r) indices[r] = 2 * n + r;
-    count->evaluations +=
-        SearchRollSet([&](const double* v) { return model.Evaluate(v, workspace); }, indices, scope,
-                      grid, cancel, x);
+    count->evaluations += SearchRollSet(
+        [&](const double* v, double bound) { return model.Evaluate(v, workspace, bound); }, indices,
+        scope, grid, cancel, x);
     return;
   }
   for (int i = 0; i < T; ++i) {
     for (int r = 0; r < n; ++r) indices[r] = 2 * n + r * T + i;
-    count->trajectory_evaluations +=
-        SearchRollSet([&](const double* v) { return model.EvaluateTrajectory(i, v, workspace); },
-                      indices, scope, grid, cancel, x);
+    count->trajectory_evaluations += SearchRollSet(
+        [&](const double* v, double bound) {
+          return model.EvaluateTrajectory(i, v, workspace, bound);
+        },
+        indices, scope, grid, cancel, x);
   }
 }
 

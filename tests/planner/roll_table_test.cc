@@ -165,6 +165,51 @@ TEST(CostModel, ReusesUnchangedPairsAndTableRowsAndAnswersAsAFreshWorkspace) {
   }
 }
 
+// Evaluate(x, bound): Q itself below the bound, a value in [bound, Q] at or above it; also
+// where the links collide (the clearance term stops early) and with one workspace throughout.
+TEST(CostModel, IsExactBelowTheBoundAndBetweenBoundAndQAbove) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  const int T = static_cast<int>(scene.trajectories.size());
+  std::vector<double> near = DefaultBases(scene);
+  model.SelectGridRolls(near.data(), 12, ws.get());
+  std::vector<double> colliding = near;
+  colliding[0] += 0.25, colliding[3] -= 0.2;  // both bases towards the head: links meet
+  int stopped = 0;
+  for (const std::vector<double>& x : {near, colliding}) {
+    const double Q = model.Evaluate(x.data(), ws.get());
+    const double Q0 = Q - scene.weights.k_clearance * model.LastBreakdown(*ws).clearance;
+    ASSERT_LT(Q, model.infeasible_offset());
+    if (x == colliding) ASSERT_GT(Q - Q0, 1.0) << "the links do not collide there";
+    for (const double bound : {HUGE_VAL, Q + 1.0, Q + 1e-9, Q, Q - 1e-9, Q - 0.01, 0.5 * (Q + Q0),
+                               Q0 + 1e-6, Q0 - 0.5}) {
+      const double v = model.Evaluate(x.data(), ws.get(), bound);
+      if (Q < bound) {
+        EXPECT_EQ(v, Q) << "bound " << bound;
+      } else {
+        EXPECT_GE(v, bound);
+        EXPECT_LE(v, Q);
+        stopped += v < Q;
+      }
+      for (int i = 0; i < T; i += 3) {
+        const double Q_i = model.EvaluateTrajectory(i, x.data(), model.MakeWorkspace().get());
+        const double b = Q_i - 0.3 * (Q - bound);
+        const double v_i = model.EvaluateTrajectory(i, x.data(), ws.get(), b);
+        if (Q_i < b) {
+          EXPECT_EQ(v_i, Q_i);
+        } else {
+          EXPECT_GE(v_i, b);
+          EXPECT_LE(v_i, Q_i);
+        }
+      }
+    }
+    // The unbounded answer is unchanged by the bounded ones before it.
+    EXPECT_EQ(model.Evaluate(x.data(), ws.get()), Q);
+  }
+  EXPECT_GT(stopped, 0) << "no evaluation stopped early: the test does not reach the bound";
+}
+
 TEST(SelectGridRolls, FindsTheBestGridCombinationOfEachTrajectory) {
   ExpectBestPerTrajectory(DefaultScene(), 8);
 }

@@ -111,12 +111,20 @@ class CostModel {
 
   /// Q at the variables x (size num_variables(); layout of placement.h's Pack()).
   double Evaluate(const double* x, Workspace* workspace) const;
+  /// Q when Q < bound; otherwise some value v with bound <= v <= Q, for a search that only needs
+  /// to know that x is no better than `bound` (the clearance pairs left once the rest of Q and
+  /// the pairs measured so far reach it are skipped). LastBreakdown() then has v as Q and the
+  /// clearance measured so far.
+  double Evaluate(const double* x, Workspace* workspace, double bound) const;
   /// Q_i, the objective of trajectory i alone at x: Q's formula on i's poses only (c and phi per
   /// robot over its poses on i, e over robot pairs at i's entry, the clearance penalty of i), so
   /// that Q = mean over i of Q_i exactly except for phi's std, which Q takes over all poses of a
   /// robot. Depends on the bases and i's rolls only; an evaluation costs about 1/T of Evaluate().
   /// Leaves LastBreakdown() as it was. Infeasible: the same measure as Q's, on i's pairs.
   double EvaluateTrajectory(int trajectory, const double* x, Workspace* workspace) const;
+  /// Same, with Evaluate()'s bound: exact below it, some value in [bound, Q_i] above.
+  double EvaluateTrajectory(int trajectory, const double* x, Workspace* workspace,
+                            double bound) const;
   /// Replaces the rolls in x by the best combination of `grid` rolls per robot (-180 deg, then
   /// steps of 360 / grid), for the bases in x: every robot-trajectory pair is evaluated once at
   /// each grid roll (its terms depend on its own roll only) and the combinations are then scored
@@ -142,7 +150,12 @@ class CostModel {
   struct RobotModel;
   struct SlotModel;
 
-  void EvaluateInto(const double* x, Workspace* ws, bool record) const;
+  void EvaluateInto(const double* x, Workspace* ws, bool record,
+                    double bound = std::numeric_limits<double>::infinity()) const;
+  /// Q0 + k_clearance * (the clearance penalty of the `count` solutions in the workspace, scaled
+  /// by `scale`, capped), exact below `bound`, else some value in [bound, that] (Evaluate()).
+  double AddClearance(double Q0, int count, double scale, double bound, Workspace* ws,
+                      double* penalty) const;
   void PlaceBases(const double* x, Workspace* ws) const;
   /// IK, branch choice and criteria of one robot-trajectory pair into the workspace.
   void EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const;
