@@ -24,6 +24,13 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // depth is computed. FCL's mesh distance returns uninitialised denormals for touching meshes,
 // so "<= 0" alone would miss them.
 constexpr double kContactDistance = 1e-9;
+// Penetration depth of primitives (libccd's EPA, which refines its polytope until a new support
+// point gains less than the tolerance): first to kDeepTolerance, and again to FCL's default
+// tolerance when shallower than kShallowDepth, where the clearance term's slope lives. Two curved
+// surfaces deep inside each other need thousands of polytope faces at FCL's default (a robot
+// arm through another: milliseconds per pair, minutes for a verification), few at 0.1 mm.
+constexpr double kDeepTolerance = 1e-4;
+constexpr double kShallowDepth = 0.005;
 // Contacts asked of FCL when measuring the penetration of a mesh pair.
 constexpr std::size_t kMaxMeshContacts = 16;
 
@@ -467,6 +474,12 @@ struct CollisionWorld::Impl {
     if (!with_depth) return 0.0;
     if (!a.is_mesh && !b.is_mesh) {
       request.enable_signed_distance = true;
+      const double tolerance = request.distance_tolerance;
+      request.distance_tolerance = kDeepTolerance;
+      result.clear();
+      fcl::distance(a.object.get(), b.object.get(), request, result);
+      if (result.min_distance < -kShallowDepth) return result.min_distance;
+      request.distance_tolerance = tolerance;
       result.clear();
       fcl::distance(a.object.get(), b.object.get(), request, result);
       return std::min(result.min_distance, 0.0);

@@ -36,6 +36,14 @@ Shape Box(double x, double y, double z) {
   return shape;
 }
 
+Shape Cylinder(double radius, double length) {
+  Shape shape;
+  shape.kind = ShapeKind::kCylinder;
+  shape.radius = radius;
+  shape.length = length;
+  return shape;
+}
+
 Shape Capsule(double radius, double length) {
   Shape shape;
   shape.kind = ShapeKind::kCapsule;
@@ -132,6 +140,21 @@ TEST(CollisionWorld, OverlappingPrimitivesGiveTheirPenetrationDepth) {
   EXPECT_NEAR(world.Distance("a", "b"), -0.05, 1e-4);
   // Sphere a reaches 0.1 below its centre, the box top is at -0.05: depth 0.05.
   EXPECT_NEAR(world.Distance("a", "box"), -0.05, 1e-4);
+}
+
+// Two long parallel cylinders of radius r with axes s apart overlap by 2 r - s. Deep (an arm
+// through another), the depth comes to 0.1 mm, in few EPA steps (FCL's default tolerance takes
+// milliseconds per pair there); shallow, to FCL's default tolerance.
+TEST(CollisionWorld, PenetrationOfCurvedSurfacesIsExactWhenShallowAndToATenthOfAMmWhenDeep) {
+  Scene scene;
+  const Vector3 along_x(0, kPi / 2, 0);
+  scene.environment = {Object("a", Cylinder(0.05, 0.6), At(0, 0, 0, along_x)),
+                       Object("deep", Cylinder(0.05, 0.6), At(0, 0.03, 0.01, along_x)),
+                       Object("shallow", Cylinder(0.05, 0.6), At(0, 0.0985, 0, along_x))};
+  const CollisionWorld world(scene);
+  EXPECT_NEAR(world.Distance("a", "deep"), std::hypot(0.03, 0.01) - 0.1, 1e-4);
+  EXPECT_LT(world.Distance("a", "deep"), -0.05);
+  EXPECT_NEAR(world.Distance("a", "shallow"), 0.0985 - 0.1, 2e-6);
 }
 
 TEST(CollisionWorld, MeshAgainstPrimitiveMatchesTheBoxItTriangulates) {
