@@ -365,13 +365,24 @@ class TrajectoryChecker {
       if (close.size() > kPairsInDetail) {
         pairs += fmt::format("; and {} more pairs", close.size() - kPairsInDetail);
       }
+      // Two tools meeting: the instrument passing through the guide, unless the scene says so.
+      auto is_tool = [](const std::string& body) {
+        return body.size() > 5 && body.compare(body.size() - 5, 5, "/tool") == 0;
+      };
+      const std::string hint =
+          is_tool(clearance.body_a) && is_tool(clearance.body_b)
+              ? fmt::format(
+                    "; if one tool passes through the other, list [{}, {}] under "
+                    "allowed_contacts",
+                    clearance.body_a, clearance.body_b)
+              : "";
       Fail(contact ? kFailureCollision : kFailureClearance, s,
            fmt::format(
-               "{} {} and {} {} at {} (clearance margin {:.1f} mm): {}",
+               "{} {} and {} {} at {} (clearance margin {:.1f} mm): {}{}",
                contact ? "collision between" : "too close:", clearance.body_a, clearance.body_b,
                contact ? fmt::format("(overlap {:.1f} mm)", Millimetres(-clearance.distance))
                        : fmt::format("({:.1f} mm apart)", Millimetres(clearance.distance)),
-               Where(s), Millimetres(options_.clearance_margin), pairs),
+               Where(s), Millimetres(options_.clearance_margin), pairs, hint),
            "", -1, clearance.distance, {clearance.body_a, clearance.body_b});
     }
   }

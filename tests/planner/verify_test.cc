@@ -195,6 +195,27 @@ TEST(VerifyPlan, NamesTheLinksOfACollidingPlan) {
   EXPECT_EQ(hit.min_clearance.body_b, brute.body_b);
 }
 
+// The instrument runs through the guide tube: without that allowed contact every trajectory
+// fails on the two tools, and the message says which entry of allowed_contacts would allow it.
+TEST(VerifyPlan, SuggestsTheAllowedContactWhenTheTwoToolsMeet) {
+  Scene scene = DemoScene();
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  ASSERT_EQ(VerifyPlan(scene, plan).execution_rate, 1.0);
+  const size_t before = scene.allowed_contacts.size();
+  std::erase_if(scene.allowed_contacts, [](const auto& pair) {
+    return pair.first.ends_with("/tool") && pair.second.ends_with("/tool");
+  });
+  ASSERT_EQ(scene.allowed_contacts.size(), before - 1);
+  const VerificationResult v = VerifyPlan(scene, plan);
+  ASSERT_FALSE(v.trajectories.empty());
+  for (const TrajectoryCheck& check : v.trajectories) {
+    EXPECT_FALSE(check.ok) << check.name;
+    EXPECT_THAT(check.detail, HasSubstr("collision between guide/tool and instrument/tool"));
+    EXPECT_THAT(check.detail,
+                HasSubstr("list [guide/tool, instrument/tool] under allowed_contacts"));
+  }
+}
+
 TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
   SingleRobotCase c = InstrumentAlone();
   // Forward from the robot and 30 deg down, 0.7 m long: the arm runs out of reach on the way.
