@@ -30,6 +30,8 @@ constexpr double kContactDistance = 1e-9;
 // surfaces deep inside each other need thousands of polytope faces at FCL's default (a robot
 // arm through another: milliseconds per pair, minutes for a verification), few at 0.1 mm.
 constexpr double kDeepTolerance = 1e-4;
+// Joint positions sampled per robot to find the pairs its own geometry keeps within the margin.
+constexpr int kStructuralConfigurations = 256;
 constexpr double kShallowDepth = 0.005;
 // Contacts asked of FCL when measuring the penetration of a mesh pair.
 constexpr std::size_t kMaxMeshContacts = 16;
@@ -315,6 +317,9 @@ uint64_t NewPlacementVersion() {
 struct CheckedPair {
   int a = 0;
   int b = 0;
+  // The most two bodies of one robot are ever apart (LimitStructuralPairs), +inf otherwise: the
+  // clearance penalty counts such a pair only below this, when it is less than the margin.
+  double reach = std::numeric_limits<double>::infinity();
   // Cache of the last distance, valid while both bodies keep these versions; filled by const
   // queries.
   mutable bool cached = false;
@@ -798,6 +803,7 @@ CollisionWorld CollisionWorld::Clone() const {
     CheckedPair& twin = copy->pairs.emplace_back();
     twin.a = pair.a;
     twin.b = pair.b;
+    twin.reach = pair.reach;
   }
   return CollisionWorld(std::move(copy));
 }
@@ -906,6 +912,49 @@ std::vector<ClearanceRecord> CollisionWorld::ClearancesBelow(double threshold) c
   return records;
 }
 
+std::vector<ClearanceRecord> CollisionWorld::LimitStructuralPairs(double margin,
+                                                                  int configurations) {
+  Impl& w = *impl_;
+  std::vector<ClearanceRecord> limited;
+  if (!(margin > 0.0) || configurations < 1) return limited;
+  for (int r = 0; r < static_cast<int>(w.robots.size()); ++r) {
+    const Robot& robot = *w.robots[r].robot;
+    const JointVector lower = robot.lower_limits(), upper = robot.upper_limits();
+    std::vector<int> mine;
+    for (const int p : w.own_pairs[r]) {
+      if (w.bodies[w.pairs[p].a].robot == r && w.bodies[w.pairs[p].b].robot == r) {
+        mine.push_back(p);
+      }
+    }
+    std::vector<double> most(mine.size(), -kInfinity);
+    // A fixed sequence (splitmix64), the same on every platform.
+    uint64_t state = 0x5eed0000ULL + static_cast<uint64_t>(r);
+    auto uniform = [&state] {
+      uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+    };
+    for (int k = 0; k < configurations; ++k) {
+      JointVector q;
+      for (int i = 0; i < kNumJoints; ++i) q[i] = lower[i] + uniform() * (upper[i] - lower[i]);
+      SetConfiguration(r, Isometry3::Identity(), q);
+      for (size_t j = 0; j < mine.size(); ++j) {
+        most[j] = std::max(most[j], w.BodyDistance(w.pairs[mine[j]].a, w.pairs[mine[j]].b));
+      }
+    }
+    SetConfiguration(r, Isometry3::Identity(), JointVector::Zero());
+    for (size_t j = 0; j < mine.size(); ++j) {
+      CheckedPair& pair = w.pairs[mine[j]];
+      if (most[j] >= margin) continue;
+      pair.reach = std::max(most[j], 0.0);
+      limited.push_back(
+          ClearanceRecord{pair.reach, w.bodies[pair.a].name, w.bodies[pair.b].name, 0.0});
+    }
+  }
+  return limited;
+}
+
 double CollisionWorld::Distance(const std::string& body_a, const std::string& body_b) const {
   return impl_->BodyDistance(impl_->BodyOrThrow(body_a), impl_->BodyOrThrow(body_b));
 }
@@ -923,10 +972,13 @@ double ClearancePenalty(const CollisionWorld& world, double margin, double limit
   const bool exact = limit == kInfinity;
   bool contact = false;
   // Straight on the pair list: this runs inside the cost, so no names are built.
+  const auto& checked = world.impl_->pairs;
   world.impl_->ForEachBelow(
       margin,
-      [&](int, double d) {
-        const double shortfall = (margin - d) / margin;
+      [&](int p, double d) {
+        const double reach = std::min(margin, checked[p].reach);
+        if (d >= reach) return true;
+        const double shortfall = (reach - d) / margin;
         penalty += shortfall * shortfall;
         contact = contact || d <= 0.0;
         return exact || penalty <= limit;
@@ -942,10 +994,13 @@ double TouchingClearancePenalty(const CollisionWorld& world, double margin,
                                 const ClearancePairs& pairs, bool* contact) {
   if (!(margin > 0.0)) return 0.0;
   double penalty = 0.0;
+  const auto& checked = world.impl_->pairs;
   world.impl_->ForEachBelow(
       margin,
-      [&](int, double d) {
-        const double shortfall = (margin - d) / margin;
+      [&](int p, double d) {
+        const double reach = std::min(margin, checked[p].reach);
+        if (d >= reach) return;
+        const double shortfall = (reach - d) / margin;
         penalty += shortfall * shortfall;
         if (d <= 0.0) *contact = true;
       },
@@ -967,7 +1022,14 @@ class FclClearanceTerm final : public ClearanceTerm {
   // never more clearance than the meshes have (the verification measures the meshes).
   explicit FclClearanceTerm(const Scene& scene)
       : prototype_(scene, scene.options.clearance_exact_meshes ? MeshGeometry::kExact
-                                                               : MeshGeometry::kConvexHull) {}
+                                                               : MeshGeometry::kConvexHull) {
+    for (const ClearanceRecord& pair : prototype_.LimitStructuralPairs(
+             scene.weights.clearance_margin, kStructuralConfigurations)) {
+      limits_.push_back(PairLimit{pair.body_a, pair.body_b, pair.distance});
+    }
+  }
+
+  std::vector<PairLimit> Limits() const override { return limits_; }
 
   struct Worlds final : Scratch {
     // [trajectory] -> (s, world) for each insertion pose the cost evaluates there.
@@ -1054,6 +1116,7 @@ class FclClearanceTerm final : public ClearanceTerm {
   }
 
   CollisionWorld prototype_;
+  std::vector<PairLimit> limits_;
 };
 
 }  // namespace

@@ -1121,6 +1121,8 @@ CostBreakdown CostModel::Evaluate(const Placement& placement,
   EvaluateInto(x.data(), ws.get(), true);
   CostBreakdown breakdown = ws->breakdown;
   const Scene& scene = *scene_;
+  if (clearance_ && scene.weights.k_clearance > 0.0)
+    breakdown.clearance_limits = clearance_->Limits();
   const int n = static_cast<int>(robots_.size());
   const int T = static_cast<int>(scene.trajectories.size());
 

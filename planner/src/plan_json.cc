@@ -385,6 +385,18 @@ json PlanToJson(const Scene& scene, const PlanResult& plan) {
                  {"e", w.Number(cost.e, "cost.e")},
                  {"clearance", w.Number(cost.clearance, "cost.clearance")},
                  {"feasible", cost.feasible}};
+  if (!cost.clearance_limits.empty()) {
+    json limits = json::array();
+    for (size_t i = 0; i < cost.clearance_limits.size(); ++i) {
+      const PairLimit& limit = cost.clearance_limits[i];
+      limits.push_back(
+          {{"body_a", limit.body_a},
+           {"body_b", limit.body_b},
+           {"distance",
+            w.Number(limit.distance, fmt::format("cost.clearance_limits[{}].distance", i))}});
+    }
+    out["cost"]["clearance_limits"] = limits;
+  }
 
   json trajectories = json::array();
   for (size_t i = 0; i < plan.trajectories.size(); ++i) {
@@ -510,6 +522,15 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
   plan.cost.e = in.Number(cost, "e", "cost");
   if (in.Has(cost, "clearance")) plan.cost.clearance = in.Number(cost, "clearance", "cost");
   if (in.Has(cost, "feasible")) plan.cost.feasible = in.Bool(cost, "feasible", "cost");
+  if (in.Has(cost, "clearance_limits")) {
+    const json& limits = in.Array(cost, "clearance_limits", "cost");
+    for (size_t i = 0; i < limits.size(); ++i) {
+      const std::string path = fmt::format("cost.clearance_limits[{}]", i);
+      plan.cost.clearance_limits.push_back(PairLimit{in.String(limits[i], "body_a", path),
+                                                     in.String(limits[i], "body_b", path),
+                                                     in.Number(limits[i], "distance", path)});
+    }
+  }
   plan.cost.infeasible_reason = plan.reason;
 
   const json& trajectories = in.Array(j, "trajectories", "");

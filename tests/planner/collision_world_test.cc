@@ -541,6 +541,40 @@ TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {
   EXPECT_TRUE(std::isfinite(near));
 }
 
+// The UR5's base and upper arm are 10 mm apart at every q: the penalty stops counting them
+// against a 20 mm margin once LimitStructuralPairs has found that; the KR6 has no such pair.
+// Distances and every other pair are unchanged.
+TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
+  RobotLoadOptions options;
+  options.tool_file = roboplace::testing::DataPath("tools/drill.yaml");
+  Scene scene;
+  scene.robots = {Member("ur5", std::make_shared<const Robot>(LoadRobotFromUrdf(
+                                    roboplace::testing::DataPath("robots/ur5.urdf"), options))),
+                  Member("kr6", Kr6("guide_tube.yaml"))};
+  const double margin = 0.02;
+  CollisionWorld world(scene);
+  const std::vector<Isometry3> X_WB = {BaseAt(0, 0, 0), BaseAt(3, 0, 0)};
+  const JointVector q = (JointVector() << 0.3, -1.2, 1.4, -1.0, 1.2, 0.4).finished();
+  const double before = ClearancePenalty(&world, X_WB, {q, q}, margin);
+  const double base_to_arm = world.Distance("ur5/base_link", "ur5/upper_arm_link");
+  ASSERT_NEAR(base_to_arm, 0.010, 1e-3);
+  ASSERT_GT(before, 0.0);
+
+  const std::vector<ClearanceRecord> limited = world.LimitStructuralPairs(margin, 256);
+  ASSERT_EQ(limited.size(), 1u);
+  EXPECT_EQ(limited[0].body_a + " " + limited[0].body_b, "ur5/base_link ur5/upper_arm_link");
+  EXPECT_NEAR(limited[0].distance, base_to_arm, 1e-4);
+  const double after = ClearancePenalty(&world, X_WB, {q, q}, margin);
+  EXPECT_EQ(world.Distance("ur5/base_link", "ur5/upper_arm_link"), base_to_arm);
+  // What the pair contributed before is gone (within its shortfall of the sampled maximum).
+  const double pair_before = std::pow((margin - base_to_arm) / margin, 2);
+  EXPECT_NEAR(before - after, pair_before, 0.01);
+  EXPECT_GE(after, 0.0);
+  // A clone penalises the same way.
+  CollisionWorld clone = world.Clone();
+  EXPECT_EQ(ClearancePenalty(&clone, X_WB, {q, q}, margin), after);
+}
+
 TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};

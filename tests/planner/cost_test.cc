@@ -137,7 +137,21 @@ double RecomputedClearance(const Scene& scene, const PlanResult& plan) {
       for (const PoseRecord& pose : t.poses) {
         if (pose.s <= s && pose.s > at[pose.robot]) at[pose.robot] = pose.s, q[pose.robot] = pose.q;
       }
-      total += ClearancePenalty(&world, X_WB, q, scene.weights.clearance_margin);
+      // Every checked pair within the margin, by brute force: ((m_p - d) / m)^2, where m_p is
+      // the margin or the plan's limit of that pair (the arm's build keeps it closer).
+      const double m = scene.weights.clearance_margin;
+      for (int r = 0; r < n; ++r) world.SetConfiguration(r, X_WB[r], q[r]);
+      for (const auto& [a, b] : world.CheckedPairs()) {
+        double m_p = m;
+        for (const PairLimit& limit : plan.cost.clearance_limits) {
+          if ((limit.body_a == a && limit.body_b == b) ||
+              (limit.body_a == b && limit.body_b == a)) {
+            m_p = std::min(m, limit.distance);
+          }
+        }
+        const double d = world.Distance(a, b);
+        if (d < m_p) total += ((m_p - d) / m) * ((m_p - d) / m);
+      }
     }
   }
   return total / static_cast<double>(plan.trajectories.size());
@@ -214,6 +228,16 @@ TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
     EXPECT_NEAR(plan.cost.e, e, 1e-10 * e);
     Q += scene.weights.k3 * e;
     if (scene.weights.k_clearance > 0.0) {
+      // The UR5 (instrument here) keeps its base and upper arm 10 mm apart; the KR6 has no such
+      // pair.
+      if (path.find("kr6_ur5") != std::string::npos) {
+        ASSERT_EQ(plan.cost.clearance_limits.size(), 1u);
+        EXPECT_EQ(plan.cost.clearance_limits[0].body_a, "instrument/base_link");
+        EXPECT_EQ(plan.cost.clearance_limits[0].body_b, "instrument/upper_arm_link");
+        EXPECT_NEAR(plan.cost.clearance_limits[0].distance, 0.010, 1e-3);
+      } else if (path.find("dual_kr6") != std::string::npos) {
+        EXPECT_TRUE(plan.cost.clearance_limits.empty());
+      }
       const double clearance = RecomputedClearance(scene, plan);
       EXPECT_NEAR(plan.cost.clearance, clearance, 1e-9 * std::max(1.0, clearance));
       Q += scene.weights.k_clearance * clearance;

@@ -111,6 +111,14 @@ class CollisionWorld {
   /// is checked. Throws std::invalid_argument naming an unknown body.
   double Distance(const std::string& body_a, const std::string& body_b) const;
 
+  /// For the clearance penalty: the most each pair of one robot's own bodies is ever apart,
+  /// over `configurations` joint positions spread inside the limits (a fixed sequence, at
+  /// W's origin); a pair kept closer than `margin` everywhere (the UR5's base and upper arm, 10 mm
+  /// at every q) is from then on penalised only below that distance: it is the arm's build, not
+  /// a clearance a placement can improve. Returns those pairs with that distance. Leaves every
+  /// robot at W's origin with q = 0; distances and verification are not affected.
+  std::vector<ClearanceRecord> LimitStructuralPairs(double margin, int configurations);
+
   const CollisionStatistics& statistics() const;
 
  private:

@@ -82,6 +82,8 @@ class ClearanceTerm {
   virtual std::unique_ptr<Scratch> MakeScratch() const { return nullptr; }
   /// Penalty >= 0 (finite), e.g. sum of squared margin violations in m^2; 0 when all clear.
   virtual double Penalty(const ClearanceQuery& query, Scratch* scratch) const = 0;
+  /// Pairs counted only below a distance less than the margin (PairLimit), for the plan.
+  virtual std::vector<PairLimit> Limits() const { return {}; }
 };
 
 class CostModel {

@@ -39,12 +39,22 @@ struct TrajectoryRecord {
 };
 
 /// Q and its terms, as in paper eqs. 6-9.
+/// A pair of one robot's own bodies that the clearance term counts only below `distance` (less
+/// than the margin): the arm's build keeps the two that close at every joint position
+/// (CollisionWorld::LimitStructuralPairs).
+struct PairLimit {
+  std::string body_a;
+  std::string body_b;
+  double distance = 0.0;  ///< m
+};
+
 struct CostBreakdown {
   double Q = 0.0;
   std::vector<double> c;    ///< Mean normalized condition number per robot.
   std::vector<double> phi;  ///< Joint-limit avoidance per robot.
   double e = 0.0;           ///< Mean inverse J5 distance over shared trajectories and robot pairs.
   double clearance = 0.0;   ///< Optional clearance penalty (0 when off).
+  std::vector<PairLimit> clearance_limits;  ///< The clearance term's limited pairs (reporting).
   bool feasible = false;
   std::string infeasible_reason;
 };
