@@ -165,6 +165,11 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
       k.k_clearance > 0
           ? fmt::format(" + {} x {:.4f} (clearance)", k.k_clearance, plan.cost.clearance)
           : "");
+  for (const planner::PairLimit& limit : plan.cost.clearance_limits) {
+    out << fmt::format(
+        "clearance  {} - {} counted below {} only (never farther apart: the arm's build)\n",
+        limit.body_a, limit.body_b, Millimetres(limit.distance));
+  }
   if (plan.verification) {
     const planner::VerificationResult& v = *plan.verification;
     int passed = 0;

@@ -35,6 +35,24 @@ class CheckAndReportOverChangedInputs : public ::testing::Test {
   std::string plan_ = dir_ + "/plan.json";
 };
 
+// The UR5's base and upper arm, 10 mm apart at every joint position, are named in the summary
+// and in the plan as counted below that distance only; check reads the plan back and passes.
+TEST(PlanCli, NamesThePairsTheArmsBuildKeepsWithinTheClearanceMargin) {
+  const std::string dir = MakeTempDir();
+  const std::string scene = SourcePath("data/scenes/phantom_kr6_ur5.yaml");
+  const auto plan = RunRoboplace("plan '" + scene + "' -o '" + dir + "/plan.json'");
+  ASSERT_EQ(plan.exit_code, 0) << plan.err;
+  EXPECT_THAT(plan.out, HasSubstr("clearance  instrument/base_link - instrument/upper_arm_link "
+                                  "counted below 10."));
+  const nlohmann::json limits =
+      nlohmann::json::parse(ReadFile(dir + "/plan.json")).at("cost").at("clearance_limits");
+  ASSERT_EQ(limits.size(), 1u);
+  EXPECT_EQ(limits[0].at("body_a"), "instrument/base_link");
+  EXPECT_NEAR(limits[0].at("distance").get<double>(), 0.010, 1e-3);
+  const auto check = RunRoboplace("check '" + scene + "' '" + dir + "/plan.json'");
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+}
+
 TEST_F(CheckAndReportOverChangedInputs, NoneWhenThePlanIsCheckedAgainstItsOwnFiles) {
   const auto check = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --same-inputs");
   EXPECT_EQ(check.exit_code, 0) << check.err;
