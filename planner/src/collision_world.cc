@@ -912,10 +912,9 @@ std::vector<ClearanceRecord> CollisionWorld::ClearancesBelow(double threshold) c
   return records;
 }
 
-std::vector<ClearanceRecord> CollisionWorld::LimitStructuralPairs(double margin,
-                                                                  int configurations) {
+std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, int configurations) {
   Impl& w = *impl_;
-  std::vector<ClearanceRecord> limited;
+  std::vector<PairLimit> limited;
   if (!(margin > 0.0) || configurations < 1) return limited;
   for (int r = 0; r < static_cast<int>(w.robots.size()); ++r) {
     const Robot& robot = *w.robots[r].robot;
@@ -948,8 +947,7 @@ std::vector<ClearanceRecord> CollisionWorld::LimitStructuralPairs(double margin,
       CheckedPair& pair = w.pairs[mine[j]];
       if (most[j] >= margin) continue;
       pair.reach = std::max(most[j], 0.0);
-      limited.push_back(
-          ClearanceRecord{pair.reach, w.bodies[pair.a].name, w.bodies[pair.b].name, 0.0});
+      limited.push_back(PairLimit{w.bodies[pair.a].name, w.bodies[pair.b].name, pair.reach});
     }
   }
   return limited;
@@ -960,6 +958,19 @@ double CollisionWorld::Distance(const std::string& body_a, const std::string& bo
 }
 
 const CollisionStatistics& CollisionWorld::statistics() const { return impl_->statistics; }
+
+namespace {
+
+// One pair's share of the clearance penalty at distance d: ((m - d) / margin)^2 below m, the
+// margin or the pair's structural reach when that is less.
+double PairPenalty(double margin, const CheckedPair& pair, double d) {
+  const double m = std::min(margin, pair.reach);
+  if (d >= m) return 0.0;
+  const double shortfall = (m - d) / margin;
+  return shortfall * shortfall;
+}
+
+}  // namespace
 
 double ClearancePenalty(const CollisionWorld& world, double margin) {
   return ClearancePenalty(world, margin, kInfinity);
@@ -976,10 +987,7 @@ double ClearancePenalty(const CollisionWorld& world, double margin, double limit
   world.impl_->ForEachBelow(
       margin,
       [&](int p, double d) {
-        const double reach = std::min(margin, checked[p].reach);
-        if (d >= reach) return true;
-        const double shortfall = (reach - d) / margin;
-        penalty += shortfall * shortfall;
+        penalty += PairPenalty(margin, checked[p], d);
         contact = contact || d <= 0.0;
         return exact || penalty <= limit;
       },
@@ -998,10 +1006,7 @@ double TouchingClearancePenalty(const CollisionWorld& world, double margin,
   world.impl_->ForEachBelow(
       margin,
       [&](int p, double d) {
-        const double reach = std::min(margin, checked[p].reach);
-        if (d >= reach) return;
-        const double shortfall = (reach - d) / margin;
-        penalty += shortfall * shortfall;
+        penalty += PairPenalty(margin, checked[p], d);
         if (d <= 0.0) *contact = true;
       },
       false, pairs);
@@ -1023,10 +1028,8 @@ class FclClearanceTerm final : public ClearanceTerm {
   explicit FclClearanceTerm(const Scene& scene)
       : prototype_(scene, scene.options.clearance_exact_meshes ? MeshGeometry::kExact
                                                                : MeshGeometry::kConvexHull) {
-    for (const ClearanceRecord& pair : prototype_.LimitStructuralPairs(
-             scene.weights.clearance_margin, kStructuralConfigurations)) {
-      limits_.push_back(PairLimit{pair.body_a, pair.body_b, pair.distance});
-    }
+    limits_ =
+        prototype_.LimitStructuralPairs(scene.weights.clearance_margin, kStructuralConfigurations);
   }
 
   std::vector<PairLimit> Limits() const override { return limits_; }

@@ -370,8 +370,8 @@ double CostModel::AddClearance(double Q0, int count, double scale, double bound,
   }
   // The penalty that takes Q to the bound, a little above it so that rounding cannot make an
   // exact value below the bound look like one above; beyond the cap only the cap matters.
-  const double reach = (bound - Q0) / k * (1.0 + 1e-12);
-  const double limit = std::min(reach, kClearanceCap);
+  const double to_bound = (bound - Q0) / k * (1.0 + 1e-12);
+  const double limit = std::min(to_bound, kClearanceCap);
   const double measured = scale * SolutionsPenalty(count, limit / scale, ClearancePairs{}, ws);
   *penalty = std::min(measured, kClearanceCap);
   const double Q = Q0 + k * *penalty;

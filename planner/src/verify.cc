@@ -366,11 +366,8 @@ class TrajectoryChecker {
         pairs += fmt::format("; and {} more pairs", close.size() - kPairsInDetail);
       }
       // Two tools meeting: the instrument passing through the guide, unless the scene says so.
-      auto is_tool = [](const std::string& body) {
-        return body.size() > 5 && body.compare(body.size() - 5, 5, "/tool") == 0;
-      };
       const std::string hint =
-          is_tool(clearance.body_a) && is_tool(clearance.body_b)
+          clearance.body_a.ends_with("/tool") && clearance.body_b.ends_with("/tool")
               ? fmt::format(
                     "; if one tool passes through the other, list [{}, {}] under "
                     "allowed_contacts",

@@ -36,21 +36,16 @@ Shape Box(double x, double y, double z) {
   return shape;
 }
 
-Shape Cylinder(double radius, double length) {
+// A cylinder or capsule along its local z.
+Shape Round(ShapeKind kind, double radius, double length) {
   Shape shape;
-  shape.kind = ShapeKind::kCylinder;
+  shape.kind = kind;
   shape.radius = radius;
   shape.length = length;
   return shape;
 }
-
-Shape Capsule(double radius, double length) {
-  Shape shape;
-  shape.kind = ShapeKind::kCapsule;
-  shape.radius = radius;
-  shape.length = length;
-  return shape;
-}
+Shape Cylinder(double radius, double length) { return Round(ShapeKind::kCylinder, radius, length); }
+Shape Capsule(double radius, double length) { return Round(ShapeKind::kCapsule, radius, length); }
 
 // A closed triangulated box of full edge lengths `size`, centred on its frame.
 Shape MeshBox(const Vector3& size) {
@@ -560,7 +555,7 @@ TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
   ASSERT_NEAR(base_to_arm, 0.010, 1e-3);
   ASSERT_GT(before, 0.0);
 
-  const std::vector<ClearanceRecord> limited = world.LimitStructuralPairs(margin, 256);
+  const std::vector<PairLimit> limited = world.LimitStructuralPairs(margin, 256);
   ASSERT_EQ(limited.size(), 1u);
   EXPECT_EQ(limited[0].body_a + " " + limited[0].body_b, "ur5/base_link ur5/upper_arm_link");
   EXPECT_NEAR(limited[0].distance, base_to_arm, 1e-4);

@@ -117,7 +117,7 @@ class CollisionWorld {
   /// at every q) is from then on penalised only below that distance: it is the arm's build, not
   /// a clearance a placement can improve. Returns those pairs with that distance. Leaves every
   /// robot at W's origin with q = 0; distances and verification are not affected.
-  std::vector<ClearanceRecord> LimitStructuralPairs(double margin, int configurations);
+  std::vector<PairLimit> LimitStructuralPairs(double margin, int configurations);
 
   const CollisionStatistics& statistics() const;
 
