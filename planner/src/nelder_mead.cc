@@ -201,10 +201,4 @@ int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& sett
   return Search(f, settings, x).Run();
 }
 
-int MinimizeNelderMead(const std::function<double(const double* x, bool* stop)>& f,
-                       const NelderMeadSettings& settings, std::vector<double>* x) {
-  return MinimizeNelderMead(
-      [&f](const double* v, double /*bound*/, bool* stop) { return f(v, stop); }, settings, x);
-}
-
 }  // namespace roboplace::planner

@@ -38,8 +38,4 @@ using BoundedObjective = std::function<double(const double* x, double bound, boo
 int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
                        std::vector<double>* x);
 
-/// Same for an objective that always returns f(x) exactly.
-int MinimizeNelderMead(const std::function<double(const double* x, bool* stop)>& f,
-                       const NelderMeadSettings& settings, std::vector<double>* x);
-
 }  // namespace roboplace::planner
