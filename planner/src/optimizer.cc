@@ -27,6 +27,12 @@ constexpr int kScreenProjectedCalls = 20;
 constexpr int kPolishProjectedCalls = 24;
 /// auto, per-trajectory rolls: draws per start (each scored with its best grid rolls).
 constexpr int kProjectedDrawsPerStart = 3;
+/// auto, per-trajectory rolls, before the polish (HopRobotsProjected): each robot's base over
+/// the cell centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor box; the
+/// kProjectedHopCandidates best points searched further; at most kProjectedHopRounds per robot.
+constexpr int kProjectedHopGrid = 7;
+constexpr int kProjectedHopCandidates = 3;
+constexpr int kProjectedHopRounds = 2;
 
 /// auto, one roll per robot: evaluations screening each start (its draws included), and of each
 /// continuation of the successive halving that follows (RaceStarts).
@@ -330,6 +336,72 @@ void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* e
   }
 }
 
+// auto, per-trajectory rolls, before the polish: moves the projected search cannot make. F(b)
+// changes basin wherever a trajectory's best grid rolls change, so Nelder-Mead from 8 starts
+// stops in whichever basin its start lay in, and the basins differ by several per cent. Each robot
+// in turn is moved over the centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor
+// box, the others kept where the plan has them, every point scored with its best grid rolls; F
+// there ranks the basins poorly (a point ranked second has ended best), so the
+// kProjectedHopCandidates best points each get the screening's projected search and the rolls
+// refined, and the best result replaces the plan when better. A robot hops again once another's
+// hop has moved the plan, at most kProjectedHopRounds times.
+void HopRobotsProjected(const CostModel& model, std::vector<double>* x, double* Q, int* evaluations,
+                        bool* cancelled, const std::atomic<bool>* cancel) {
+  const Scene& scene = model.scene();
+  const int n = model.num_robots();
+  const int grid = RollGrid(scene);
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  struct Candidate {
+    double F;
+    std::vector<double> x;
+  };
+  std::vector<Candidate> candidates;
+  // The plan's version each robot last hopped from; a hop that improves the plan makes a new one.
+  int version = 0;
+  std::vector<int> hopped_at(n, -1);
+  for (int round = 0; round < kProjectedHopRounds; ++round) {
+    for (int r = 0; r < n && !*cancelled; ++r) {
+      if (hopped_at[r] == version) continue;
+      hopped_at[r] = version;
+      const Bounds& bounds = scene.RobotBounds(r);
+      candidates.clear();
+      for (int i = 0; i < kProjectedHopGrid; ++i) {
+        for (int j = 0; j < kProjectedHopGrid; ++j) {
+          Candidate candidate{0.0, *x};
+          candidate.x[2 * r] =
+              bounds.x_min + (bounds.x_max - bounds.x_min) * (i + 0.5) / kProjectedHopGrid;
+          candidate.x[2 * r + 1] =
+              bounds.y_min + (bounds.y_max - bounds.y_min) * (j + 0.5) / kProjectedHopGrid;
+          model.SelectGridRolls(candidate.x.data(), grid, workspace.get());
+          candidate.F = model.Evaluate(candidate.x.data(), workspace.get());
+          *evaluations += grid + 1;
+          candidates.push_back(std::move(candidate));
+        }
+      }
+      // Ties keep the grid order.
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
+      const int tried = std::min(kProjectedHopCandidates, static_cast<int>(candidates.size()));
+      for (int c = 0; c < tried && !*cancelled; ++c) {
+        SearchState state =
+            SearchState::From(model, workspace.get(), cancel, candidates[c].x, candidates[c].F);
+        RunProjectedSearch(&state, candidates[c].x, kScreenProjectedCalls, 1.0, kScreenTolerance);
+        if (!state.ShouldStop()) {
+          std::vector<double> rolled = state.best_x;
+          state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+        }
+        *evaluations += state.evaluations;
+        *cancelled = state.cancelled;
+        if (state.best_Q < *Q && !*cancelled) {
+          *x = state.best_x;
+          *Q = state.best_Q;
+          hopped_at[r] = ++version;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> LocalSearch(const CostModel& model, SolverKind solver,
@@ -537,6 +609,13 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
 
   // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
   // One roll per robot: then the hops (HopRobots).
+  // Per-trajectory rolls: the hops first (HopRobotsProjected), then the polish.
+  if (projected && !cancelled && Q < model.infeasible_offset()) {
+    report("hop");
+    const double before = Q;
+    HopRobotsProjected(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
+    if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
+  }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
     PolishResult polished = Polish(model, x, Q, settings.cancel);

@@ -268,6 +268,23 @@ TEST(Plan, WithOneRollPerRobotEightStartsMatchFourTimesAsMany) {
   EXPECT_LT(plan.cost.Q, 2.45);
 }
 
+TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
+  // KR6 + UR5: the 8 screened starts all end where the best of them polishes to Q 2.766 (and 32
+  // starts to 2.587); the hops move the guide to another cell of its floor box and the search
+  // from there reaches 2.542, below the best of 200 starts without hops (2.567).
+  const Scene scene = LoadScene(testing::DataPath("scenes/phantom_kr6_ur5.yaml"));
+  ASSERT_EQ(scene.options.roll, RollMode::kPerTrajectory);
+  ASSERT_EQ(scene.options.starts, 8);
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_LT(plan.cost.Q, 2.56);
+  // The history only ever goes down, the hops' entry included.
+  for (size_t k = 1; k < plan.solver.history.size(); ++k) {
+    EXPECT_LT(plan.solver.history[k].second, plan.solver.history[k - 1].second);
+    EXPECT_GT(plan.solver.history[k].first, plan.solver.history[k - 1].first);
+  }
+}
+
 TEST(Plan, RejectsAnInvalidScene) {
   Scene scene = DefaultScene();
   scene.weights = Weights{0, 0, 0, 0, 0};
