@@ -609,27 +609,38 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
 
   // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
   // One roll per robot: then the hops (HopRobots).
-  // Per-trajectory rolls: the hops first (HopRobotsProjected), then the polish.
-  if (projected && !cancelled && Q < model.infeasible_offset()) {
+  // Per-trajectory rolls: the hops first (HopRobotsProjected). A basin better after the short
+  // searches can polish worse than the one the starts found, so when the hops moved the plan,
+  // both are polished and the better kept.
+  std::vector<double> unhopped;
+  double unhopped_Q = kInfinity;
+  if (projected && settings.hops && !cancelled && Q < model.infeasible_offset()) {
     report("hop");
     const double before = Q;
+    std::vector<double> start_x = x;
     HopRobotsProjected(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
-    if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
+    if (Q < before) {
+      plan.solver.history.emplace_back(evaluations, Q);
+      unhopped = std::move(start_x);
+      unhopped_Q = before;
+    }
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
     PolishResult polished = Polish(model, x, Q, settings.cancel);
-#ifdef ROBOPLACE_TUNING
-    std::fprintf(stderr, "screen best %.9g (%d evals) polished %.9g (%d)\n", Q, evaluations,
-                 polished.Q, polished.evaluations);
-#endif
     evaluations += polished.evaluations;
+    cancelled = cancelled || polished.cancelled;
+    if (!unhopped.empty() && !cancelled) {
+      PolishResult other = Polish(model, unhopped, unhopped_Q, settings.cancel);
+      evaluations += other.evaluations;
+      cancelled = cancelled || other.cancelled;
+      if (other.Q < polished.Q) polished = std::move(other);
+    }
     if (polished.Q < Q) {
       x = polished.x;
       Q = polished.Q;
       plan.solver.history.emplace_back(evaluations, Q);
     }
-    cancelled = cancelled || polished.cancelled;
     if (per_robot_auto && !cancelled) {
       report("hop");
       const double before = Q;

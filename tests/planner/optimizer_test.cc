@@ -268,21 +268,42 @@ TEST(Plan, WithOneRollPerRobotEightStartsMatchFourTimesAsMany) {
   EXPECT_LT(plan.cost.Q, 2.45);
 }
 
+// The scene's plan with and without the hops before the polish (per-trajectory rolls).
+std::pair<PlanResult, PlanResult> PlanWithAndWithoutHops(const Scene& scene) {
+  EXPECT_EQ(scene.options.roll, RollMode::kPerTrajectory);
+  PlannerSettings without;
+  without.hops = false;
+  const PlanResult hopped = Plan(scene);
+  const PlanResult unhopped = Plan(scene, without);
+  EXPECT_EQ(hopped.status, PlanStatus::kFeasible) << hopped.reason;
+  EXPECT_EQ(unhopped.status, PlanStatus::kFeasible) << unhopped.reason;
+  EXPECT_GT(hopped.solver.evaluations, unhopped.solver.evaluations);
+  return {hopped, unhopped};
+}
+
 TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
-  // KR6 + UR5: the 8 screened starts all end where the best of them polishes to Q 2.766 (and 32
-  // starts to 2.587); the hops move the guide to another cell of its floor box and the search
-  // from there reaches 2.542, below the best of 200 starts without hops (2.567).
+  // KR6 + UR5: the 8 screened starts all end where the best of them polishes to Q 2.766 (32
+  // starts: 2.587); the hops move the guide to another cell of its floor box and the search from
+  // there reaches 2.542, below the best of 200 starts without hops (2.567).
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_kr6_ur5.yaml"));
-  ASSERT_EQ(scene.options.roll, RollMode::kPerTrajectory);
   ASSERT_EQ(scene.options.starts, 8);
-  const PlanResult plan = Plan(scene);
-  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
-  EXPECT_LT(plan.cost.Q, 2.56);
+  const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
+  EXPECT_LT(hopped.cost.Q, 0.95 * unhopped.cost.Q);
   // The history only ever goes down, the hops' entry included.
-  for (size_t k = 1; k < plan.solver.history.size(); ++k) {
-    EXPECT_LT(plan.solver.history[k].second, plan.solver.history[k - 1].second);
-    EXPECT_GT(plan.solver.history[k].first, plan.solver.history[k - 1].first);
+  const auto& history = hopped.solver.history;
+  for (size_t k = 1; k < history.size(); ++k) {
+    EXPECT_LT(history[k].second, history[k - 1].second);
+    EXPECT_GT(history[k].first, history[k - 1].first);
   }
+  EXPECT_EQ(history.back().second, hopped.cost.Q);
+}
+
+TEST(Plan, HopsNeverEndWorseThanTheStartsWithoutThem) {
+  // Here the hops find a basin better after the short searches (Q 2.79 -> 2.76) that polishes
+  // worse (2.832) than the starts' own (2.795); both are polished and the better kept.
+  const Scene scene = LoadScene(testing::SourcePath("tests/planner/data/irb120_kr6r700.yaml"));
+  const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
+  EXPECT_LE(hopped.cost.Q, unhopped.cost.Q);
 }
 
 TEST(Plan, RejectsAnInvalidScene) {

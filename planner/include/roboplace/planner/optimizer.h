@@ -64,6 +64,9 @@ struct PlannerSettings {
   /// Draws per start of the workspace-region sampling; the best of them starts the search. 0:
   /// 3 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
   int draws_per_start = 0;
+  /// auto with per-trajectory rolls: the hops before the polish (docs/method.md); off only to
+  /// measure what they buy.
+  bool hops = true;
 };
 
 /// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid
