@@ -37,8 +37,10 @@ trajectories:                        # in P, metres; depth = |target - entry|
 weights: {k1: 0.1, k2: 0.6, k3: 0.3, k_clearance: 100, clearance_margin: 0.02}
 bounds: {x: [-1.2, 1.2], y: [-1.2, 1.2]}
 # One tool roll per trajectory and robot: with a single roll per robot no placement clears every
-# link on all ten trajectories of this phantom.
-options: {solver: auto, starts: 8, seed: 1, roll: per-trajectory}
+# link on all ten trajectories of this phantom. The planner keeps every joint 3 degrees from its
+# limits, one more than the check asks: the best plans put the instrument's joint 2 right at the
+# margin it keeps, and with the check's 2 degrees 59 % of the registration perturbations failed.
+options: {solver: auto, starts: 8, seed: 1, roll: per-trajectory, planning_joint_margin_deg: 3}
 environment:
   - {name: head, sphere: {radius: 0.09}, pose: {xyz: [0.0, 0.0, 1.10], rpy_deg: [0, 0, 0]}}
   - {name: table, box: {size: [1.9, 0.55, 0.06]}, pose: {xyz: [1.06, 0.0, 0.97], rpy_deg: [0, 0, 0]}}

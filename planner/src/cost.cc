@@ -208,9 +208,11 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     m.upper = m.robot->upper_limits();
     m.mid = 0.5 * (m.lower + m.upper);
     m.half_range = 0.5 * (m.upper - m.lower);
+    const double joint_margin =
+        scene.options.planning_joint_margin.value_or(scene.verification.joint_margin);
     for (int j = 0; j < kNumJoints; ++j) {
       // The margin never empties a range: a joint narrower than twice the margin keeps its mid.
-      const double margin = std::min(scene.verification.joint_margin, m.half_range[j]);
+      const double margin = std::min(joint_margin, m.half_range[j]);
       m.usable_lower[j] = m.lower[j] + margin;
       m.usable_upper[j] = m.upper[j] - margin;
       m.wide[j] = m.usable_upper[j] - m.usable_lower[j] >= kTwoPi - 1e-12;

@@ -372,7 +372,7 @@ class SceneReader {
     ExpectMap(node, key);
     CheckKeys(node, key,
               {"solver", "starts", "seed", "roll", "threads", "insertion_samples",
-               "max_evaluations", "clearance_meshes"});
+               "max_evaluations", "clearance_meshes", "planning_joint_margin_deg"});
     PlanOptions options;
     if (node["solver"]) {
       const std::string solver = String(node["solver"], key + ".solver");
@@ -419,6 +419,10 @@ class SceneReader {
         Fail(key + ".clearance_meshes", "expected 'hull' or 'exact', got '" + meshes + "'");
       }
       options.clearance_exact_meshes = meshes == "exact";
+    }
+    if (node["planning_joint_margin_deg"]) {
+      options.planning_joint_margin = DegToRad(
+          NonNegative(node["planning_joint_margin_deg"], key + ".planning_joint_margin_deg"));
     }
     return options;
   }
@@ -713,6 +717,13 @@ void ValidateScene(const Scene& scene) {
   const VerificationOptions& v = scene.verification;
   Check(std::isfinite(v.step) && v.step > 0.0, src, "verification.step",
         fmt::format("must be positive, got {}", v.step));
+  if (o.planning_joint_margin) {
+    // Less than the check asks would plan poses the check then refuses.
+    Check(std::isfinite(*o.planning_joint_margin) && *o.planning_joint_margin >= v.joint_margin,
+          src, "options.planning_joint_margin_deg",
+          fmt::format("must be at least verification.joint_margin_deg ({:g}), got {:g}",
+                      RadToDeg(v.joint_margin), RadToDeg(*o.planning_joint_margin)));
+  }
   Check(v.robustness_samples >= 0, src, "verification.robustness_samples",
         fmt::format("must not be negative, got {}", v.robustness_samples));
 
@@ -886,6 +897,10 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
   out << YAML::Key << "insertion_samples" << YAML::Value << o.insertion_samples;
   out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations;
   if (o.clearance_exact_meshes) out << YAML::Key << "clearance_meshes" << YAML::Value << "exact";
+  if (o.planning_joint_margin) {
+    out << YAML::Key << "planning_joint_margin_deg" << YAML::Value
+        << RadToDeg(*o.planning_joint_margin);
+  }
   out << YAML::EndMap;
   const VerificationOptions& v = scene.verification;
   out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;

@@ -306,6 +306,39 @@ TEST(Plan, HopsNeverEndWorseThanTheStartsWithoutThem) {
   EXPECT_LE(hopped.cost.Q, unhopped.cost.Q);
 }
 
+// The smallest distance of any joint from its limits over the poses the criteria saw.
+double SmallestJointMargin(const Scene& scene, const PlanResult& plan) {
+  double smallest = HUGE_VAL;
+  for (const TrajectoryRecord& trajectory : plan.trajectories) {
+    for (const PoseRecord& pose : trajectory.poses) {
+      const Robot& robot = *scene.robots[pose.robot].robot;
+      for (int j = 0; j < kNumJoints; ++j) {
+        smallest = std::min(
+            {smallest, pose.q[j] - robot.lower_limits()[j], robot.upper_limits()[j] - pose.q[j]});
+      }
+    }
+  }
+  return smallest;
+}
+
+TEST(Plan, KeepsThePlannersJointMarginWhereTheSceneSetsOne) {
+  // The default scene plans 3 degrees inside the limits, the check asks 2: without that, its
+  // plan has the instrument's joint 2 2.1 degrees from its limit on T4.
+  Scene scene = DefaultScene();
+  ASSERT_TRUE(scene.options.planning_joint_margin.has_value());
+  ASSERT_NEAR(*scene.options.planning_joint_margin, DegToRad(3), 1e-15);
+  ASSERT_NEAR(scene.verification.joint_margin, DegToRad(2), 1e-15);
+  const PlanResult planned = Plan(scene);
+  ASSERT_EQ(planned.status, PlanStatus::kFeasible) << planned.reason;
+  EXPECT_GE(SmallestJointMargin(scene, planned), DegToRad(3) - 1e-9);
+  scene.options.planning_joint_margin.reset();
+  const PlanResult checked_only = Plan(scene);
+  ASSERT_EQ(checked_only.status, PlanStatus::kFeasible) << checked_only.reason;
+  const double margin = SmallestJointMargin(scene, checked_only);
+  EXPECT_GE(margin, DegToRad(2) - 1e-9);
+  EXPECT_LT(margin, DegToRad(3));
+}
+
 TEST(Plan, RejectsAnInvalidScene) {
   Scene scene = DefaultScene();
   scene.weights = Weights{0, 0, 0, 0, 0};

@@ -364,6 +364,26 @@ TEST(LoadScene, ReadsHowTheClearanceTermSeesMeshes) {
                 "'triangles'"));
 }
 
+TEST(LoadScene, ReadsThePlannersJointMarginAndRefusesOneBelowTheChecks) {
+  const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
+  // Unset: the criteria keep the check's margin.
+  EXPECT_FALSE(LoadSceneFromString(MinimalScene(), "s.yaml").options.planning_joint_margin);
+  const Scene scene = LoadSceneFromString(
+      MinimalScene("", trajectory, "options: {planning_joint_margin_deg: 3.5}\n"), "s.yaml");
+  ASSERT_TRUE(scene.options.planning_joint_margin.has_value());
+  EXPECT_NEAR(*scene.options.planning_joint_margin, DegToRad(3.5), 1e-15);
+  const Scene back = LoadSceneFromString(SceneToYaml(scene, "s.yaml"), "s.yaml");
+  ASSERT_TRUE(back.options.planning_joint_margin.has_value());
+  EXPECT_NEAR(*back.options.planning_joint_margin, DegToRad(3.5), 1e-14);
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory,
+                                   "options: {planning_joint_margin_deg: 1.5}\n"
+                                   "verification: {joint_margin_deg: 2}\n")),
+              HasSubstr("scene.yaml: options.planning_joint_margin_deg: must be at least "
+                        "verification.joint_margin_deg (2), got 1.5"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "options: {planning_joint_margin_deg: -1}\n")),
+              HasSubstr("options.planning_joint_margin_deg"));
+}
+
 TEST(SceneToYaml, WritesASceneThatLoadsBackTheSame) {
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
   const std::string path = testing::DataPath("scenes/copy_of_default.yaml");  // never written
@@ -388,6 +408,9 @@ TEST(SceneToYaml, WritesASceneThatLoadsBackTheSame) {
   EXPECT_NEAR((back.X_WP.matrix() - scene.X_WP.matrix()).norm(), 0.0, 1e-14);
   EXPECT_EQ(back.weights.k2, scene.weights.k2);
   EXPECT_EQ(back.options.starts, scene.options.starts);
+  ASSERT_TRUE(scene.options.planning_joint_margin.has_value());
+  ASSERT_TRUE(back.options.planning_joint_margin.has_value());
+  EXPECT_NEAR(*back.options.planning_joint_margin, *scene.options.planning_joint_margin, 1e-14);
   EXPECT_EQ(back.environment.size(), scene.environment.size());
   EXPECT_EQ(back.allowed_contacts, scene.allowed_contacts);
 }

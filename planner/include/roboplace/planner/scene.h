@@ -93,6 +93,11 @@ struct PlanOptions {
   /// (`hull`, the default: GJK, tens of times faster, never more clearance than the meshes) or
   /// exactly (`exact`: a BVH of every triangle). The verification always measures the meshes.
   bool clearance_exact_meshes = false;
+  /// rad, the distance from every joint limit a pose must keep to count as reachable in the
+  /// criteria and the branch rule (key planning_joint_margin_deg); unset: the verification's
+  /// joint_margin. A larger one leaves room for registration error: a plan whose joint sits at
+  /// the verification's margin fails the check once the patient moves the least bit that way.
+  std::optional<double> planning_joint_margin;
 };
 
 /// Thresholds of the execution check (verification.h). Scene key `verification`.
