@@ -35,11 +35,13 @@ const Scene& ShippedScene(const std::string& name) {
   return it->second;
 }
 
-// The scene as the paper poses it: one roll per robot and no clearance term.
+// The scene as the paper poses it: one roll per robot, no clearance term, the joint margin the
+// check asks (none of our planning margin).
 Scene PaperScene(const std::string& name) {
   Scene scene = ShippedScene(name);
   scene.options.roll = RollMode::kPerRobot;
   scene.weights.k_clearance = 0.0;
+  scene.options.planning_joint_margin.reset();
   return scene;
 }
 
