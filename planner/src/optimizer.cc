@@ -608,10 +608,10 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   double Q = results[best].Q;
 
   // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
-  // One roll per robot: then the hops (HopRobots).
-  // Per-trajectory rolls: the hops first (HopRobotsProjected). A basin better after the short
+  // Per-trajectory rolls: the hops first (HopRobotsProjected). A basin better after their short
   // searches can polish worse than the one the starts found, so when the hops moved the plan,
-  // both are polished and the better kept.
+  // both points are polished and the better kept. One roll per robot: the hops after the polish
+  // (HopRobots).
   std::vector<double> unhopped;
   double unhopped_Q = kInfinity;
   if (projected && settings.hops && !cancelled && Q < model.infeasible_offset()) {
