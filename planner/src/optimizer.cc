@@ -64,6 +64,37 @@ uint64_t StartSeed(unsigned seed, int index) {
   return z ^ (z >> 31);
 }
 
+// Runs task(k) for k = 0 .. count - 1 on up to `threads` threads, the caller's among them; the
+// first exception is rethrown once every thread has stopped. The tasks must not depend on each
+// other, so that what they compute does not depend on the threads.
+template <typename Task>
+void ForEachInParallel(int count, int threads, const Task& task) {
+  threads = std::max(1, std::min(threads, count));
+  if (threads == 1) {
+    for (int k = 0; k < count; ++k) task(k);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto work = [&] {
+    for (int k = next.fetch_add(1); k < count; k = next.fetch_add(1)) {
+      try {
+        task(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next = count;
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int t = 1; t < threads; ++t) workers.emplace_back(work);
+  work();
+  for (std::thread& worker : workers) worker.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
 // Box of the variables: each robot's floor region, rolls unbounded.
 void VariableBounds(const Scene& scene, std::vector<double>* lower, std::vector<double>* upper) {
   const int n = NumVariables(scene);
@@ -344,18 +375,31 @@ void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* e
 // there ranks the basins poorly (a point ranked second has ended best), so the
 // kProjectedHopCandidates best points each get the screening's projected search and the rolls
 // refined, and the best result replaces the plan when better. A robot hops again once another's
-// hop has moved the plan, at most kProjectedHopRounds times.
-void HopRobotsProjected(const CostModel& model, std::vector<double>* x, double* Q, int* evaluations,
-                        bool* cancelled, const std::atomic<bool>* cancel) {
+// hop has moved the plan, at most kProjectedHopRounds times. The candidates' searches run on up
+// to `threads` threads; each starts from its own cell and they are taken in rank order, so the
+// result does not depend on the threads.
+void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>* x, double* Q,
+                        int* evaluations, bool* cancelled, const std::atomic<bool>* cancel) {
   const Scene& scene = model.scene();
   const int n = model.num_robots();
   const int grid = RollGrid(scene);
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  std::vector<CostModel::WorkspacePtr> search_workspaces;
+  for (int c = 0; c < kProjectedHopCandidates; ++c) {
+    search_workspaces.push_back(model.MakeWorkspace());
+  }
   struct Candidate {
     double F;
     std::vector<double> x;
   };
   std::vector<Candidate> candidates;
+  struct Searched {
+    std::vector<double> x;
+    double Q = kInfinity;
+    int evaluations = 0;
+    bool cancelled = false;
+  };
+  std::vector<Searched> searched(kProjectedHopCandidates);
   // The plan's version each robot last hopped from; a hop that improves the plan makes a new one.
   int version = 0;
   std::vector<int> hopped_at(n, -1);
@@ -382,19 +426,22 @@ void HopRobotsProjected(const CostModel& model, std::vector<double>* x, double* 
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
       const int tried = std::min(kProjectedHopCandidates, static_cast<int>(candidates.size()));
-      for (int c = 0; c < tried && !*cancelled; ++c) {
-        SearchState state =
-            SearchState::From(model, workspace.get(), cancel, candidates[c].x, candidates[c].F);
+      ForEachInParallel(tried, threads, [&](int c) {
+        SearchState state = SearchState::From(model, search_workspaces[c].get(), cancel,
+                                              candidates[c].x, candidates[c].F);
         RunProjectedSearch(&state, candidates[c].x, kScreenProjectedCalls, 1.0, kScreenTolerance);
         if (!state.ShouldStop()) {
           std::vector<double> rolled = state.best_x;
           state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
         }
-        *evaluations += state.evaluations;
-        *cancelled = state.cancelled;
-        if (state.best_Q < *Q && !*cancelled) {
-          *x = state.best_x;
-          *Q = state.best_Q;
+        searched[c] = {std::move(state.best_x), state.best_Q, state.evaluations, state.cancelled};
+      });
+      for (int c = 0; c < tried && !*cancelled; ++c) {
+        *evaluations += searched[c].evaluations;
+        *cancelled = searched[c].cancelled;
+        if (searched[c].Q < *Q && !*cancelled) {
+          *x = searched[c].x;
+          *Q = searched[c].Q;
           hopped_at[r] = ++version;
         }
       }
@@ -618,7 +665,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     report("hop");
     const double before = Q;
     std::vector<double> start_x = x;
-    HopRobotsProjected(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
+    HopRobotsProjected(model, options.threads, &x, &Q, &evaluations, &cancelled, settings.cancel);
     if (Q < before) {
       plan.solver.history.emplace_back(evaluations, Q);
       unhopped = std::move(start_x);
@@ -627,15 +674,19 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
-    PolishResult polished = Polish(model, x, Q, settings.cancel);
-    evaluations += polished.evaluations;
-    cancelled = cancelled || polished.cancelled;
-    if (!unhopped.empty() && !cancelled) {
-      PolishResult other = Polish(model, unhopped, unhopped_Q, settings.cancel);
-      evaluations += other.evaluations;
-      cancelled = cancelled || other.cancelled;
-      if (other.Q < polished.Q) polished = std::move(other);
-    }
+    // The hops' point and, when they moved it, the starts' best: independent, so in parallel
+    // when the scene has the threads.
+    PolishResult polished, other;
+    ForEachInParallel(unhopped.empty() ? 1 : 2, options.threads, [&](int k) {
+      if (k == 0) {
+        polished = Polish(model, x, Q, settings.cancel);
+      } else {
+        other = Polish(model, unhopped, unhopped_Q, settings.cancel);
+      }
+    });
+    evaluations += polished.evaluations + other.evaluations;
+    cancelled = cancelled || polished.cancelled || other.cancelled;
+    if (other.Q < polished.Q) polished = std::move(other);
     if (polished.Q < Q) {
       x = polished.x;
       Q = polished.Q;
