@@ -584,9 +584,15 @@ int ReplSession::Impl::RunShowScene() {
   o << fmt::format("weights: k1 {}, k2 {}, k3 {} (k_clearance {}, clearance margin {} m)\n",
                    s.weights.k1, s.weights.k2, s.weights.k3, s.weights.k_clearance,
                    s.weights.clearance_margin);
-  o << fmt::format("options: solver {}, starts {}, seed {}, roll {}, threads {}\n",
+  o << fmt::format("options: solver {}, starts {}, seed {}, roll {}, threads {}",
                    planner::ToString(s.options.solver), s.options.starts, s.options.seed,
                    planner::ToString(s.options.roll), s.options.threads);
+  if (s.options.planning_joint_margin) {
+    o << fmt::format(", planning joint margin {:.1f} deg (the check asks {:.1f})",
+                     RadToDeg(*s.options.planning_joint_margin),
+                     RadToDeg(s.verification.joint_margin));
+  }
+  o << "\n";
   o << "floor bounds: " << BoundsText(s.bounds) << "\n";
   o << fmt::format("robots ({}):\n", s.robots.size());
   for (const SceneRobot& r : s.robots) {
