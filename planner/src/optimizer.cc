@@ -64,23 +64,27 @@ uint64_t StartSeed(unsigned seed, int index) {
   return z ^ (z >> 31);
 }
 
-// Runs task(k) for k = 0 .. count - 1 on up to `threads` threads, the caller's among them; the
-// first exception is rethrown once every thread has stopped. The tasks must not depend on each
-// other, so that what they compute does not depend on the threads.
+// The threads ForEachInParallel uses for `count` tasks.
+int WorkerCount(int count, int threads) { return std::max(1, std::min(threads, count)); }
+
+// Runs task(k, worker) for k = 0 .. count - 1 on WorkerCount(count, threads) threads, the
+// caller's among them (worker 0); `worker` < WorkerCount names the thread, for per-thread
+// workspaces. The first exception is rethrown once every thread has stopped. The tasks must not
+// depend on each other, so that what they compute does not depend on the threads.
 template <typename Task>
 void ForEachInParallel(int count, int threads, const Task& task) {
-  threads = std::max(1, std::min(threads, count));
+  threads = WorkerCount(count, threads);
   if (threads == 1) {
-    for (int k = 0; k < count; ++k) task(k);
+    for (int k = 0; k < count; ++k) task(k, 0);
     return;
   }
   std::atomic<int> next{0};
   std::exception_ptr failure;
   std::mutex failure_mutex;
-  auto work = [&] {
+  auto work = [&](int worker) {
     for (int k = next.fetch_add(1); k < count; k = next.fetch_add(1)) {
       try {
-        task(k);
+        task(k, worker);
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();
@@ -89,8 +93,8 @@ void ForEachInParallel(int count, int threads, const Task& task) {
     }
   };
   std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) workers.emplace_back(work);
-  work();
+  for (int t = 1; t < threads; ++t) workers.emplace_back(work, t);
+  work(0);
   for (std::thread& worker : workers) worker.join();
   if (failure) std::rethrow_exception(failure);
 }
@@ -385,7 +389,7 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
   const int grid = RollGrid(scene);
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
   std::vector<CostModel::WorkspacePtr> search_workspaces;
-  for (int c = 0; c < kProjectedHopCandidates; ++c) {
+  for (int t = 0; t < WorkerCount(kProjectedHopCandidates, threads); ++t) {
     search_workspaces.push_back(model.MakeWorkspace());
   }
   struct Candidate {
@@ -426,8 +430,8 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
       const int tried = std::min(kProjectedHopCandidates, static_cast<int>(candidates.size()));
-      ForEachInParallel(tried, threads, [&](int c) {
-        SearchState state = SearchState::From(model, search_workspaces[c].get(), cancel,
+      ForEachInParallel(tried, threads, [&](int c, int worker) {
+        SearchState state = SearchState::From(model, search_workspaces[worker].get(), cancel,
                                               candidates[c].x, candidates[c].F);
         RunProjectedSearch(&state, candidates[c].x, kScreenProjectedCalls, 1.0, kScreenTolerance);
         if (!state.ShouldStop()) {
@@ -594,33 +598,13 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   };
 
   report("starts");
-  const int threads = std::max(1, std::min(options.threads, options.starts));
-  if (threads == 1) {
-    CostModel::WorkspacePtr workspace = model.MakeWorkspace();
-    for (int k = 0; k < options.starts; ++k) run_start(k, workspace.get());
-  } else {
-    std::atomic<int> next{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    std::vector<std::thread> workers;
-    for (int t = 0; t < threads; ++t) {
-      workers.emplace_back([&] {
-        CostModel::WorkspacePtr workspace = model.MakeWorkspace();
-        while (true) {
-          const int k = next.fetch_add(1);
-          if (k >= options.starts) break;
-          try {
-            run_start(k, workspace.get());
-          } catch (...) {
-            std::lock_guard<std::mutex> lock(failure_mutex);
-            if (!failure) failure = std::current_exception();
-            next = options.starts;
-          }
-        }
-      });
+  {
+    std::vector<CostModel::WorkspacePtr> workspaces;
+    for (int t = 0; t < WorkerCount(options.starts, options.threads); ++t) {
+      workspaces.push_back(model.MakeWorkspace());
     }
-    for (std::thread& worker : workers) worker.join();
-    if (failure) std::rethrow_exception(failure);
+    ForEachInParallel(options.starts, options.threads,
+                      [&](int k, int worker) { run_start(k, workspaces[worker].get()); });
   }
 
   // One roll per robot: the screened starts raced (successive halving), on this thread.
@@ -677,7 +661,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
     // The hops' point and, when they moved it, the starts' best: independent, so in parallel
     // when the scene has the threads.
     PolishResult polished, other;
-    ForEachInParallel(unhopped.empty() ? 1 : 2, options.threads, [&](int k) {
+    ForEachInParallel(unhopped.empty() ? 1 : 2, options.threads, [&](int k, int /*worker*/) {
       if (k == 0) {
         polished = Polish(model, x, Q, settings.cancel);
       } else {
