@@ -99,6 +99,15 @@ void ForEachInParallel(int count, int threads, const Task& task) {
   if (failure) std::rethrow_exception(failure);
 }
 
+// Q at x measured on a fresh workspace, for a search's result before it is compared with
+// another's. A workspace is meant to give the same Q whatever it evaluated before, but one has
+// been seen not to: a polish on a three-robot plan of 200 starts recorded Q 6.88 for a point whose
+// Q is 8.18 (docs/benchmarks.md, "A known problem"); the fresh value is the point's.
+double ExactQ(const CostModel& model, const std::vector<double>& x) {
+  CostModel::WorkspacePtr fresh = model.MakeWorkspace();
+  return model.Evaluate(x.data(), fresh.get());
+}
+
 // Box of the variables: each robot's floor region, rolls unbounded.
 void VariableBounds(const Scene& scene, std::vector<double>* lower, std::vector<double>* upper) {
   const int n = NumVariables(scene);
@@ -438,7 +447,8 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
           std::vector<double> rolled = state.best_x;
           state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
         }
-        searched[c] = {std::move(state.best_x), state.best_Q, state.evaluations, state.cancelled};
+        const double exact = ExactQ(model, state.best_x);
+        searched[c] = {std::move(state.best_x), exact, state.evaluations, state.cancelled};
       });
       for (int c = 0; c < tried && !*cancelled; ++c) {
         *evaluations += searched[c].evaluations;
@@ -668,6 +678,8 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
         other = Polish(model, unhopped, unhopped_Q, settings.cancel);
       }
     });
+    if (!polished.x.empty()) polished.Q = ExactQ(model, polished.x);
+    if (!other.x.empty()) other.Q = ExactQ(model, other.x);
     evaluations += polished.evaluations + other.evaluations;
     cancelled = cancelled || polished.cancelled || other.cancelled;
     if (other.Q < polished.Q) polished = std::move(other);
