@@ -293,20 +293,6 @@ struct Body {
   uint64_t version = 0;
 };
 
-// Pose of a body's bounding sphere when a pair distance was cached.
-struct BodySnapshot {
-  Vector3 p_WC = Vector3::Zero();
-  Matrix3 R_WL = Matrix3::Identity();
-};
-
-// Upper bound of how far any point of the body's bounding sphere moved since `then`: the centre's
-// displacement plus the radius times the chord 2 sin(theta / 2) = sqrt(3 - trace(R_then^T R)) of
-// the rotation angle theta.
-double MotionBound(const Body& body, const BodySnapshot& then) {
-  const double trace = then.R_WL.cwiseProduct(body.R_WL).sum();
-  return (body.p_WC - then.p_WC).norm() + body.radius * std::sqrt(std::max(0.0, 3.0 - trace));
-}
-
 // A placement version no body of any world has had: versions only compare equal for one
 // placement and its copies.
 uint64_t NewPlacementVersion() {
@@ -326,9 +312,6 @@ struct CheckedPair {
   mutable uint64_t version_a = 0;
   mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
-  // Where the bodies were then: once they move, |distance change| <= their motion bounds.
-  mutable BodySnapshot then_a;
-  mutable BodySnapshot then_b;
 };
 
 struct RobotEntry {
@@ -524,17 +507,14 @@ struct CollisionWorld::Impl {
            pair.version_b == bodies[pair.b].version;
   }
 
-  // Cheap lower bound of an uncached pair's distance: the bounding spheres, and the last
-  // distance minus how far the bodies have moved since (penetrations are not extrapolated).
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
+  // less how far the bodies had moved since was a tighter one until session 8, when it was found
+  // to prune pairs inside the margin, from cache entries whose distance did not belong to the
+  // placement recorded with it; docs/benchmarks.md, "A known problem".)
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    double bound = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
-    if (pair.cached && pair.distance > 0.0) {
-      bound = std::max(bound,
-                       pair.distance - MotionBound(a, pair.then_a) - MotionBound(b, pair.then_b));
-    }
-    return bound;
+    return (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
   }
 
   // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
@@ -562,8 +542,6 @@ struct CollisionWorld::Impl {
     pair.cached = true;
     pair.version_a = a.version;
     pair.version_b = b.version;
-    pair.then_a = {a.p_WC, a.R_WL};
-    pair.then_b = {b.p_WC, b.R_WL};
   }
 
   // Index of the nearest checked pair and its distance; (-1, inf) when there is none.
@@ -884,8 +862,6 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     b.version_a = a.version_a;
     b.version_b = a.version_b;
     b.distance = a.distance;
-    b.then_a = a.then_a;
-    b.then_b = a.then_b;
   }
 }
 

@@ -100,9 +100,10 @@ void ForEachInParallel(int count, int threads, const Task& task) {
 }
 
 // Q at x measured on a fresh workspace, for a search's result before it is compared with
-// another's. A workspace is meant to give the same Q whatever it evaluated before, but one has
-// been seen not to: a polish on a three-robot plan of 200 starts recorded Q 6.88 for a point whose
-// Q is 8.18 (docs/benchmarks.md, "A known problem"); the fresh value is the point's.
+// another's. A workspace gives the same Q whatever it evaluated before; until a pruning bound of
+// the collision worlds was removed, one did not (a polish recorded Q 6.88 for a point whose Q is
+// 8.18; docs/benchmarks.md, "A problem found in session 8"), and this keeps such a fault from
+// choosing the plan.
 double ExactQ(const CostModel& model, const std::vector<double>& x) {
   CostModel::WorkspacePtr fresh = model.MakeWorkspace();
   return model.Evaluate(x.data(), fresh.get());
