@@ -510,7 +510,7 @@ struct CollisionWorld::Impl {
   // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
   // less how far the bodies had moved since was a tighter one until session 8, when it was found
   // to prune pairs inside the margin, from cache entries whose distance did not belong to the
-  // placement recorded with it; docs/benchmarks.md, "A known problem".)
+  // placement recorded with it; docs/benchmarks.md, "A problem found in session 8".)
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
