@@ -35,6 +35,9 @@ constexpr int kStructuralConfigurations = 256;
 constexpr double kShallowDepth = 0.005;
 // Contacts asked of FCL when measuring the penetration of a mesh pair.
 constexpr std::size_t kMaxMeshContacts = 16;
+// How far a convex pair's distance may lie above its certificate, the gap along the line through
+// the witness points (CertifiedDistance): the GJK tolerance and its effect on the direction.
+constexpr double kCertificateTolerance = 1e-4;
 
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
@@ -211,6 +214,9 @@ struct ShapeEntry {
       Vector3::Zero();  // kBox: half edges; kCylinder, kCapsule: (radius, 0, half length).
   Matrix3 R_WS = Matrix3::Identity();
   Vector3 p_WS = Vector3::Zero();
+  // kMesh as a convex hull: its vertices in the shape frame (owned by `geometry`), for the exact
+  // support; null for a primitive or an exact (BVH) mesh.
+  const std::vector<fcl::Vector3d>* hull_vertices = nullptr;
 };
 
 // max over the shape of u . x (u a unit vector in W): exact for primitives, the bounding sphere's
@@ -241,6 +247,25 @@ double SupportAlong(const ShapeEntry& shape, const Vector3& u) {
 // distance (projection onto u shortens no distance); negative when their projections overlap.
 double GapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
   return -SupportAlong(b, -u) - SupportAlong(a, u);
+}
+
+// SupportAlong, exact for convex hulls too (a pass over the hull's vertices).
+double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u) {
+  if (shape.hull_vertices == nullptr) return SupportAlong(shape, u);
+  const Vector3 u_S = shape.R_WS.transpose() * u;
+  double most = -kInfinity;
+  for (const fcl::Vector3d& v : *shape.hull_vertices) most = std::max(most, u_S.dot(v));
+  return u.dot(shape.p_WS) + most;
+}
+
+// Lower bound of two convex shapes' distance from a distance query's witness points: the gap
+// along the line through them, which is the distance itself when they are the closest points.
+double WitnessGap(const ShapeEntry& a, const ShapeEntry& b, const fcl::DistanceResultd& result) {
+  const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
+  const double norm = d.norm();
+  if (!(norm > 0.0)) return -kInfinity;
+  const Vector3 u = d / norm;
+  return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
 }
 
 // Largest gap over a few axes: the face normals of boxes, the axes of cylinders (their end
@@ -293,6 +318,20 @@ struct Body {
   uint64_t version = 0;
 };
 
+// Pose of a body's bounding sphere when a pair distance was cached.
+struct BodySnapshot {
+  Vector3 p_WC = Vector3::Zero();
+  Matrix3 R_WL = Matrix3::Identity();
+};
+
+// Upper bound of how far any point of the body's bounding sphere moved since `then`: the centre's
+// displacement plus the radius times the chord 2 sin(theta / 2) = sqrt(3 - trace(R_then^T R)) of
+// the rotation angle theta.
+double MotionBound(const Body& body, const BodySnapshot& then) {
+  const double trace = then.R_WL.cwiseProduct(body.R_WL).sum();
+  return (body.p_WC - then.p_WC).norm() + body.radius * std::sqrt(std::max(0.0, 3.0 - trace));
+}
+
 // A placement version no body of any world has had: versions only compare equal for one
 // placement and its copies.
 uint64_t NewPlacementVersion() {
@@ -312,6 +351,12 @@ struct CheckedPair {
   mutable uint64_t version_a = 0;
   mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
+  // Whether every shape distance behind it was certified (CertifiedDistance): only then does it
+  // bound the distance after a move.
+  mutable bool certified = false;
+  // Where the bodies were then: once they move, |distance change| <= their motion bounds.
+  mutable BodySnapshot then_a;
+  mutable BodySnapshot then_b;
 };
 
 struct RobotEntry {
@@ -371,6 +416,8 @@ struct CollisionWorld::Impl {
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
   mutable CollisionStatistics statistics;
+  // Set by CertifiedDistance when it returns a distance it could not certify.
+  mutable bool uncertified_seen = false;
   // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
   mutable std::vector<std::pair<double, int>> candidates;
 
@@ -405,6 +452,7 @@ struct CollisionWorld::Impl {
         shared = hull ? MakeConvexHull(*placed.shape.mesh) : MakeMesh(*placed.shape.mesh);
       geometry = shared;
       entry.is_mesh = !hull;  // A hull is convex: FCL's signed distance handles it.
+      if (hull) entry.hull_vertices = &static_cast<const fcl::Convexd&>(*shared).getVertices();
     } else {
       geometry = MakePrimitive(placed.shape);
     }
@@ -457,9 +505,17 @@ struct CollisionWorld::Impl {
     // Unsigned first: analytic for many primitive pairs and far cheaper than the signed query.
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
+    const bool convex = !a.is_mesh && !b.is_mesh;
+    request.enable_nearest_points = convex;
     fcl::distance(a.object.get(), b.object.get(), request, result);
-    if (result.min_distance > kContactDistance) return result.min_distance;
+    double distance = result.min_distance;
+    // (The other solver may find the shapes touching: FCL answers -1 then.)
+    if (convex && distance > kContactDistance)
+      distance = CertifiedDistance(a, b, &request, &result);
+    if (!convex) uncertified_seen = true;  // A mesh's BVH distance has no certificate here.
+    if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
+    request.enable_nearest_points = false;
     if (!a.is_mesh && !b.is_mesh) {
       request.enable_signed_distance = true;
       const double tolerance = request.distance_tolerance;
@@ -485,6 +541,32 @@ struct CollisionWorld::Impl {
     return -depth;
   }
 
+  // The distance of two separated convex shapes from FCL's first answer in `result`, certified.
+  // FCL 0.7's GJK distance, with either solver, sometimes stops short of the closest points and
+  // answers centimetres too much (two cylinders 61.8 mm apart for 19.8 mm; docs/benchmarks.md).
+  // Its answer is the distance of two points of the shapes, so an upper bound; the gap along the
+  // line through them is a lower bound, equal to it at the closest points. An answer whose gap
+  // falls short is asked of the other solver, and the smaller kept; an answer neither certifies
+  // is counted (statistics().uncertified) and the smaller one returned.
+  double CertifiedDistance(const ShapeEntry& a, const ShapeEntry& b, fcl::DistanceRequestd* request,
+                           fcl::DistanceResultd* result) const {
+    double upper = result->min_distance;
+    double lower = WitnessGap(a, b, *result);
+    if (upper - lower <= kCertificateTolerance) return upper;
+    ++statistics.second_solver;
+    request->gjk_solver_type = fcl::GST_INDEP;
+    result->clear();
+    fcl::distance(a.object.get(), b.object.get(), *request, *result);
+    request->gjk_solver_type = fcl::GST_LIBCCD;
+    upper = std::min(upper, result->min_distance);
+    lower = std::max(lower, WitnessGap(a, b, *result));
+    if (upper - lower > kCertificateTolerance) {
+      ++statistics.uncertified;
+      uncertified_seen = true;
+    }
+    return upper;
+  }
+
   // Exact signed distance between two bodies: the smallest over their shape pairs, skipping
   // shape pairs whose spheres cannot beat the best so far.
   // Without `depth`, bodies in contact give 0 at the first shape pair found touching.
@@ -507,14 +589,20 @@ struct CollisionWorld::Impl {
            pair.version_b == bodies[pair.b].version;
   }
 
-  // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
-  // less how far the bodies had moved since was a tighter one until session 8, when it was found
-  // to prune pairs inside the margin, from cache entries whose distance did not belong to the
-  // placement recorded with it; docs/benchmarks.md, "A problem found in session 8".)
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres, and the last
+  // distance less how far the bodies have moved since and the certificate's tolerance
+  // (penetrations are not extrapolated). The second needs distances that are right to that
+  // tolerance: with FCL's uncertified GJK answers it pruned pairs inside the margin and made a
+  // workspace's Q depend on its history (docs/benchmarks.md, "A problem found in session 8").
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    return (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    double bound = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    if (pair.cached && pair.certified && pair.distance > 0.0) {
+      bound = std::max(bound, pair.distance - kCertificateTolerance - MotionBound(a, pair.then_a) -
+                                  MotionBound(b, pair.then_b));
+    }
+    return bound;
   }
 
   // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
@@ -531,17 +619,22 @@ struct CollisionWorld::Impl {
   }
 
   double PairDistance(const CheckedPair& pair) const {
+    uncertified_seen = false;
     CachePair(pair, BodyDistance(pair.a, pair.b));
     return pair.distance;
   }
 
+  // Caches the distance just measured (uncertified_seen tells whether all of it was certified).
   void CachePair(const CheckedPair& pair, double distance) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
     pair.distance = distance;
+    pair.certified = !uncertified_seen;
     pair.cached = true;
     pair.version_a = a.version;
     pair.version_b = b.version;
+    pair.then_a = {a.p_WC, a.R_WL};
+    pair.then_b = {b.p_WC, b.R_WL};
   }
 
   // Index of the nearest checked pair and its distance; (-1, inf) when there is none.
@@ -601,6 +694,7 @@ struct CollisionWorld::Impl {
       } else if (depth) {
         d = PairDistance(pair);
       } else {
+        uncertified_seen = false;
         d = BodyDistance(pair.a, pair.b, false);
         if (d > 0.0) CachePair(pair, d);
       }
@@ -757,6 +851,7 @@ CollisionWorld CollisionWorld::Clone() const {
       shape_twin.object =
           std::make_unique<fcl::CollisionObjectd>(shape.geometry, shape.object->getTransform());
       shape_twin.is_mesh = shape.is_mesh;
+      shape_twin.hull_vertices = shape.hull_vertices;
       shape_twin.X_LS = shape.X_LS;
       shape_twin.p_LC = shape.p_LC;
       shape_twin.radius = shape.radius;
@@ -862,6 +957,9 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     b.version_a = a.version_a;
     b.version_b = a.version_b;
     b.distance = a.distance;
+    b.certified = a.certified;
+    b.then_a = a.then_a;
+    b.then_b = a.then_b;
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -150,6 +151,130 @@ TEST(CollisionWorld, PenetrationOfCurvedSurfacesIsExactWhenShallowAndToATenthOfA
   EXPECT_NEAR(world.Distance("a", "deep"), std::hypot(0.03, 0.01) - 0.1, 1e-4);
   EXPECT_LT(world.Distance("a", "deep"), -0.05);
   EXPECT_NEAR(world.Distance("a", "shallow"), 0.0985 - 0.1, 2e-6);
+}
+
+// --- Distances of convex primitives against separating-axis duality. ----------------------------
+//
+// For two disjoint convex shapes the distance is the largest gap between their projections onto
+// a line, over all directions u: -h_b(-u) - h_a(u) with h the support function. The reference
+// below maximises that gap over the sphere of directions (a dense spiral of starts, then a pattern
+// search), with support functions written here from the shapes' definitions: it shares nothing
+// with FCL's GJK or with the world's certificate.
+
+struct ConvexForTest {
+  Shape shape;
+  Isometry3 X_WS;
+};
+
+double SupportForTest(const ConvexForTest& convex, const Vector3& u) {
+  const Vector3 u_S = convex.X_WS.linear().transpose() * u;
+  const double centre = u.dot(convex.X_WS.translation());
+  const Shape& shape = convex.shape;
+  if (shape.kind == ShapeKind::kBox) return centre + 0.5 * shape.size.dot(u_S.cwiseAbs());
+  // A cylinder along its z: the farther cap, then the rim point farthest along u.
+  const double along = u_S.z();
+  return centre + 0.5 * shape.length * std::abs(along) +
+         shape.radius * std::sqrt(std::max(0.0, 1.0 - along * along));
+}
+
+double GapForTest(const ConvexForTest& a, const ConvexForTest& b, const Vector3& u) {
+  return -SupportForTest(b, -u) - SupportForTest(a, u);
+}
+
+double SeparatingAxisDistance(const ConvexForTest& a, const ConvexForTest& b) {
+  Vector3 best_u = (b.X_WS.translation() - a.X_WS.translation()).normalized();
+  double best = GapForTest(a, b, best_u);
+  constexpr int kDirections = 4000;  // A Fibonacci spiral over the sphere.
+  for (int i = 0; i < kDirections; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / kDirections;
+    const double phi = i * kPi * (3.0 - std::sqrt(5.0));
+    const double rho = std::sqrt(1.0 - z * z);
+    const Vector3 u(rho * std::cos(phi), rho * std::sin(phi), z);
+    const double gap = GapForTest(a, b, u);
+    if (gap > best) {
+      best = gap;
+      best_u = u;
+    }
+  }
+  // Pattern search over the tangent plane, its poll turned at every step: the gap is concave
+  // and homogeneous in u (a convex problem over the unit ball), but not smooth, and a fixed poll
+  // stalls on its ridges.
+  constexpr int kPoll = 16;
+  int turn = 0;
+  for (double step = 0.05; step > 1e-10;) {
+    const Vector3 e1 = best_u.unitOrthogonal();
+    const Vector3 e2 = best_u.cross(e1);
+    bool improved = false;
+    for (int k = 0; k < kPoll; ++k) {
+      const double theta = 2.0 * kPi * k / kPoll + 0.618 * ++turn;
+      const Vector3 u =
+          (best_u + step * (std::cos(theta) * e1 + std::sin(theta) * e2)).normalized();
+      const double gap = GapForTest(a, b, u);
+      if (gap > best) {
+        best = gap;
+        best_u = u;
+        improved = true;
+      }
+    }
+    if (!improved) step *= 0.7;
+  }
+  return best;
+}
+
+double WorldDistance(const ConvexForTest& a, const ConvexForTest& b) {
+  Scene scene;
+  scene.environment = {Object("a", a.shape, a.X_WS), Object("b", b.shape, b.X_WS)};
+  return CollisionWorld(scene).Distance("a", "b");
+}
+
+Isometry3 PoseFromRows(const std::array<double, 12>& rows) {
+  Isometry3 X = Isometry3::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 4; ++j) X.matrix()(i, j) = rows[4 * i + j];
+  }
+  return X;
+}
+
+// Two cylinders met in a plan (a KR6's link 4 and a drill): FCL 0.7's libccd GJK answers 61.8 mm,
+// 42 mm more than they are apart; its other solver answers right here but overstates a cylinder
+// and a box elsewhere. The world's answers are certified by their witness points.
+TEST(CollisionWorld, MeasuresTwoCylindersWhereFclsGjkOverstatesTheirDistance) {
+  const ConvexForTest link{
+      Cylinder(0.06, 0.24),
+      PoseFromRows({-0.781582182790922, -0.608600129739293, 0.136876490403188, -0.22496389751675,
+                    -0.492434955706337, 0.736648370843841, 0.463526689772674, -0.19742471998202,
+                    -0.382932247195605, 0.294881433485444, -0.875447219564545, 1.2481922137763})};
+  const ConvexForTest drill{
+      Cylinder(0.03, 0.11),
+      PoseFromRows({0.740035794109772, 0.367561570492943, 0.563245519585448, -0.218277537506558,
+                    0.174199704854433, -0.913629032889322, 0.367336974847824, -0.144898969490341,
+                    0.649616414713289, -0.173725306615024, -0.740147303971694, 1.38194345467165})};
+  const double reference = SeparatingAxisDistance(link, drill);
+  EXPECT_NEAR(reference, 0.0198, 0.0005);
+  EXPECT_NEAR(WorldDistance(link, drill), reference, 1e-4);
+}
+
+TEST(CollisionWorld, DistancesOfRandomBoxesAndCylindersMatchTheLargestSeparatingGap) {
+  std::mt19937 rng(20261220);
+  std::uniform_real_distribution<double> size(0.02, 0.3), offset(-0.35, 0.35), angle(-kPi, kPi);
+  auto random_shape = [&](int kind) {
+    ConvexForTest convex;
+    convex.shape = kind == 0 ? Box(size(rng), size(rng), size(rng))
+                             : Cylinder(0.3 * size(rng) + 0.01, size(rng));
+    convex.X_WS =
+        At(offset(rng), offset(rng), offset(rng), Vector3(angle(rng), angle(rng), angle(rng)));
+    return convex;
+  };
+  int separated = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const ConvexForTest a = random_shape(trial % 2);
+    const ConvexForTest b = random_shape((trial / 2) % 2);
+    const double reference = SeparatingAxisDistance(a, b);
+    if (reference < 1e-3) continue;  // Touching or overlapping: the depth is tested elsewhere.
+    ++separated;
+    EXPECT_NEAR(WorldDistance(a, b), reference, 1e-4) << "trial " << trial;
+  }
+  EXPECT_GT(separated, 100);
 }
 
 TEST(CollisionWorld, MeshAgainstPrimitiveMatchesTheBoxItTriangulates) {
@@ -424,6 +549,50 @@ TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
   }
   // The broad phase must have skipped far pairs in the last query.
   EXPECT_GT(world.statistics().pruned, pruned_before);
+}
+
+// A world prunes a pair by its last distance less how far the bodies moved since: after any
+// sequence of small moves it must list the pairs within the margin, with their distances, exactly
+// as a world that never saw the earlier placements.
+TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld walker(scene);
+  const CollisionWorld prototype = walker.Clone();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> joint(0.0, 0.02), metres(0.0, 0.003);
+  const Isometry3 X_WB0 = BaseAt(0.0, -0.55, kPi / 2), X_WB1 = BaseAt(0.7, 0.45, -kPi / 2);
+  JointVector q0, q1;
+  q0 << 0.3, -1.2, 1.6, 0.2, 0.9, 0.1;
+  q1 << -0.4, -1.3, 1.5, -0.3, 1.0, 0.5;
+  Vector3 offset = Vector3::Zero();
+  long pruned = 0;
+  std::size_t within = 0;
+  for (int step = 0; step < 400; ++step) {
+    for (int i = 0; i < kNumJoints; ++i) q0[i] += joint(rng), q1[i] += joint(rng);
+    offset += Vector3(metres(rng), metres(rng), 0.0);
+    const Isometry3 X_WB1_now = Isometry3(Eigen::Translation3d(offset)) * X_WB1;
+    walker.SetConfiguration(0, X_WB0, q0);
+    walker.SetConfiguration(1, X_WB1_now, q1);
+    CollisionWorld fresh = prototype.Clone();
+    fresh.SetConfiguration(0, X_WB0, q0);
+    fresh.SetConfiguration(1, X_WB1_now, q1);
+    const long pruned_before = walker.statistics().pruned;
+    const std::vector<ClearanceRecord> walked = walker.ClearancesBelow(0.08);
+    pruned += walker.statistics().pruned - pruned_before;
+    const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(0.08);
+    ASSERT_EQ(walked.size(), measured.size()) << "step " << step;
+    for (std::size_t k = 0; k < walked.size(); ++k) {
+      EXPECT_EQ(walked[k].body_a, measured[k].body_a) << "step " << step;
+      EXPECT_EQ(walked[k].body_b, measured[k].body_b) << "step " << step;
+      EXPECT_EQ(walked[k].distance, measured[k].distance) << "step " << step;
+    }
+    within += walked.size();
+  }
+  EXPECT_GT(within, 400u);  // The walk keeps pairs inside the margin,
+  EXPECT_GT(pruned, 0);     // and pairs outside it are pruned.
 }
 
 TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {

@@ -53,6 +53,10 @@ struct CollisionStatistics {
   long pruned = 0;        ///< Skipped by the bounding spheres.
   long cache_hits = 0;    ///< Answered from the cache (neither body moved).
   long fcl_queries = 0;   ///< Shape-pair distance calls into FCL.
+  /// Convex pairs whose first distance its witness points did not certify, so FCL's other GJK
+  /// solver was asked (CertifiedDistance in collision_world.cc), and those neither certified.
+  long second_solver = 0;
+  long uncertified = 0;
 };
 
 /// How a world represents mesh shapes: exactly (a BVH of their triangles, for the verification)
