@@ -318,20 +318,6 @@ struct Body {
   uint64_t version = 0;
 };
 
-// Pose of a body's bounding sphere when a pair distance was cached.
-struct BodySnapshot {
-  Vector3 p_WC = Vector3::Zero();
-  Matrix3 R_WL = Matrix3::Identity();
-};
-
-// Upper bound of how far any point of the body's bounding sphere moved since `then`: the centre's
-// displacement plus the radius times the chord 2 sin(theta / 2) = sqrt(3 - trace(R_then^T R)) of
-// the rotation angle theta.
-double MotionBound(const Body& body, const BodySnapshot& then) {
-  const double trace = then.R_WL.cwiseProduct(body.R_WL).sum();
-  return (body.p_WC - then.p_WC).norm() + body.radius * std::sqrt(std::max(0.0, 3.0 - trace));
-}
-
 // A placement version no body of any world has had: versions only compare equal for one
 // placement and its copies.
 uint64_t NewPlacementVersion() {
@@ -351,12 +337,6 @@ struct CheckedPair {
   mutable uint64_t version_a = 0;
   mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
-  // Whether every shape distance behind it was certified (CertifiedDistance): only then does it
-  // bound the distance after a move.
-  mutable bool certified = false;
-  // Where the bodies were then: once they move, |distance change| <= their motion bounds.
-  mutable BodySnapshot then_a;
-  mutable BodySnapshot then_b;
 };
 
 struct RobotEntry {
@@ -416,8 +396,6 @@ struct CollisionWorld::Impl {
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
   mutable CollisionStatistics statistics;
-  // Set by CertifiedDistance when it returns a distance it could not certify.
-  mutable bool uncertified_seen = false;
   // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
   mutable std::vector<std::pair<double, int>> candidates;
 
@@ -512,7 +490,6 @@ struct CollisionWorld::Impl {
     // (The other solver may find the shapes touching: FCL answers -1 then.)
     if (convex && distance > kContactDistance)
       distance = CertifiedDistance(a, b, &request, &result);
-    if (!convex) uncertified_seen = true;  // A mesh's BVH distance has no certificate here.
     if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
     request.enable_nearest_points = false;
@@ -560,10 +537,7 @@ struct CollisionWorld::Impl {
     request->gjk_solver_type = fcl::GST_LIBCCD;
     upper = std::min(upper, result->min_distance);
     lower = std::max(lower, WitnessGap(a, b, *result));
-    if (upper - lower > kCertificateTolerance) {
-      ++statistics.uncertified;
-      uncertified_seen = true;
-    }
+    if (upper - lower > kCertificateTolerance) ++statistics.uncertified;
     return upper;
   }
 
@@ -589,20 +563,14 @@ struct CollisionWorld::Impl {
            pair.version_b == bodies[pair.b].version;
   }
 
-  // Cheap lower bound of an uncached pair's distance: the bounding spheres, and the last
-  // distance less how far the bodies have moved since and the certificate's tolerance
-  // (penetrations are not extrapolated). The second needs distances that are right to that
-  // tolerance: with FCL's uncertified GJK answers it pruned pairs inside the margin and made a
-  // workspace's Q depend on its history (docs/benchmarks.md, "A problem found in session 8").
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
+  // less how far the bodies moved since is tighter; it pruned pairs inside the margin while FCL's
+  // distances were not certified, and with them certified it saves 0.6 % of a plan's
+  // instructions: left out; docs/benchmarks.md, "A problem found in session 8".)
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    double bound = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
-    if (pair.cached && pair.certified && pair.distance > 0.0) {
-      bound = std::max(bound, pair.distance - kCertificateTolerance - MotionBound(a, pair.then_a) -
-                                  MotionBound(b, pair.then_b));
-    }
-    return bound;
+    return (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
   }
 
   // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
@@ -619,22 +587,17 @@ struct CollisionWorld::Impl {
   }
 
   double PairDistance(const CheckedPair& pair) const {
-    uncertified_seen = false;
     CachePair(pair, BodyDistance(pair.a, pair.b));
     return pair.distance;
   }
 
-  // Caches the distance just measured (uncertified_seen tells whether all of it was certified).
   void CachePair(const CheckedPair& pair, double distance) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
     pair.distance = distance;
-    pair.certified = !uncertified_seen;
     pair.cached = true;
     pair.version_a = a.version;
     pair.version_b = b.version;
-    pair.then_a = {a.p_WC, a.R_WL};
-    pair.then_b = {b.p_WC, b.R_WL};
   }
 
   // Index of the nearest checked pair and its distance; (-1, inf) when there is none.
@@ -694,7 +657,6 @@ struct CollisionWorld::Impl {
       } else if (depth) {
         d = PairDistance(pair);
       } else {
-        uncertified_seen = false;
         d = BodyDistance(pair.a, pair.b, false);
         if (d > 0.0) CachePair(pair, d);
       }
@@ -957,9 +919,6 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     b.version_a = a.version_a;
     b.version_b = a.version_b;
     b.distance = a.distance;
-    b.certified = a.certified;
-    b.then_a = a.then_a;
-    b.then_b = a.then_b;
   }
 }
 

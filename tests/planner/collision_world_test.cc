@@ -551,9 +551,10 @@ TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
   EXPECT_GT(world.statistics().pruned, pruned_before);
 }
 
-// A world prunes a pair by its last distance less how far the bodies moved since: after any
-// sequence of small moves it must list the pairs within the margin, with their distances, exactly
-// as a world that never saw the earlier placements.
+// A world keeps the distances it measured and prunes pairs by bounds: after any sequence of small
+// moves it must list the pairs within the margin, with their distances, exactly as a world that
+// never saw the earlier placements. (A motion-based pruning bound 5 times too tight failed it at
+// step 137.)
 TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves) {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
