@@ -551,6 +551,17 @@ TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
   EXPECT_GT(world.statistics().pruned, pruned_before);
 }
 
+// The same pairs in the same order, with bit-identical distances.
+void ExpectSameRecords(const std::vector<ClearanceRecord>& actual,
+                       const std::vector<ClearanceRecord>& expected, const std::string& context) {
+  ASSERT_EQ(actual.size(), expected.size()) << context;
+  for (std::size_t k = 0; k < actual.size(); ++k) {
+    EXPECT_EQ(actual[k].body_a, expected[k].body_a) << context << ", record " << k;
+    EXPECT_EQ(actual[k].body_b, expected[k].body_b) << context << ", record " << k;
+    EXPECT_EQ(actual[k].distance, expected[k].distance) << context << ", record " << k;
+  }
+}
+
 // A world keeps the distances it measured and prunes pairs by bounds: after any sequence of small
 // moves it must list the pairs within the margin, with their distances, exactly as a world that
 // never saw the earlier placements. (A motion-based pruning bound 5 times too tight failed it at
@@ -584,12 +595,7 @@ TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves)
     const std::vector<ClearanceRecord> walked = walker.ClearancesBelow(0.08);
     pruned += walker.statistics().pruned - pruned_before;
     const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(0.08);
-    ASSERT_EQ(walked.size(), measured.size()) << "step " << step;
-    for (std::size_t k = 0; k < walked.size(); ++k) {
-      EXPECT_EQ(walked[k].body_a, measured[k].body_a) << "step " << step;
-      EXPECT_EQ(walked[k].body_b, measured[k].body_b) << "step " << step;
-      EXPECT_EQ(walked[k].distance, measured[k].distance) << "step " << step;
-    }
+    ExpectSameRecords(walked, measured, "step " + std::to_string(step));
     within += walked.size();
   }
   EXPECT_GT(within, 400u);  // The walk keeps pairs inside the margin,
@@ -642,12 +648,7 @@ TEST(CollisionWorld, CopiesARobotPlacementWithTheDistancesMeasuredThere) {
   const std::vector<ClearanceRecord> copied = second.ClearancesBelow(10.0);
   const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(10.0);
   // The same answers, the guide's own pairs not measured again.
-  ASSERT_EQ(copied.size(), measured.size());
-  for (std::size_t k = 0; k < copied.size(); ++k) {
-    EXPECT_EQ(copied[k].body_a, measured[k].body_a);
-    EXPECT_EQ(copied[k].body_b, measured[k].body_b);
-    EXPECT_EQ(copied[k].distance, measured[k].distance);
-  }
+  ExpectSameRecords(copied, measured, "copied placement");
   EXPECT_LT(second.statistics().fcl_queries - second_before,
             fresh.statistics().fcl_queries - fresh_before);
   // Placed again the same way: nothing to do; a world of another scene is refused.
