@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -929,7 +930,18 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
           best_Q = Q, best_code = code;
         }
       }
-      std::sort(ws->combinations.begin(), ws->combinations.end());
+      // Taken in increasing order from a min-heap, as far as needed: the search usually stops
+      // after a few of the thousands, so ordering them all would cost more than scoring them.
+      // (score, code) pairs are distinct, so the order is the sorted one.
+      std::vector<std::pair<double, int>>& heap = ws->combinations;
+      const auto later = std::greater<std::pair<double, int>>();
+      std::make_heap(heap.begin(), heap.end(), later);
+      auto pop_least = [&](std::vector<std::pair<double, int>>* items) {
+        std::pop_heap(items->begin(), items->end(), later);
+        const std::pair<double, int> least = items->back();
+        items->pop_back();
+        return least;
+      };
       // The decoded combination scored exactly (penetration depths included) when it can still
       // win; kept when it does.
       auto score_exactly = [&](double rest, long code) {
@@ -939,7 +951,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
         if (Q < best_Q || (Q == best_Q && code < best_code)) best_Q = Q, best_code = code;
       };
       if (per_robot) {
-        for (const auto& [rest, code] : ws->combinations) {
+        while (!heap.empty()) {
+          const auto [rest, code] = pop_least(&heap);
           if (rest >= best_Q) break;
           decode(code);
           score_exactly(rest, code);
@@ -952,7 +965,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       // combination with a contact waits (deferred, with that bound) until the others have set
       // a best score, which its bound then almost always reaches.
       ws->deferred.clear();
-      for (const auto& [rest, code] : ws->combinations) {
+      while (!heap.empty()) {
+        const auto [rest, code] = pop_least(&heap);
         if (rest >= best_Q) break;
         decode(code);
         bool contact = false;
