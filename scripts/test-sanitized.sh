@@ -21,12 +21,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # only: they repeat the code paths of faster tests many times over (every pose of four scenes
 # recomputed, 500 random REPL lines, plans at 1-8 threads, a plan interrupted in a tmux terminal
 # on a timer, the REPL planning transcript's six plans, a sweep run three times over in shards,
-# an exhaustive grid search of a cost the other tests evaluate too).
+# an exhaustive grid search of a cost the other tests evaluate too, a brute force over the 13 824
+# roll combinations of three robots that the two-robot brute forces check on 64).
 slow='CostModel.EqualsAnIndependentRecomputationFromItsPoses|ReplWithScene.SurvivesRandomLines'
 slow+='|Plan.IsDeterministicForASeedWhateverTheThreads|ReplTerminal.CtrlCCancelsARunningPlan'
 slow+='|Repl/GoldenSession.MatchesItsTranscript/planning'
 slow+='|SweepCli.ThreeShardsMergeToTheUnshardedSweepAndJobsDoNotMatter'
-slow+='|Plan.RecoversTheOptimumOfAGridSearch'
+slow+='|Plan.RecoversTheOptimumOfAGridSearch|SelectGridRolls.SearchesEveryCombinationOfThreeRobotsOnTheirFinerGrid'
 # Whole plans repeated for their figures (starts, solvers, sweeps): the code they run is the
 # code the other plan tests run once, and under ASan they took 10-23 s each.
 slow+='|Plan.RunsEverySolver|Plan.WithOneRollPerRobotEightStartsMatchFourTimesAsMany'

@@ -166,7 +166,11 @@ TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
                                  testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
     SCOPED_TRACE(path);
     Scene scene = LoadScene(path);
-    const PlanResult plan = Plan(scene);
+    // The recomputation needs a feasible plan, not the best one: two starts, no hops.
+    scene.options.starts = 2;
+    PlannerSettings settings;
+    settings.hops = false;
+    const PlanResult plan = Plan(scene, settings);
     ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
     const int n = static_cast<int>(scene.robots.size());
     const int T = static_cast<int>(scene.trajectories.size());

@@ -4,7 +4,9 @@
 // penalty) and without it, for per-trajectory and shared rolls, and the coordinate sweeps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <vector>
 
 #include "roboplace/planner/collision_world.h"
@@ -85,12 +87,14 @@ TEST(EvaluateTrajectory, DependsOnlyOnTheBasesAndItsOwnRolls) {
 }
 
 // Brute force: every grid combination of every trajectory's rolls, scored with EvaluateTrajectory.
-void ExpectBestPerTrajectory(const Scene& scene, int grid) {
+// SelectGridRolls at `bases` (rolls ignored): the score is the mean of the chosen Q_i, and for
+// each trajectory in `checked` (all when empty) no grid combination has a lower Q_i.
+void ExpectBestPerTrajectory(const Scene& scene, int grid, std::vector<double> x,
+                             const std::vector<int>& checked = {}) {
   const CostModel model(scene, Clearance(scene));
   auto ws = model.MakeWorkspace();
   const int n = static_cast<int>(scene.robots.size());
   const int T = static_cast<int>(scene.trajectories.size());
-  std::vector<double> x = DefaultBases(scene);
   const double score = model.SelectGridRolls(x.data(), grid, ws.get());
   double mean = 0.0;
   int feasible = 0;
@@ -98,6 +102,9 @@ void ExpectBestPerTrajectory(const Scene& scene, int grid) {
     const double chosen = model.EvaluateTrajectory(i, x.data(), ws.get());
     mean += chosen / T;
     feasible += chosen < model.infeasible_offset();
+    if (!checked.empty() && std::find(checked.begin(), checked.end(), i) == checked.end()) {
+      continue;
+    }
     std::vector<double> trial = x;
     int combinations = 1;
     for (int r = 0; r < n; ++r) combinations *= grid;
@@ -211,13 +218,38 @@ TEST(CostModel, IsExactBelowTheBoundAndBetweenBoundAndQAbove) {
 }
 
 TEST(SelectGridRolls, FindsTheBestGridCombinationOfEachTrajectory) {
-  ExpectBestPerTrajectory(DefaultScene(), 8);
+  ExpectBestPerTrajectory(DefaultScene(), 8, DefaultBases(DefaultScene()));
 }
 
 TEST(SelectGridRolls, FindsTheBestGridCombinationWithoutTheClearanceTerm) {
   Scene scene = DefaultScene();
   scene.weights.k_clearance = 0.0;
-  ExpectBestPerTrajectory(scene, 8);
+  ExpectBestPerTrajectory(scene, 8, DefaultBases(scene));
+}
+
+// Three robots: every combination of the finer grid they are given (RollGrid) is searched, and
+// since that grid holds the coarse one's rolls, no trajectory scores worse on it.
+TEST(SelectGridRolls, SearchesEveryCombinationOfThreeRobotsOnTheirFinerGrid) {
+  const Scene scene = LoadScene(testing::DataPath("scenes/three_robots.yaml"));
+  const int grid = RollGrid(scene);
+  ASSERT_EQ(grid, 24);
+  ASSERT_LE(grid * grid * grid, CostModel::kMaxRollCombinations);
+  // Bases near the scene's plan (guide, instrument, assistant).
+  std::vector<double> x(NumVariables(scene), 0.0);
+  const double bases[] = {-0.18, -0.71, -0.12, 0.66, -0.61, -0.02};
+  std::copy(std::begin(bases), std::end(bases), x.begin());
+  ExpectBestPerTrajectory(scene, grid, x, {7});  // T8, the deepest: brute force over 13824.
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  std::vector<double> coarse = x, fine = x;
+  const double coarse_score = model.SelectGridRolls(coarse.data(), 12, ws.get());
+  const double fine_score = model.SelectGridRolls(fine.data(), grid, ws.get());
+  for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
+    const double coarse_Q = model.EvaluateTrajectory(i, coarse.data(), ws.get());
+    EXPECT_LE(model.EvaluateTrajectory(i, fine.data(), ws.get()), coarse_Q + 1e-12 * coarse_Q)
+        << "trajectory " << i;
+  }
+  EXPECT_LT(fine_score, coarse_score);  // And here strictly better: the tools clash less.
 }
 
 TEST(SelectGridRolls, FindsTheBestSharedRollsOnQItself) {
