@@ -19,6 +19,7 @@
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verify.h"
+#include "roll_search.h"
 
 namespace roboplace::planner {
 namespace {
@@ -77,6 +78,32 @@ void BM_CostEvaluation(benchmark::State& state) {
   state.SetLabel(clearance ? "6 variables, with FCL clearance" : "6 variables, paper's Q");
 }
 BENCHMARK(BM_CostEvaluation)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The grid-roll table (CostModel::SelectGridRolls) at the bases of the scene's plan, moved by a
+// micrometre in turn so that every call builds it anew: what one evaluation of the projected
+// search costs. Range(0): 0 = the default scene (two robots, 12 rolls, 144 combinations per
+// trajectory), 1 = three_robots (24 rolls, 13 824 combinations).
+void BM_SelectGridRolls(benchmark::State& state) {
+  const char* name = state.range(0) == 0 ? "phantom_dual_kr6" : "three_robots";
+  const Scene& scene = ShippedScene(name);
+  const PlanResult& plan = PlanOf(name, scene);
+  const CostModel model(scene, MakeClearanceTerm(scene));
+  auto workspace = model.MakeWorkspace();
+  const std::vector<double> x = Pack(plan.placement);
+  std::vector<double> nudged = x;
+  for (std::size_t i = 0; i < 2 * scene.robots.size(); ++i) nudged[i] += 1e-6;
+  const std::vector<double>* points[2] = {&x, &nudged};
+  std::vector<double> trial;
+  int turn = 0;
+  for (auto _ : state) {
+    trial = *points[turn];
+    benchmark::DoNotOptimize(model.SelectGridRolls(trial.data(), RollGrid(scene), workspace.get()));
+    turn ^= 1;
+  }
+  state.counters["grid"] = RollGrid(scene);
+  state.SetLabel(name);
+}
+BENCHMARK(BM_SelectGridRolls)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // A whole plan (regions, multi-start, local searches), single scene, default options.
 // Range(0): 0 = the paper's problem (6 variables, no clearance), 1 = the shipped default scene

@@ -930,9 +930,10 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
           best_Q = Q, best_code = code;
         }
       }
-      // Taken in increasing order from a min-heap, as far as needed: the search usually stops
-      // after a few of the thousands, so ordering them all would cost more than scoring them.
-      // (score, code) pairs are distinct, so the order is the sorted one.
+      // Taken in increasing order from a min-heap, as far as needed: the search stops once the
+      // rest of the score reaches the best, mostly long before the last combination, so that
+      // sorting them all would order many never looked at. The (score, code) pairs are
+      // distinct, so the order is the sorted one.
       std::vector<std::pair<double, int>>& heap = ws->combinations;
       const auto later = std::greater<std::pair<double, int>>();
       std::make_heap(heap.begin(), heap.end(), later);
