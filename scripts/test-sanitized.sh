@@ -33,6 +33,11 @@ slow+='|Plan.RecoversTheOptimumOfAGridSearch|SelectGridRolls.SearchesEveryCombin
 slow+='|Plan.RunsEverySolver|Plan.WithOneRollPerRobotEightStartsMatchFourTimesAsMany'
 slow+='|Plan.WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene'
 slow+='|NonFiniteOutputs.WeightsAtTheSimplexCornersAreFinite'
+# Two whole plans each (300 s and 225 s under ASan on CI's machine): with and without the hops
+# on the KR6 + UR5 scene (Plan.HopsNeverEndWorseThanTheStartsWithoutThem runs both ways on a
+# smaller scene), with and without the default scene's planning joint margin.
+slow+='|Plan.HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls'
+slow+='|Plan.KeepsThePlannersJointMarginWhereTheSceneSetsOne'
 slow+='|SweepCli.MonteCarloRunsShardsAndReports|SweepCli.ResumeSkipsRowsAlreadyInTheOutput'
 slow+='|SweepCli.Fig4AndFig2StudiesPrintTheirFigures'
 slow+='|Fig4.ComparesPlansWithAndWithoutSeparationOverEnoughTrajectories'
