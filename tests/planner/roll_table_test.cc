@@ -234,7 +234,7 @@ TEST(SelectGridRolls, SearchesEveryCombinationOfThreeRobotsOnTheirFinerGrid) {
   const int grid = RollGrid(scene);
   ASSERT_EQ(grid, 24);
   ASSERT_LE(grid * grid * grid, CostModel::kMaxRollCombinations);
-  // Bases near the scene's plan (guide, instrument, assistant).
+  // Bases near the scene's plan with 12 rolls (guide, instrument, assistant).
   std::vector<double> x(NumVariables(scene), 0.0);
   const double bases[] = {-0.18, -0.71, -0.12, 0.66, -0.61, -0.02};
   std::copy(std::begin(bases), std::end(bases), x.begin());
