@@ -937,10 +937,10 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       std::vector<std::pair<double, int>>& heap = ws->combinations;
       const auto later = std::greater<std::pair<double, int>>();
       std::make_heap(heap.begin(), heap.end(), later);
-      auto pop_least = [&](std::vector<std::pair<double, int>>* items) {
-        std::pop_heap(items->begin(), items->end(), later);
-        const std::pair<double, int> least = items->back();
-        items->pop_back();
+      auto pop_least = [&] {
+        std::pop_heap(heap.begin(), heap.end(), later);
+        const std::pair<double, int> least = heap.back();
+        heap.pop_back();
         return least;
       };
       // The decoded combination scored exactly (penetration depths included) when it can still
@@ -953,7 +953,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       };
       if (per_robot) {
         while (!heap.empty()) {
-          const auto [rest, code] = pop_least(&heap);
+          const auto [rest, code] = pop_least();
           if (rest >= best_Q) break;
           decode(code);
           score_exactly(rest, code);
@@ -967,7 +967,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
       // a best score, which its bound then almost always reaches.
       ws->deferred.clear();
       while (!heap.empty()) {
-        const auto [rest, code] = pop_least(&heap);
+        const auto [rest, code] = pop_least();
         if (rest >= best_Q) break;
         decode(code);
         bool contact = false;

@@ -86,9 +86,9 @@ TEST(EvaluateTrajectory, DependsOnlyOnTheBasesAndItsOwnRolls) {
   EXPECT_NE(model.EvaluateTrajectory(2, x.data(), ws.get()), Q2);
 }
 
-// Brute force: every grid combination of every trajectory's rolls, scored with EvaluateTrajectory.
-// SelectGridRolls at `bases` (rolls ignored): the score is the mean of the chosen Q_i, and for
-// each trajectory in `checked` (all when empty) no grid combination has a lower Q_i.
+// SelectGridRolls at the bases in x (its rolls ignored) against brute force: the score is the mean
+// of the chosen Q_i, and for each trajectory in `checked` (all when empty) no grid combination of
+// its rolls, scored with EvaluateTrajectory, has a lower Q_i.
 void ExpectBestPerTrajectory(const Scene& scene, int grid, std::vector<double> x,
                              const std::vector<int>& checked = {}) {
   const CostModel model(scene, Clearance(scene));
