@@ -477,8 +477,23 @@ struct CollisionWorld::Impl {
   }
 
   // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
-  // returns 0 (the depth is not computed).
+  // returns 0 (the depth is not computed). FCL 0.7 throws where its EPA meets a degenerate
+  // polytope (two equal cylinders on one axis, as the shoulders of two UR5s on the same base:
+  // "Cannot compute face normal for a degenerate (zero-area) triangle"); the bounding spheres
+  // answer then, on the side of a collision: their gap is at most the distance, and their overlap
+  // at least the penetration depth (moving one sphere out of the other separates the shapes).
   double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true) const {
+    try {
+      return FclShapeDistance(a, b, with_depth);
+    } catch (const std::exception&) {
+      ++statistics.fcl_failures;
+      const double gap = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+      if (gap > kContactDistance) return gap;
+      return with_depth ? std::min(gap, -kContactDistance) : 0.0;
+    }
+  }
+
+  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
     ++statistics.fcl_queries;
     // Unsigned first: analytic for many primitive pairs and far cheaper than the signed query.
     fcl::DistanceRequestd request;

@@ -138,6 +138,31 @@ TEST(CollisionWorld, OverlappingPrimitivesGiveTheirPenetrationDepth) {
   EXPECT_NEAR(world.Distance("a", "box"), -0.05, 1e-4);
 }
 
+// Two UR5 shoulders (cylinders r 60 mm, 114 mm long) on the same axis, turned differently about
+// it: FCL's EPA throws on the degenerate polytope (found planning two UR5s whose bases met). The
+// answer is a contact at least as deep as the true one (114 mm: out along the axis), not an
+// exception, and the world counts the failure.
+TEST(CollisionWorld, CoaxialEqualCylindersAreAContactNotAnFclError) {
+  // The poses FCL printed with its exception, digit for digit.
+  auto turned = [](double c, double s) {
+    Isometry3 X_WS = Isometry3::Identity();
+    X_WS.linear() << c, -s, 0, s, c, 0, 0, 0, 1;
+    X_WS.translation() = Vector3(0, 0, 0.99715900000000001757);
+    return X_WS;
+  };
+  Scene scene;
+  scene.environment = {
+      Object("a", Cylinder(0.06, 0.114), turned(-0.82569376723710852239, 0.56411860698419769022)),
+      Object("b", Cylinder(0.06, 0.114), turned(-0.90512690391620787, 0.42514149151436603224))};
+  const CollisionWorld world(scene);
+  double distance = 0.0;
+  ASSERT_NO_THROW(distance = world.Distance("a", "b"));
+  EXPECT_TRUE(std::isfinite(distance));
+  EXPECT_LE(distance, -0.114 + 1e-4);
+  EXPECT_GE(distance, -2.0 * std::hypot(0.06, 0.057) - 1e-12);  // The spheres' overlap at most.
+  EXPECT_GE(world.statistics().fcl_failures, 1);  // FCL 0.7 did throw: the fallback answered.
+}
+
 // Two long parallel cylinders of radius r with axes s apart overlap by 2 r - s. Deep (an arm
 // through another), the depth comes to 0.1 mm, in few EPA steps (FCL's default tolerance takes
 // milliseconds per pair there); shallow, to FCL's default tolerance.

@@ -57,6 +57,8 @@ struct CollisionStatistics {
   /// solver was asked (CertifiedDistance in collision_world.cc), and those neither certified.
   long second_solver = 0;
   long uncertified = 0;
+  /// Shape pairs FCL threw on (a degenerate contact), answered by their bounding spheres.
+  long fcl_failures = 0;
 };
 
 /// How a world represents mesh shapes: exactly (a BVH of their triangles, for the verification)
