@@ -103,6 +103,15 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
         if (!t.ok) {
           plan.reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}",
                                     t.name, t.failure, t.failure_s, t.detail);
+          // Without the clearance term the objective sees the J5 distance only, not the links.
+          const bool links =
+              t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
+          if (links && !(scene.weights.k_clearance > 0.0)) {
+            plan.reason +=
+                "; the scene does not weight clearance (weights.k_clearance is 0), so the planner "
+                "kept only the J5 points apart, not the links: set k_clearance (100 in the "
+                "shipped scenes) to plan clear of collisions";
+          }
           break;
         }
       }

@@ -53,6 +53,31 @@ TEST(PlanCli, NamesThePairsTheArmsBuildKeepsWithinTheClearanceMargin) {
   EXPECT_EQ(check.exit_code, 0) << check.err;
 }
 
+// The clearance demo planned with the J5 separation alone (k_clearance 0) collides on every
+// trajectory; the reason says that the clearance term was off and how to turn it on.
+TEST(PlanCli, AFailedCollisionCheckSaysWhenTheSceneDoesNotWeightClearance) {
+  const std::string dir = MakeTempDir();
+  fs::copy(SourcePath("data"), dir + "/data", fs::copy_options::recursive);
+  const std::string scene = dir + "/data/scenes/clearance_demo.yaml";
+  std::string text = ReadFile(scene);
+  const std::string weighted = "k_clearance: 1.0,";
+  ASSERT_NE(text.find(weighted), std::string::npos);
+  text.replace(text.find(weighted), weighted.size(), "k_clearance: 0,");
+  WriteFile(scene, text);
+  const auto plan = RunRoboplace("plan '" + scene + "' --json");
+  EXPECT_EQ(plan.exit_code, 1) << plan.err;
+  const nlohmann::json json = nlohmann::json::parse(plan.out);
+  EXPECT_EQ(json.at("status"), "infeasible");
+  const std::string reason = json.at("reason");
+  EXPECT_THAT(reason, HasSubstr("verification failed: trajectory "));
+  EXPECT_THAT(reason, HasSubstr("the scene does not weight clearance (weights.k_clearance is 0)"));
+
+  // With the term on, the same scene plans clear and says nothing of it.
+  const auto clear = RunRoboplace("plan '" + SourcePath("data/scenes/clearance_demo.yaml") + "'");
+  EXPECT_EQ(clear.exit_code, 0) << clear.err;
+  EXPECT_THAT(clear.out, Not(HasSubstr("does not weight clearance")));
+}
+
 TEST_F(CheckAndReportOverChangedInputs, NoneWhenThePlanIsCheckedAgainstItsOwnFiles) {
   const auto check = RunRoboplace("check '" + scene_ + "' '" + plan_ + "' --same-inputs");
   EXPECT_EQ(check.exit_code, 0) << check.err;
