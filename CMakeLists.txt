@@ -31,7 +31,9 @@ if(ROBOPLACE_BUILD_FUZZERS)
     message(FATAL_ERROR "ROBOPLACE_BUILD_FUZZERS needs clang (libFuzzer): configure with "
                         "-DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Numeric kernels and Eigen without coverage callbacks (the file says why).
+  add_compile_options(-fsanitize=fuzzer-no-link
+                      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/fuzz/coverage_ignorelist.txt)
 endif()
 
 # Dependencies: Debian packages only. Eigen (NO_MODULE) and FCL before CGAL.
