@@ -4,9 +4,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <set>
@@ -24,17 +29,10 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // depth is computed. FCL's mesh distance returns uninitialised denormals for touching meshes,
 // so "<= 0" alone would miss them.
 constexpr double kContactDistance = 1e-9;
-// Penetration depth of primitives (libccd's EPA, which refines its polytope until a new support
-// point gains less than the tolerance): first to kDeepTolerance, and again to FCL's default
-// tolerance when shallower than kShallowDepth, where the clearance term's slope lives. Two curved
-// surfaces deep inside each other need thousands of polytope faces at FCL's default (a robot
-// arm through another: milliseconds per pair, minutes for a verification), few at 0.1 mm.
-constexpr double kDeepTolerance = 1e-4;
 // Joint positions sampled per robot to find the pairs its own geometry keeps within the margin.
 constexpr int kStructuralConfigurations = 256;
-constexpr double kShallowDepth = 0.005;
-// Contacts asked of FCL when measuring the penetration of a mesh pair.
-constexpr std::size_t kMaxMeshContacts = 16;
+// Contacts asked of FCL when measuring the penetration depth of a pair in contact.
+constexpr std::size_t kMaxContacts = 16;
 // How far a convex pair's distance may lie above its certificate, the gap along the line through
 // the witness points (CertifiedDistance): the GJK tolerance and its effect on the direction.
 constexpr double kCertificateTolerance = 1e-4;
@@ -268,6 +266,42 @@ double WitnessGap(const ShapeEntry& a, const ShapeEntry& b, const fcl::DistanceR
   return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
 }
 
+// An upper bound of the penetration depth of two convex shapes in contact: the least overlap of
+// their projections over a few directions (moving b by a direction's overlap along it separates
+// them, so each is at least the depth; the depth is the least over all directions). The
+// directions: `normals` (a collision query's contact normals), the line between the centres,
+// per shape its frame's axes (a box's face normals, a cylinder's or capsule's axis, a hull's
+// frame) and, for a cylinder or capsule, the radial direction towards the other's centre (two
+// parallel links side by side), and the cross products of the two frames' axes (two boxes' edge
+// pairs, two skew cylinders side by side). Exact where the depth lies along one of them: a link
+// in a table, coaxial, parallel or skew cylinders, two boxes (these are their 15 separating
+// axes).
+double LeastOverlap(const ShapeEntry& a, const ShapeEntry& b, const Vector3* normals,
+                    std::size_t count) {
+  double least = kInfinity;
+  auto direction = [&](const Vector3& v) {
+    const double norm = v.norm();
+    if (!(norm > 1e-12)) return;
+    const Vector3 u = v / norm;
+    least = std::min(least, -(-ExactSupportAlong(b, -u) - ExactSupportAlong(a, u)));
+    least = std::min(least, -(-ExactSupportAlong(b, u) - ExactSupportAlong(a, -u)));
+  };
+  for (std::size_t i = 0; i < count; ++i) direction(normals[i]);
+  direction(b.p_WC - a.p_WC);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) direction(a.R_WS.col(i).cross(b.R_WS.col(j)));
+  }
+  for (const auto& [shape, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    for (int i = 0; i < 3; ++i) direction(shape->R_WS.col(i));
+    if (shape->kind == ShapeKind::kCylinder || shape->kind == ShapeKind::kCapsule) {
+      const Vector3 axis = shape->R_WS.col(2);
+      const Vector3 d = other->p_WC - shape->p_WS;
+      direction(d - axis.dot(d) * axis);
+    }
+  }
+  return std::max(least, 0.0);
+}
+
 // Largest gap over a few axes: the face normals of boxes, the axes of cylinders (their end
 // planes) and the line between the centres. Catches what capsules miss: a link above a table
 // top, two links meeting at a joint beyond each other's end faces.
@@ -477,20 +511,50 @@ struct CollisionWorld::Impl {
   }
 
   // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
-  // returns 0 (the depth is not computed). FCL 0.7 throws where its EPA meets a degenerate
-  // polytope (two equal cylinders on one axis, as the shoulders of two UR5s on the same base:
-  // "Cannot compute face normal for a degenerate (zero-area) triangle"); the bounding spheres
-  // answer then, on the side of a collision: their gap is at most the distance, and their overlap
-  // at least the penetration depth (moving one sphere out of the other separates the shapes).
+  // returns 0 (the depth is not computed). Where FCL fails, by an exception or a failed assertion
+  // (made an exception by the __assert_fail at the end of this file), FallbackDistance answers,
+  // counted in statistics().fcl_failures. (FCL's EPA did both: two equal cylinders on one axis
+  // threw "Cannot compute face normal for a degenerate (zero-area) triangle", a cylinder standing
+  // on a box face asserted; it is no longer called, and this guards the queries that remain.)
   double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true) const {
     try {
       return FclShapeDistance(a, b, with_depth);
     } catch (const std::exception&) {
       ++statistics.fcl_failures;
-      const double gap = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
-      if (gap > kContactDistance) return gap;
-      return with_depth ? std::min(gap, -kContactDistance) : 0.0;
+      return FallbackDistance(a, b, with_depth);
     }
+  }
+
+  // ShapeDistance where FCL's distance query failed, on the side of a collision: FCL's collision
+  // query (MPR or an analytic test, not EPA) for the contact and its depth (MPR's depth is along
+  // one direction, so at least the penetration depth); a pair it finds apart is taken as touching
+  // (0). Should that fail too, the bounding spheres: their gap is at most the distance and their
+  // overlap at least the penetration depth (moving one sphere off the other separates them).
+  double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
+    try {
+      fcl::CollisionRequestd request(kMaxContacts, true);
+      fcl::CollisionResultd result;
+      fcl::collide(a.object.get(), b.object.get(), request, result);
+      if (!result.isCollision()) return 0.0;  // The distance query saw a contact: touching.
+      if (!with_depth) return 0.0;
+      double depth = kContactDistance;
+      for (std::size_t i = 0; i < result.numContacts(); ++i) {
+        const double d = result.getContact(i).penetration_depth;
+        if (std::isfinite(d)) depth = std::max(depth, d);
+      }
+      return -depth;
+    } catch (const std::exception&) {
+      const double overlap = SphereOverlap(a, b);
+      if (overlap < -kContactDistance) return -overlap;
+      return with_depth ? -std::max(overlap, kContactDistance) : 0.0;
+    }
+  }
+
+  // ra + rb - |ca - cb| of the shapes' bounding spheres: at least the penetration depth when
+  // positive (moving one sphere that far off the other separates them), minus a lower bound of
+  // the distance otherwise.
+  static double SphereOverlap(const ShapeEntry& a, const ShapeEntry& b) {
+    return a.radius + b.radius - (a.p_WC - b.p_WC).norm();
   }
 
   double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
@@ -507,30 +571,28 @@ struct CollisionWorld::Impl {
       distance = CertifiedDistance(a, b, &request, &result);
     if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
-    request.enable_nearest_points = false;
-    if (!a.is_mesh && !b.is_mesh) {
-      request.enable_signed_distance = true;
-      const double tolerance = request.distance_tolerance;
-      request.distance_tolerance = kDeepTolerance;
-      result.clear();
-      fcl::distance(a.object.get(), b.object.get(), request, result);
-      if (result.min_distance < -kShallowDepth) return result.min_distance;
-      request.distance_tolerance = tolerance;
-      result.clear();
-      fcl::distance(a.object.get(), b.object.get(), request, result);
-      return std::min(result.min_distance, 0.0);
-    }
-    // Signed mesh distance in FCL 0.7 asserts when its own collision query finds no contact, so
-    // the depth of a mesh pair is taken from the contacts directly.
-    fcl::CollisionRequestd collision_request(kMaxMeshContacts, true);
+    // The depth from FCL's collision query (MPR, or an analytic test for some primitive pairs),
+    // not from its signed distance: that runs libccd's EPA, which on degenerate polytopes throws,
+    // asserts, or never returns (two KR6 link cylinders in a four-robot scene: minutes in one
+    // query, no end). MPR's iterations are bounded; its depth is measured along one direction, so
+    // it is at least the penetration depth, and so is the overlap of the bounding spheres: the
+    // smaller of the two. (A contact fails the verification whatever its depth; the clearance
+    // term needs a depth that grows with the overlap.) FCL 0.7's signed mesh distance asserts
+    // when its own collision query finds no contact, too.
+    fcl::CollisionRequestd collision_request(kMaxContacts, true);
     fcl::CollisionResultd collision_result;
     fcl::collide(a.object.get(), b.object.get(), collision_request, collision_result);
     double depth = 0.0;
+    std::array<Vector3, kMaxContacts> normals;
+    std::size_t count = 0;
     for (std::size_t i = 0; i < collision_result.numContacts(); ++i) {
-      const double d = collision_result.getContact(i).penetration_depth;
-      if (std::isfinite(d)) depth = std::max(depth, d);
+      const fcl::Contactd& contact = collision_result.getContact(i);
+      if (std::isfinite(contact.penetration_depth))
+        depth = std::max(depth, contact.penetration_depth);
+      if (contact.normal.allFinite() && count < normals.size()) normals[count++] = contact.normal;
     }
-    return -depth;
+    if (!collision_result.isCollision()) return 0.0;  // Touching.
+    return -std::min({depth, SphereOverlap(a, b), LeastOverlap(a, b, normals.data(), count)});
   }
 
   // The distance of two separated convex shapes from FCL's first answer in `result`, certified.
@@ -1177,3 +1239,27 @@ std::shared_ptr<const ClearanceTerm> MakeClearanceTerm(const Scene& scene) {
 }
 
 }  // namespace roboplace::planner
+
+// FCL 0.7 as Debian builds it keeps its assert()s, and its EPA (the signed distance of two convex
+// shapes in contact) asserts on degenerate polytopes: a UR5's base cylinder standing exactly on
+// the table top ("isOutsidePolytopeFace(&polytope, &f, &query_point)" in gjk_libccd-inl.h), a
+// known FCL problem (flexible-collision-library/fcl#322, #578). An assert aborts the process, so
+// a plan of such a scene died with SIGABRT. This definition of glibc's __assert_fail takes the
+// place of libc's for the whole process (the executable's symbols come first) and turns a failed
+// assertion in FCL's code into an exception, which ShapeDistance answers by its fallback; any
+// other failed assertion prints glibc's message and aborts as before. FCL is C++ built with
+// unwind tables, so the exception unwinds through it; the EPA's scratch polytope of that one
+// query is not freed. (Declared under another name: <assert.h> declares __assert_fail noexcept.)
+extern "C" [[noreturn]] void RoboplaceAssertFail(const char* assertion, const char* file,
+                                                 unsigned int line,
+                                                 const char* function) __asm__("__assert_fail");
+extern "C" void RoboplaceAssertFail(const char* assertion, const char* file, unsigned int line,
+                                    const char* function) {
+  if (file != nullptr && std::strstr(file, "/fcl/") != nullptr) {
+    throw std::logic_error(
+        fmt::format("FCL assertion failed: {} ({}:{})", assertion ? assertion : "", file, line));
+  }
+  std::fprintf(stderr, "%s: %s:%u: %s: Assertion `%s' failed.\n", program_invocation_short_name,
+               file ? file : "?", line, function ? function : "?", assertion ? assertion : "?");
+  std::abort();
+}

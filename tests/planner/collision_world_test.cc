@@ -139,9 +139,9 @@ TEST(CollisionWorld, OverlappingPrimitivesGiveTheirPenetrationDepth) {
 }
 
 // Two UR5 shoulders (cylinders r 60 mm, 114 mm long) on the same axis, turned differently about
-// it: FCL's EPA throws on the degenerate polytope (found planning two UR5s whose bases met). The
-// answer is a contact at least as deep as the true one (114 mm: out along the axis), not an
-// exception, and the world counts the failure.
+// it: FCL's EPA (its signed distance) threw on the degenerate polytope (found planning two UR5s
+// whose bases met). The answer is a contact at least as deep as the true one (114 mm: out along
+// the axis), from FCL's collision query, with no failure to fall back from.
 TEST(CollisionWorld, CoaxialEqualCylindersAreAContactNotAnFclError) {
   // The poses FCL printed with its exception, digit for digit.
   auto turned = [](double c, double s) {
@@ -160,7 +160,41 @@ TEST(CollisionWorld, CoaxialEqualCylindersAreAContactNotAnFclError) {
   EXPECT_TRUE(std::isfinite(distance));
   EXPECT_LE(distance, -0.114 + 1e-4);
   EXPECT_GE(distance, -2.0 * std::hypot(0.06, 0.057) - 1e-12);  // The spheres' overlap at most.
-  EXPECT_GE(world.statistics().fcl_failures, 1);  // FCL 0.7 did throw: the fallback answered.
+  EXPECT_EQ(world.statistics().fcl_failures, 0);
+}
+
+// A UR5's base cylinder (r 60 mm, 40 mm long) standing exactly on the table top: FCL 0.7's EPA
+// asserted (isOutsidePolytopeFace), which aborted the plan of a scene whose cart was at table
+// height. Touching, the pair is a contact of about no depth, not a SIGABRT.
+TEST(CollisionWorld, ACylinderStandingOnABoxIsAContactNotAnFclAssertion) {
+  Scene scene;
+  scene.environment = {
+      Object("base", Cylinder(0.06, 0.04),
+             At(0.33333333333333326, 0.33333333333333326, 0.92, Vector3(0, 0, kPi / 4))),
+      Object("table", Box(1.9, 0.55, 0.06), At(1.06, 0, 0.87))};
+  const CollisionWorld world(scene);
+  double distance = 1.0;
+  ASSERT_NO_THROW(distance = world.Distance("base", "table"));
+  EXPECT_LE(distance, 0.0);
+  EXPECT_GE(distance, -1e-3);
+  EXPECT_EQ(world.statistics().fcl_failures, 0);
+  // Lifted 1 mm, FCL answers itself, exactly.
+  CollisionWorld lifted(scene);
+  lifted.SetObjectPose("base",
+                       At(0.33333333333333326, 0.33333333333333326, 0.921, Vector3(0, 0, kPi / 4)));
+  EXPECT_NEAR(lifted.Distance("base", "table"), 0.001, 1e-9);
+  EXPECT_EQ(lifted.statistics().fcl_failures, 0);
+}
+
+// The __assert_fail that makes FCL's failed assertions exceptions leaves everyone else's alone:
+// they print glibc's message and abort. (Declared as <assert.h> does without NDEBUG.)
+extern "C" [[noreturn]] void __assert_fail(const char* assertion, const char* file,
+                                           unsigned int line, const char* function) noexcept;
+
+TEST(CollisionWorldDeathTest, AFailedAssertionOutsideFclStillAborts) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_DEATH(__assert_fail("x > 0", "/src/other/thing.cc", 12, "void Thing()"),
+               "/src/other/thing.cc:12: void Thing\\(\\): Assertion `x > 0' failed");
 }
 
 // Two long parallel cylinders of radius r with axes s apart overlap by 2 r - s. Deep (an arm
@@ -362,7 +396,9 @@ TEST(CollisionWorld, SeesAMeshAsItsConvexHullOnRequest) {
   const CollisionWorld exact(scene);
   const CollisionWorld hull(scene, MeshGeometry::kConvexHull);
   EXPECT_NEAR(exact.Distance("pair", "inside"), 0.05, 1e-6);
-  EXPECT_NEAR(hull.Distance("pair", "inside"), -0.1, 1e-3);  // Depth into the hull.
+  // Into the hull: 0.1 m deep (FCL's collision query alone says 0.26 m, along a diagonal; the
+  // hull frame's axes give the depth).
+  EXPECT_NEAR(hull.Distance("pair", "inside"), -0.1, 1e-9);
   EXPECT_NEAR(exact.Distance("pair", "beyond"), 0.1, 1e-6);
   EXPECT_NEAR(hull.Distance("pair", "beyond"), 0.1, 1e-6);
   // Its clones keep the hulls.
