@@ -559,7 +559,7 @@ struct CollisionWorld::Impl {
 
   double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
     ++statistics.fcl_queries;
-    // Unsigned first: analytic for many primitive pairs and far cheaper than the signed query.
+    // The unsigned distance (analytic for many primitive pairs); the depth only for contacts.
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     const bool convex = !a.is_mesh && !b.is_mesh;
@@ -575,10 +575,11 @@ struct CollisionWorld::Impl {
     // not from its signed distance: that runs libccd's EPA, which on degenerate polytopes throws,
     // asserts, or never returns (two KR6 link cylinders in a four-robot scene: minutes in one
     // query, no end). MPR's iterations are bounded; its depth is measured along one direction, so
-    // it is at least the penetration depth, and so is the overlap of the bounding spheres: the
-    // smaller of the two. (A contact fails the verification whatever its depth; the clearance
-    // term needs a depth that grows with the overlap.) FCL 0.7's signed mesh distance asserts
-    // when its own collision query finds no contact, too.
+    // it is at least the penetration depth, and so are the bounding spheres' overlap and every
+    // projected overlap (LeastOverlap): the smallest of the three. (A contact fails the
+    // verification whatever its depth; the clearance term needs a depth that grows with the
+    // overlap and points out of it.) FCL 0.7's signed mesh distance asserts when its own
+    // collision query finds no contact, too.
     fcl::CollisionRequestd collision_request(kMaxContacts, true);
     fcl::CollisionResultd collision_result;
     fcl::collide(a.object.get(), b.object.get(), collision_request, collision_result);
