@@ -256,14 +256,18 @@ double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u) {
   return u.dot(shape.p_WS) + most;
 }
 
+// GapAlong with exact supports (convex hulls by their vertices).
+double ExactGapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
+  return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
+}
+
 // Lower bound of two convex shapes' distance from a distance query's witness points: the gap
 // along the line through them, which is the distance itself when they are the closest points.
 double WitnessGap(const ShapeEntry& a, const ShapeEntry& b, const fcl::DistanceResultd& result) {
   const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
   const double norm = d.norm();
   if (!(norm > 0.0)) return -kInfinity;
-  const Vector3 u = d / norm;
-  return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
+  return ExactGapAlong(a, b, d / norm);
 }
 
 // An upper bound of the penetration depth of two convex shapes in contact: the least overlap of
@@ -283,8 +287,7 @@ double LeastOverlap(const ShapeEntry& a, const ShapeEntry& b, const Vector3* nor
     const double norm = v.norm();
     if (!(norm > 1e-12)) return;
     const Vector3 u = v / norm;
-    least = std::min(least, -(-ExactSupportAlong(b, -u) - ExactSupportAlong(a, u)));
-    least = std::min(least, -(-ExactSupportAlong(b, u) - ExactSupportAlong(a, -u)));
+    least = std::min({least, -ExactGapAlong(a, b, u), -ExactGapAlong(a, b, -u)});
   };
   for (std::size_t i = 0; i < count; ++i) direction(normals[i]);
   direction(b.p_WC - a.p_WC);
@@ -525,24 +528,13 @@ struct CollisionWorld::Impl {
     }
   }
 
-  // ShapeDistance where FCL's distance query failed, on the side of a collision: FCL's collision
-  // query (MPR or an analytic test, not EPA) for the contact and its depth (MPR's depth is along
-  // one direction, so at least the penetration depth); a pair it finds apart is taken as touching
-  // (0). Should that fail too, the bounding spheres: their gap is at most the distance and their
-  // overlap at least the penetration depth (moving one sphere off the other separates them).
+  // ShapeDistance where FCL's distance query failed, on the side of a collision: ContactDepth
+  // (a pair FCL's collision query finds apart is taken as touching, 0); should that fail too,
+  // the bounding spheres: their gap is at most the distance and their overlap at least the
+  // penetration depth.
   double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
     try {
-      fcl::CollisionRequestd request(kMaxContacts, true);
-      fcl::CollisionResultd result;
-      fcl::collide(a.object.get(), b.object.get(), request, result);
-      if (!result.isCollision()) return 0.0;  // The distance query saw a contact: touching.
-      if (!with_depth) return 0.0;
-      double depth = kContactDistance;
-      for (std::size_t i = 0; i < result.numContacts(); ++i) {
-        const double d = result.getContact(i).penetration_depth;
-        if (std::isfinite(d)) depth = std::max(depth, d);
-      }
-      return -depth;
+      return with_depth ? ContactDepth(a, b) : 0.0;
     } catch (const std::exception&) {
       const double overlap = SphereOverlap(a, b);
       if (overlap < -kContactDistance) return -overlap;
@@ -571,18 +563,24 @@ struct CollisionWorld::Impl {
       distance = CertifiedDistance(a, b, &request, &result);
     if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
-    // The depth from FCL's collision query (MPR, or an analytic test for some primitive pairs),
-    // not from its signed distance: that runs libccd's EPA, which on degenerate polytopes throws,
-    // asserts, or never returns (two KR6 link cylinders in a four-robot scene: minutes in one
-    // query, no end). MPR's iterations are bounded; its depth is measured along one direction, so
-    // it is at least the penetration depth, and so are the bounding spheres' overlap and every
-    // projected overlap (LeastOverlap): the smallest of the three. (A contact fails the
-    // verification whatever its depth; the clearance term needs a depth that grows with the
-    // overlap and points out of it.) FCL 0.7's signed mesh distance asserts when its own
-    // collision query finds no contact, too.
+    return ContactDepth(a, b);
+  }
+
+  // Minus the penetration depth of two shapes in contact (0 when FCL's collision query finds
+  // them apart: touching). The depth from FCL's collision query (MPR, or an analytic test for
+  // some primitive pairs), not from its signed distance: that runs libccd's EPA, which on
+  // degenerate polytopes throws, asserts, or never returns (two KR6 link cylinders in a
+  // four-robot scene: minutes in one query, no end). MPR's iterations are bounded; its depth is
+  // measured along one direction, so it is at least the penetration depth, and so are the
+  // bounding spheres' overlap and every projected overlap (LeastOverlap): the smallest of the
+  // three. (A contact fails the verification whatever its depth; the clearance term needs a depth
+  // that grows with the overlap and points out of it.) FCL 0.7's signed mesh distance asserts
+  // when its own collision query finds no contact, too.
+  double ContactDepth(const ShapeEntry& a, const ShapeEntry& b) const {
     fcl::CollisionRequestd collision_request(kMaxContacts, true);
     fcl::CollisionResultd collision_result;
     fcl::collide(a.object.get(), b.object.get(), collision_request, collision_result);
+    if (!collision_result.isCollision()) return 0.0;
     double depth = 0.0;
     std::array<Vector3, kMaxContacts> normals;
     std::size_t count = 0;
@@ -592,7 +590,6 @@ struct CollisionWorld::Impl {
         depth = std::max(depth, contact.penetration_depth);
       if (contact.normal.allFinite() && count < normals.size()) normals[count++] = contact.normal;
     }
-    if (!collision_result.isCollision()) return 0.0;  // Touching.
     return -std::min({depth, SphereOverlap(a, b), LeastOverlap(a, b, normals.data(), count)});
   }
 
