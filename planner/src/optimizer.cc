@@ -21,11 +21,10 @@ namespace roboplace::planner {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-/// auto: evaluations of the projected search (rolls eliminated) screening each start, and of the
-/// one polishing the best start.
+/// auto, per-trajectory rolls: evaluations of the projected search (rolls eliminated) screening
+/// each start and each hop's candidate, and draws per start (each scored with its best grid
+/// rolls).
 constexpr int kScreenProjectedCalls = 20;
-constexpr int kPolishProjectedCalls = 24;
-/// auto, per-trajectory rolls: draws per start (each scored with its best grid rolls).
 constexpr int kProjectedDrawsPerStart = 3;
 /// auto, per-trajectory rolls, before the polish (HopRobotsProjected): each robot's base over
 /// the cell centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor box; the
@@ -46,8 +45,8 @@ constexpr int kHopRollOffsets = 2;
 constexpr double kHopRollStep = 12.0 * kPi / 180.0;
 constexpr int kHopEvaluations = 250;
 
-/// auto: budgets of the polishing Nelder-Mead (per-trajectory rolls, one roll per robot) and of
-/// the Ceres iterations after it.
+/// auto: budgets of the polishing Nelder-Mead (per-trajectory rolls, one roll per robot) and, one
+/// roll per robot, of the Ceres iterations after it.
 constexpr int kPolishEvaluations = 800;
 constexpr int kPolishEvaluationsPerRobot = 250;
 constexpr int kPolishCeresIterations = 5;
@@ -258,8 +257,10 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
   state->SearchRollsAt(RollSearchScope::kLocal, &x);
 }
 
-// The best start polished: a smaller simplex (after the projected search and the rolls when each
-// trajectory has its own rolls), then a few Ceres steps. Returns the best point seen, and its Q.
+// The best start polished: with per-trajectory rolls, the rolls refined, then Nelder-Mead over
+// every variable on a smaller simplex; with one roll per robot, that Nelder-Mead, then a few
+// Ceres steps. Returns the best point seen, and its Q. (A projected search of the bases first,
+// and Ceres after the per-trajectory Nelder-Mead, did not pay: docs/benchmarks.md, session 12.)
 struct PolishResult {
   std::vector<double> x;
   double Q = kInfinity;
@@ -275,7 +276,6 @@ PolishResult Polish(const CostModel& model, const std::vector<double>& x, double
   SearchState state = SearchState::From(model, workspace.get(), cancel, x, Q);
   const bool per_trajectory = options.roll == RollMode::kPerTrajectory;
   if (per_trajectory) {
-    RunProjectedSearch(&state, x, kPolishProjectedCalls, 0.5, kPolishTolerance);
     std::vector<double> rolled = state.best_x;
     state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
   }
@@ -287,7 +287,7 @@ PolishResult Polish(const CostModel& model, const std::vector<double>& x, double
   result.x = state.best_x;
   result.Q = state.best_Q;
   int ceres_evaluations = 0;
-  if (!state.cancelled) {
+  if (!state.cancelled && !per_trajectory) {
     RunCeres(
         model, workspace.get(), state.best_x,
         std::min(options.max_evaluations, kPolishCeresIterations * (2 * model.num_variables() + 2)),
@@ -649,41 +649,21 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   std::vector<double> x = results[best].x;
   double Q = results[best].Q;
 
-  // Polish (auto): Nelder-Mead restarted on a smaller simplex, then Ceres; kept when better.
-  // Per-trajectory rolls: the hops first (HopRobotsProjected). A basin better after their short
-  // searches can polish worse than the one the starts found, so when the hops moved the plan,
-  // both points are polished and the better kept. One roll per robot: the hops after the polish
-  // (HopRobots).
-  std::vector<double> unhopped;
-  double unhopped_Q = kInfinity;
+  // Polish (auto): Nelder-Mead restarted on a smaller simplex (one roll per robot: then Ceres),
+  // kept when better. Per-trajectory rolls: the hops first (HopRobotsProjected); one roll per
+  // robot: the hops after the polish (HopRobots).
   if (projected && settings.hops && !cancelled && Q < model.infeasible_offset()) {
     report("hop");
     const double before = Q;
-    std::vector<double> start_x = x;
     HopRobotsProjected(model, options.threads, &x, &Q, &evaluations, &cancelled, settings.cancel);
-    if (Q < before) {
-      plan.solver.history.emplace_back(evaluations, Q);
-      unhopped = std::move(start_x);
-      unhopped_Q = before;
-    }
+    if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
-    // The hops' point and, when they moved it, the starts' best: independent, so in parallel
-    // when the scene has the threads.
-    PolishResult polished, other;
-    ForEachInParallel(unhopped.empty() ? 1 : 2, options.threads, [&](int k, int /*worker*/) {
-      if (k == 0) {
-        polished = Polish(model, x, Q, settings.cancel);
-      } else {
-        other = Polish(model, unhopped, unhopped_Q, settings.cancel);
-      }
-    });
-    if (!polished.x.empty()) polished.Q = ExactQ(model, polished.x);
-    if (!other.x.empty()) other.Q = ExactQ(model, other.x);
-    evaluations += polished.evaluations + other.evaluations;
-    cancelled = cancelled || polished.cancelled || other.cancelled;
-    if (other.Q < polished.Q) polished = std::move(other);
+    PolishResult polished = Polish(model, x, Q, settings.cancel);
+    polished.Q = ExactQ(model, polished.x);
+    evaluations += polished.evaluations;
+    cancelled = cancelled || polished.cancelled;
     if (polished.Q < Q) {
       x = polished.x;
       Q = polished.Q;

@@ -298,12 +298,14 @@ TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
   EXPECT_EQ(history.back().second, hopped.cost.Q);
 }
 
-TEST(Plan, HopsNeverEndWorseThanTheStartsWithoutThem) {
-  // Here the hops find a basin better after the short searches (Q 2.79 -> 2.76) that polishes
-  // worse (2.832) than the starts' own (2.795); both are polished and the better kept.
+TEST(Plan, HopsEndWithinHalfAPercentOfTheStartsWithoutThemWhereTheyMissTheBetterBasin) {
+  // Here the hops find a basin better after the short searches that polishes worse (Q 2.832)
+  // than the starts' own (2.822). Until session 12 both points were polished and the better
+  // kept; the second polish never won on the shipped scenes (seeds 1-6) and cost a sixth of the
+  // default plan's time, so only the hops' point is polished, and this scene shows the price.
   const Scene scene = LoadScene(testing::SourcePath("tests/planner/data/irb120_kr6r700.yaml"));
   const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
-  EXPECT_LE(hopped.cost.Q, unhopped.cost.Q);
+  EXPECT_LE(hopped.cost.Q, 1.005 * unhopped.cost.Q);
 }
 
 // The smallest distance of any joint from its limits over the poses the criteria saw.
