@@ -22,15 +22,16 @@ namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// auto, per-trajectory rolls: evaluations of the projected search (rolls eliminated) screening
-/// each start and each hop's candidate, and draws per start (each scored with its best grid
-/// rolls).
+/// each start, and draws per start (each scored with its best grid rolls).
 constexpr int kScreenProjectedCalls = 20;
 constexpr int kProjectedDrawsPerStart = 3;
 /// auto, per-trajectory rolls, before the polish (HopRobotsProjected): each robot's base over
 /// the cell centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor box; the
-/// kProjectedHopCandidates best points searched further; at most kProjectedHopRounds per robot.
+/// kProjectedHopCandidates best points searched further (a projected search of kHopProjectedCalls
+/// evaluations over that robot's base alone); at most kProjectedHopRounds per robot.
 constexpr int kProjectedHopGrid = 7;
 constexpr int kProjectedHopCandidates = 3;
+constexpr int kHopProjectedCalls = 12;
 constexpr int kProjectedHopRounds = 2;
 
 /// auto, one roll per robot: evaluations screening each start (its draws included), and of each
@@ -211,26 +212,29 @@ std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
 
 // Nelder-Mead over the base positions alone, on F(b) = Q(b, the best grid rolls at b)
 // (CostModel::SelectGridRolls): the rolls are eliminated, each evaluation picks them afresh.
+// With `only_robot` >= 0, over that robot's base alone, the others kept where x has them (whose
+// table rows are then computed once, not at every call).
 void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls, double step_scale,
-                        double ftol_rel) {
+                        double ftol_rel, int only_robot = -1) {
   const Scene& scene = state->model->scene();
   // Each call costs a table (RollGrid evaluations) and Q: within the local search's budget.
   const int left = scene.options.max_evaluations - state->evaluations;
   max_calls = std::min(max_calls, left / (RollGrid(scene) + 1));
   if (max_calls < 1) return;
-  const int m = 2 * static_cast<int>(scene.robots.size());
+  const int first = only_robot < 0 ? 0 : 2 * only_robot;
+  const int m = only_robot < 0 ? 2 * static_cast<int>(scene.robots.size()) : 2;
   std::vector<double> lower, upper;
   VariableBounds(scene, &lower, &upper);
   NelderMeadSettings settings;
-  settings.lower.assign(lower.begin(), lower.begin() + m);
-  settings.upper.assign(upper.begin(), upper.begin() + m);
+  settings.lower.assign(lower.begin() + first, lower.begin() + first + m);
+  settings.upper.assign(upper.begin() + first, upper.begin() + first + m);
   settings.steps.assign(m, 0.05 * step_scale);
   settings.max_evaluations = max_calls;
   settings.ftol_rel = ftol_rel;
-  std::vector<double> bases(x.begin(), x.begin() + m);
+  std::vector<double> bases(x.begin() + first, x.begin() + first + m);
   MinimizeNelderMead(
       [&](const double* v, double bound, bool* stop) {
-        std::copy(v, v + m, x.begin());
+        std::copy(v, v + m, x.begin() + first);
         state->evaluations += RollGrid(scene);
         state->model->SelectGridRolls(x.data(), RollGrid(scene), state->workspace);
         const double Q = state->Evaluate(x.data(), bound);
@@ -387,8 +391,10 @@ void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* e
 // in turn is moved over the centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor
 // box, the others kept where the plan has them, every point scored with its best grid rolls; F
 // there ranks the basins poorly (a point ranked second has ended best), so the
-// kProjectedHopCandidates best points each get the screening's projected search and the rolls
-// refined, and the best result replaces the plan when better. A robot hops again once another's
+// kProjectedHopCandidates best points each get a projected search over the hopping robot's base
+// alone (the other robots' table rows are computed once; searched over every base, about twice
+// the time for plans no better on average, session 12) and the rolls refined, and the best
+// result replaces the plan when better. A robot hops again once another's
 // hop has moved the plan, at most kProjectedHopRounds times. The candidates' searches run on up
 // to `threads` threads; each starts from its own cell and they are taken in rank order, so the
 // result does not depend on the threads.
@@ -443,7 +449,7 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       ForEachInParallel(tried, threads, [&](int c, int worker) {
         SearchState state = SearchState::From(model, search_workspaces[worker].get(), cancel,
                                               candidates[c].x, candidates[c].F);
-        RunProjectedSearch(&state, candidates[c].x, kScreenProjectedCalls, 1.0, kScreenTolerance);
+        RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, 1.0, kScreenTolerance, r);
         if (!state.ShouldStop()) {
           std::vector<double> rolled = state.best_x;
           state.SearchRollsAt(RollSearchScope::kLocal, &rolled);

@@ -324,8 +324,9 @@ double SmallestJointMargin(const Scene& scene, const PlanResult& plan) {
 }
 
 TEST(Plan, KeepsThePlannersJointMarginWhereTheSceneSetsOne) {
-  // The default scene plans 3 degrees inside the limits, the check asks 2: without that, its
-  // plan has the instrument's joint 2 2.1 degrees from its limit on T4.
+  // The default scene plans 3 degrees inside the limits, the check asks 2 (until session 12 its
+  // plan without the planner's margin had the instrument's joint 2 2.1 degrees from its limit on
+  // T4; the plan's basin has changed since, so a margin above the plan's own is asked as well).
   Scene scene = DefaultScene();
   ASSERT_TRUE(scene.options.planning_joint_margin.has_value());
   ASSERT_NEAR(*scene.options.planning_joint_margin, DegToRad(3), 1e-15);
@@ -338,7 +339,11 @@ TEST(Plan, KeepsThePlannersJointMarginWhereTheSceneSetsOne) {
   ASSERT_EQ(checked_only.status, PlanStatus::kFeasible) << checked_only.reason;
   const double margin = SmallestJointMargin(scene, checked_only);
   EXPECT_GE(margin, DegToRad(2) - 1e-9);
-  EXPECT_LT(margin, DegToRad(3));
+  // A planner's margin wider than that plan's own is kept as well.
+  scene.options.planning_joint_margin = margin + DegToRad(1);
+  const PlanResult widened = Plan(scene);
+  ASSERT_EQ(widened.status, PlanStatus::kFeasible) << widened.reason;
+  EXPECT_GE(SmallestJointMargin(scene, widened), margin + DegToRad(1) - 1e-9);
 }
 
 TEST(Plan, RejectsAnInvalidScene) {
