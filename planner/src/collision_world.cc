@@ -528,17 +528,18 @@ struct CollisionWorld::Impl {
     }
   }
 
-  // ShapeDistance where FCL's distance query failed, on the side of a collision: ContactDepth
-  // (a pair FCL's collision query finds apart is taken as touching, 0); should that fail too,
-  // the bounding spheres: their gap is at most the distance and their overlap at least the
-  // penetration depth.
+  // ShapeDistance where FCL's distance query failed, on the side of a collision: the bounding
+  // spheres' gap when they are apart (at most the distance); else touching (0) or, asked for the
+  // depth, ContactDepth (a pair FCL's collision query finds apart is taken as touching), and
+  // should that fail too, the spheres' overlap (at least the penetration depth).
   double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
+    const double overlap = SphereOverlap(a, b);
+    if (overlap < -kContactDistance) return -overlap;
+    if (!with_depth) return 0.0;
     try {
-      return with_depth ? ContactDepth(a, b) : 0.0;
+      return ContactDepth(a, b);
     } catch (const std::exception&) {
-      const double overlap = SphereOverlap(a, b);
-      if (overlap < -kContactDistance) return -overlap;
-      return with_depth ? -std::max(overlap, kContactDistance) : 0.0;
+      return -std::max(overlap, kContactDistance);
     }
   }
 

@@ -211,11 +211,12 @@ std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
 }
 
 // Nelder-Mead over the base positions alone, on F(b) = Q(b, the best grid rolls at b)
-// (CostModel::SelectGridRolls): the rolls are eliminated, each evaluation picks them afresh.
-// With `only_robot` >= 0, over that robot's base alone, the others kept where x has them (whose
-// table rows are then computed once, not at every call).
-void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls, double step_scale,
-                        double ftol_rel, int only_robot = -1) {
+// (CostModel::SelectGridRolls): the rolls are eliminated, each evaluation picks them afresh. A
+// short search: 5 cm first simplex, f tolerance kScreenTolerance. With `only_robot` >= 0, over that
+// robot's base alone, the others kept where x has them (whose table rows are then computed once,
+// not at every call).
+void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls,
+                        int only_robot = -1) {
   const Scene& scene = state->model->scene();
   // Each call costs a table (RollGrid evaluations) and Q: within the local search's budget.
   const int left = scene.options.max_evaluations - state->evaluations;
@@ -228,9 +229,9 @@ void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls
   NelderMeadSettings settings;
   settings.lower.assign(lower.begin() + first, lower.begin() + first + m);
   settings.upper.assign(upper.begin() + first, upper.begin() + first + m);
-  settings.steps.assign(m, 0.05 * step_scale);
+  settings.steps.assign(m, 0.05);
   settings.max_evaluations = max_calls;
-  settings.ftol_rel = ftol_rel;
+  settings.ftol_rel = kScreenTolerance;
   std::vector<double> bases(x.begin() + first, x.begin() + first + m);
   MinimizeNelderMead(
       [&](const double* v, double bound, bool* stop) {
@@ -255,7 +256,7 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
                   1.0, kScreenTolerance);
     return;
   }
-  RunProjectedSearch(state, x0, kScreenProjectedCalls, 1.0, kScreenTolerance);
+  RunProjectedSearch(state, x0, kScreenProjectedCalls);
   if (state->ShouldStop()) return;
   std::vector<double> x = state->best_x;
   state->SearchRollsAt(RollSearchScope::kLocal, &x);
@@ -449,7 +450,7 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       ForEachInParallel(tried, threads, [&](int c, int worker) {
         SearchState state = SearchState::From(model, search_workspaces[worker].get(), cancel,
                                               candidates[c].x, candidates[c].F);
-        RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, 1.0, kScreenTolerance, r);
+        RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, r);
         if (!state.ShouldStop()) {
           std::vector<double> rolled = state.best_x;
           state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
