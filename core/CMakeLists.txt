@@ -8,4 +8,4 @@ target_include_directories(roboplace_core PUBLIC
 target_link_libraries(roboplace_core
   PUBLIC Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model yaml-cpp assimp::assimp NLopt::nlopt fmt::fmt)
-target_compile_options(roboplace_core PRIVATE ${ROBOPLACE_WARNINGS})
+target_compile_options(roboplace_core PRIVATE ${ROBOPLACE_WARNINGS} ${ROBOPLACE_HOT_PATH_OPTIONS})

@@ -16,4 +16,4 @@ target_include_directories(roboplace_planner PUBLIC
 target_link_libraries(roboplace_planner
   PUBLIC roboplace::core nlohmann_json::nlohmann_json
   PRIVATE $<BUILD_INTERFACE:roboplace_planner_cgal> Ceres::ceres NLopt::nlopt fcl yaml-cpp fmt::fmt Threads::Threads)
-target_compile_options(roboplace_planner PRIVATE ${ROBOPLACE_WARNINGS})
+target_compile_options(roboplace_planner PRIVATE ${ROBOPLACE_WARNINGS} ${ROBOPLACE_HOT_PATH_OPTIONS})
