@@ -180,6 +180,21 @@ void ClosedFormSolve(const Robot& robot, const IkModel& model, const Isometry3& 
 bool AppendWithinLimits(const Robot& robot, const JointVector& q, const IkBranch& branch,
                         const IkOptions& options, IkResult* result) {
   const double tol = options.limit_tolerance;
+  if (!options.all_turns) {
+    // The common case of the cost model's calls (which take every wrapped solution): all
+    // joints within, one solution, q itself (+ 0.0, as the general case computes it).
+    bool within = true;
+    for (int k = 0; k < kNumJoints && within; ++k) {
+      const JointLimits& limits = robot.joint(k).limits;
+      within = q[k] >= limits.lower - tol && q[k] <= limits.upper + tol;
+    }
+    if (within) {
+      IkSolution& solution = result->solutions.emplace_back();
+      for (int k = 0; k < kNumJoints; ++k) solution.q[k] = q[k] + 0.0;
+      solution.branch = branch;
+      return true;
+    }
+  }
   std::array<int, kNumJoints> first{}, count{};
   for (int k = 0; k < kNumJoints; ++k) {
     const JointLimits& limits = robot.joint(k).limits;

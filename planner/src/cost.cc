@@ -47,15 +47,31 @@ constexpr double kPerViolation = 100.0;
 // distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
 // Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
 // mid-range, found directly.
+// std::nearbyint(x), without its library call where |x| < 0.5 (the common case here: the IK's
+// angles are wrapped to (-pi, pi], and so are mid-ranges and references mostly).
+inline double NearestTurns(double x) {
+  return std::abs(x) < 0.5 ? std::copysign(0.0, x) : std::nearbyint(x);
+}
+
 inline double SelectTurn(double q, double lo, double hi, bool wide, double reference, double mid,
                          double* out) {
   if (!wide) {
-    const double v = q + kTwoPi * std::nearbyint((mid - q) / kTwoPi);
+    const double v = q + kTwoPi * NearestTurns((mid - q) / kTwoPi);
     *out = v;
     const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
     return excess <= kLimitTolerance ? 0.0 : excess;
   }
-  const double n0 = std::nearbyint((reference - q) / kTwoPi);
+  const double n0 = NearestTurns((reference - q) / kTwoPi);
+  // The copy nearest the reference, inside the limits and nearer than pi (less a margin for
+  // rounding): every other copy is at least pi away, so the search below would pick it too.
+  {
+    const double v = q + (n0 + 0.0) * kTwoPi;  // as the search computes its dn = 0
+    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    if (excess <= kLimitTolerance && std::abs(v - reference) < kPi - 1e-9) {
+      *out = v;
+      return 0.0;
+    }
+  }
   double best = 0.0, best_gap = std::numeric_limits<double>::infinity();
   double best_outside = 0.0, best_excess = std::numeric_limits<double>::infinity();
   for (int dn = -2; dn <= 2; ++dn) {

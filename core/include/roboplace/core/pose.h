@@ -31,8 +31,10 @@ Isometry3 MakePose(const Vector3& xyz, const Vector3& rpy);
 /// Rotation of angle (radians) about a unit axis, by Rodrigues' formula.
 Matrix3 AxisAngleRotation(const Vector3& unit_axis, double angle);
 /// X_AC = X_AB * X_BC, computed on plain 3x3 and 3-vector values (Eigen does not inline the
-/// product of two Isometry3's 3x3 blocks); the same arithmetic as the operator.
-inline Isometry3 Compose(const Isometry3& X_AB, const Isometry3& X_BC) {
+/// product of two Isometry3's 3x3 blocks); the same arithmetic as the operator. Always inlined:
+/// GCC otherwise calls it, and the call and its copies cost twice the product (forward
+/// kinematics and the collision world's placements compose millions of poses in a plan).
+[[gnu::always_inline]] inline Isometry3 Compose(const Isometry3& X_AB, const Isometry3& X_BC) {
   const Matrix3 R_AB = X_AB.linear();
   const Matrix3 R_BC = X_BC.linear();
   Isometry3 X_AC;
