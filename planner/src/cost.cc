@@ -43,16 +43,16 @@ constexpr double kShellPull = 0.05;
 constexpr double kPerFailure = 10.0;
 constexpr double kPerViolation = 100.0;
 
-// Picks the copy q + 2 pi n of one joint inside [lo, hi] nearest `reference`; returns the
-// distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
-// Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
-// mid-range, found directly.
 // std::nearbyint(x), without its library call where |x| < 0.5 (the common case here: the IK's
 // angles are wrapped to (-pi, pi], and so are mid-ranges and references mostly).
 inline double NearestTurns(double x) {
   return std::abs(x) < 0.5 ? std::copysign(0.0, x) : std::nearbyint(x);
 }
 
+// Picks the copy q + 2 pi n of one joint inside [lo, hi] nearest `reference`; returns the
+// distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
+// Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
+// mid-range, found directly.
 inline double SelectTurn(double q, double lo, double hi, bool wide, double reference, double mid,
                          double* out) {
   if (!wide) {
