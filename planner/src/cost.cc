@@ -49,6 +49,11 @@ inline double NearestTurns(double x) {
   return std::abs(x) < 0.5 ? std::copysign(0.0, x) : std::nearbyint(x);
 }
 
+// How far v lies outside [lo, hi] (0 inside).
+inline double LimitExcess(double v, double lo, double hi) {
+  return v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+}
+
 // Picks the copy q + 2 pi n of one joint inside [lo, hi] nearest `reference`; returns the
 // distance (rad) of the nearest copy to the interval when none fits (then *out is that copy).
 // Joints whose range is narrower than 2 pi have at most one copy inside: the one nearest the
@@ -58,7 +63,7 @@ inline double SelectTurn(double q, double lo, double hi, bool wide, double refer
   if (!wide) {
     const double v = q + kTwoPi * NearestTurns((mid - q) / kTwoPi);
     *out = v;
-    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    const double excess = LimitExcess(v, lo, hi);
     return excess <= kLimitTolerance ? 0.0 : excess;
   }
   const double n0 = NearestTurns((reference - q) / kTwoPi);
@@ -66,7 +71,7 @@ inline double SelectTurn(double q, double lo, double hi, bool wide, double refer
   // rounding): every other copy is at least pi away, so the search below would pick it too.
   {
     const double v = q + (n0 + 0.0) * kTwoPi;  // as the search computes its dn = 0
-    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    const double excess = LimitExcess(v, lo, hi);
     if (excess <= kLimitTolerance && std::abs(v - reference) < kPi - 1e-9) {
       *out = v;
       return 0.0;
@@ -76,7 +81,7 @@ inline double SelectTurn(double q, double lo, double hi, bool wide, double refer
   double best_outside = 0.0, best_excess = std::numeric_limits<double>::infinity();
   for (int dn = -2; dn <= 2; ++dn) {
     const double v = q + (n0 + dn) * kTwoPi;
-    const double excess = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    const double excess = LimitExcess(v, lo, hi);
     if (excess <= kLimitTolerance) {
       const double gap = std::abs(v - reference);
       if (gap < best_gap) best_gap = gap, best = v;
