@@ -16,7 +16,10 @@ void AddPlanOptions(CLI::App* command, PlanCliOptions* options) {
       ->check(CLI::Range(1, 100000));
   command->add_option("--seed", options->seed, "Seed of every random choice");
   command->add_option("--weights", options->weights, "K1,K2,K3 (e.g. 0.1,0.6,0.3)");
-  command->add_option("--threads", options->threads, "Worker threads (results do not depend on it)")
+  command
+      ->add_option(
+          "--threads", options->threads,
+          "Worker threads (default: the scene's, auto: one per core; results do not depend on it)")
       ->check(CLI::Range(1, 256));
 }
 
@@ -37,7 +40,8 @@ planner::Weights ParseWeights(const std::string& text, const planner::Weights& b
       throw std::runtime_error(fmt::format("{}: not a number: '{}'", what, item));
     }
     if (!std::isfinite(value) || value < 0.0) {
-      throw std::runtime_error(fmt::format("{}: weights must be finite and >= 0, got '{}'", what, item));
+      throw std::runtime_error(
+          fmt::format("{}: weights must be finite and >= 0, got '{}'", what, item));
     }
     values.push_back(value);
   }

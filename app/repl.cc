@@ -586,7 +586,8 @@ int ReplSession::Impl::RunShowScene() {
                    s.weights.clearance_margin);
   o << fmt::format("options: solver {}, starts {}, seed {}, roll {}, threads {}",
                    planner::ToString(s.options.solver), s.options.starts, s.options.seed,
-                   planner::ToString(s.options.roll), s.options.threads);
+                   planner::ToString(s.options.roll),
+                   s.options.threads == 0 ? "auto" : std::to_string(s.options.threads));
   if (s.options.planning_joint_margin) {
     o << fmt::format(", planning joint margin {:.1f} deg (the check asks {:.1f})",
                      RadToDeg(*s.options.planning_joint_margin),

@@ -24,14 +24,14 @@
 namespace roboplace::planner {
 namespace {
 
+// A shipped scene, planned and verified on one thread (the targets are single-threaded).
 const Scene& ShippedScene(const std::string& name) {
   static std::map<std::string, Scene> scenes;
   auto it = scenes.find(name);
   if (it == scenes.end()) {
-    it = scenes
-             .emplace(name, LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/data/scenes/" + name +
-                                      ".yaml"))
-             .first;
+    Scene scene = LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/data/scenes/" + name + ".yaml");
+    scene.options.threads = 1;
+    it = scenes.emplace(name, std::move(scene)).first;
   }
   return it->second;
 }

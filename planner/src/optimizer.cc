@@ -4,16 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <limits>
 #include <mutex>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
 #include "ceres_cost.h"
 #include "nelder_mead.h"
 #include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "roll_search.h"
 
@@ -62,41 +61,6 @@ uint64_t StartSeed(unsigned seed, int index) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
-}
-
-// The threads ForEachInParallel uses for `count` tasks.
-int WorkerCount(int count, int threads) { return std::max(1, std::min(threads, count)); }
-
-// Runs task(k, worker) for k = 0 .. count - 1 on WorkerCount(count, threads) threads, the
-// caller's among them (worker 0); `worker` < WorkerCount names the thread, for per-thread
-// workspaces. The first exception is rethrown once every thread has stopped. The tasks must not
-// depend on each other, so that what they compute does not depend on the threads.
-template <typename Task>
-void ForEachInParallel(int count, int threads, const Task& task) {
-  threads = WorkerCount(count, threads);
-  if (threads == 1) {
-    for (int k = 0; k < count; ++k) task(k, 0);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  auto work = [&](int worker) {
-    for (int k = next.fetch_add(1); k < count; k = next.fetch_add(1)) {
-      try {
-        task(k, worker);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = count;
-      }
-    }
-  };
-  std::vector<std::thread> workers;
-  for (int t = 1; t < threads; ++t) workers.emplace_back(work, t);
-  work(0);
-  for (std::thread& worker : workers) worker.join();
-  if (failure) std::rethrow_exception(failure);
 }
 
 // Q at x measured on a fresh workspace, for a search's result before it is compared with
@@ -447,7 +411,7 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
       const int tried = std::min(kProjectedHopCandidates, static_cast<int>(candidates.size()));
-      ForEachInParallel(tried, threads, [&](int c, int worker) {
+      RunInParallel(tried, threads, [&](int c, int worker) {
         SearchState state = SearchState::From(model, search_workspaces[worker].get(), cancel,
                                               candidates[c].x, candidates[c].F);
         RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, r);
@@ -505,6 +469,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   const auto started = std::chrono::steady_clock::now();
   const PlanOptions& options = scene.options;
+  const int threads = WorkerThreads(options);
   // The clearance term: the caller's, else FCL's when the scene weights it.
   std::shared_ptr<const ClearanceTerm> clearance = settings.clearance;
   if (clearance == nullptr && scene.weights.k_clearance > 0.0) {
@@ -618,11 +583,11 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   report("starts");
   {
     std::vector<CostModel::WorkspacePtr> workspaces;
-    for (int t = 0; t < WorkerCount(options.starts, options.threads); ++t) {
+    for (int t = 0; t < WorkerCount(options.starts, threads); ++t) {
       workspaces.push_back(model.MakeWorkspace());
     }
-    ForEachInParallel(options.starts, options.threads,
-                      [&](int k, int worker) { run_start(k, workspaces[worker].get()); });
+    RunInParallel(options.starts, threads,
+                  [&](int k, int worker) { run_start(k, workspaces[worker].get()); });
   }
 
   // One roll per robot: the screened starts raced (successive halving), on this thread.
@@ -662,7 +627,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   if (projected && settings.hops && !cancelled && Q < model.infeasible_offset()) {
     report("hop");
     const double before = Q;
-    HopRobotsProjected(model, options.threads, &x, &Q, &evaluations, &cancelled, settings.cancel);
+    HopRobotsProjected(model, threads, &x, &Q, &evaluations, &cancelled, settings.cancel);
     if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/input_checks.h"
@@ -41,6 +43,11 @@ const char* ToString(SolverKind kind) {
       return "ceres";
   }
   return "unknown";
+}
+
+int WorkerThreads(const PlanOptions& options) {
+  if (options.threads > 0) return options.threads;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 const char* ToString(RollMode mode) {
@@ -403,7 +410,10 @@ class SceneReader {
       }
     }
     if (node["threads"]) {
-      options.threads = static_cast<int>(Integer(node["threads"], key + ".threads", 1, 256));
+      const YAML::Node& threads = node["threads"];
+      options.threads = threads.IsScalar() && threads.Scalar() == "auto"
+                            ? 0
+                            : static_cast<int>(Integer(threads, key + ".threads", 1, 256));
     }
     if (node["insertion_samples"]) {
       options.insertion_samples =
@@ -707,8 +717,8 @@ void ValidateScene(const Scene& scene) {
 
   const PlanOptions& o = scene.options;
   Check(o.starts >= 1, src, "options.starts", fmt::format("must be at least 1, got {}", o.starts));
-  Check(o.threads >= 1, src, "options.threads",
-        fmt::format("must be at least 1, got {}", o.threads));
+  Check(o.threads >= 0 && o.threads <= 256, src, "options.threads",
+        fmt::format("must be 1 .. 256 or 0 (auto), got {}", o.threads));
   Check(o.insertion_samples >= 0, src, "options.insertion_samples",
         fmt::format("must not be negative, got {}", o.insertion_samples));
   Check(o.max_evaluations >= 10, src, "options.max_evaluations",
@@ -893,7 +903,12 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
   out << YAML::Key << "starts" << YAML::Value << o.starts;
   out << YAML::Key << "seed" << YAML::Value << o.seed;
   out << YAML::Key << "roll" << YAML::Value << ToString(o.roll);
-  out << YAML::Key << "threads" << YAML::Value << o.threads;
+  out << YAML::Key << "threads" << YAML::Value;
+  if (o.threads == 0) {
+    out << "auto";
+  } else {
+    out << o.threads;
+  }
   out << YAML::Key << "insertion_samples" << YAML::Value << o.insertion_samples;
   out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations;
   if (o.clearance_exact_meshes) out << YAML::Key << "clearance_meshes" << YAML::Value << "exact";

@@ -15,6 +15,7 @@
 
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
+#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/verify.h"
 
 namespace roboplace::planner {

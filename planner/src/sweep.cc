@@ -18,6 +18,7 @@
 
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
+#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/verify.h"
 
 namespace roboplace::planner {
@@ -543,41 +544,6 @@ SweepRow RunSweepPoint(const Scene& scene, const SweepPoint& point, CollisionWor
 }
 
 // ---- Parallel runs ---------------------------------------------------------------------------
-
-void RunInParallel(int count, int jobs, const std::function<void(int item, int worker)>& task,
-                   const std::atomic<bool>* cancel) {
-  if (jobs < 1) throw std::invalid_argument(fmt::format("jobs must be >= 1, got {}", jobs));
-  if (count <= 0) return;
-  std::atomic<int> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const auto work = [&](int worker) {
-    for (;;) {
-      if (failed.load() || (cancel != nullptr && cancel->load())) return;
-      const int item = next.fetch_add(1);
-      if (item >= count) return;
-      try {
-        task(item, worker);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed.store(true);
-        return;
-      }
-    }
-  };
-  const int threads = std::min(jobs, count);
-  if (threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(threads);
-    for (int w = 0; w < threads; ++w) pool.emplace_back(work, w);
-    for (std::thread& t : pool) t.join();
-  }
-  if (error) std::rethrow_exception(error);
-}
 
 std::vector<SweepRow> RunSweep(const Scene& scene, const std::vector<SweepPoint>& points,
                                const SweepOptions& options, const SweepRowCallback& on_row) {

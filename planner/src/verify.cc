@@ -16,6 +16,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/study.h"
 
@@ -423,28 +424,50 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   result.translation = options.robustness_translation;
   result.rotation = options.robustness_rotation;
   result.worst_min_clearance = kInfinity;
+  // The perturbations drawn first, in order, so that they do not depend on the threads.
   std::mt19937 rng(scene.options.seed);
-  Scene perturbed = scene;
-  // The patient's own body (the environment objects around P's origin: the head) moves with it.
-  const std::vector<std::string> carried = ObjectsAtPatientOrigin(scene);
-  int executable = 0;
-  double worst_rate = kInfinity, worst_rate_clearance = kInfinity;
-  for (int k = 0; k < options.robustness_samples; ++k) {
-    Vector3 p_PP, rpy;
+  std::vector<std::pair<Vector3, Vector3>> perturbations(options.robustness_samples);
+  for (auto& [p_PP, rpy] : perturbations) {
     for (int axis = 0; axis < 3; ++axis)
       p_PP[axis] = options.robustness_translation * UniformSymmetric(&rng);
     for (int axis = 0; axis < 3; ++axis)
       rpy[axis] = options.robustness_rotation * UniformSymmetric(&rng);
-    perturbed.X_WP = scene.X_WP * MakePose(p_PP, rpy);
+  }
+  // The patient's own body (the environment objects around P's origin: the head) moves with it.
+  const std::vector<std::string> carried = ObjectsAtPatientOrigin(scene);
+  // Each perturbation checked on its own worker's scene copy and collision world (worker 0 uses
+  // the caller's); the results reduced in order below.
+  const int samples = options.robustness_samples;
+  const int workers = WorkerCount(samples, WorkerThreads(scene.options));
+  std::vector<Scene> perturbed(workers, scene);
+  std::vector<CollisionWorld> clones;
+  for (int w = 1; w < workers; ++w) clones.push_back(world->Clone());
+  std::vector<VerificationResult> checked(samples);
+  RunInParallel(samples, workers, [&](int k, int worker) {
+    Scene& moved = perturbed[worker];
+    CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
+    const auto& [p_PP, rpy] = perturbations[k];
+    moved.X_WP = scene.X_WP * MakePose(p_PP, rpy);
     // A carried object keeps its pose in P: X_WS' = X_WP' X_WP^-1 X_WS.
-    const Isometry3 X_WWnew = perturbed.X_WP * scene.X_WP.inverse();
+    const Isometry3 X_WWnew = moved.X_WP * scene.X_WP.inverse();
     for (size_t i = 0; i < scene.environment.size(); ++i) {
       const EnvironmentObject& object = scene.environment[i];
       if (std::find(carried.begin(), carried.end(), object.name) == carried.end()) continue;
-      perturbed.environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
-      world->SetObjectPose(object.name, perturbed.environment[i].shape.X_LS);
+      moved.environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
+      moved_world->SetObjectPose(object.name, moved.environment[i].shape.X_LS);
     }
-    const VerificationResult v = VerifyTrajectories(perturbed, plan, characteristic_lengths, world);
+    checked[k] = VerifyTrajectories(moved, plan, characteristic_lengths, moved_world);
+  });
+  for (const EnvironmentObject& object : scene.environment) {
+    if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
+      world->SetObjectPose(object.name, object.shape.X_LS);  // Back where the scene has it.
+    }
+  }
+
+  int executable = 0;
+  double worst_rate = kInfinity, worst_rate_clearance = kInfinity;
+  for (int k = 0; k < samples; ++k) {
+    const VerificationResult& v = checked[k];
     result.worst_min_clearance = std::min(result.worst_min_clearance, v.min_clearance.distance);
     if (v.all_pass()) {
       ++executable;
@@ -457,6 +480,7 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
       worst_rate_clearance = v.min_clearance.distance;
       const auto failed = std::find_if(v.trajectories.begin(), v.trajectories.end(),
                                        [](const TrajectoryCheck& c) { return !c.ok; });
+      const auto& [p_PP, rpy] = perturbations[k];
       result.worst_failure = fmt::format(
           "perturbation {} (translation {:+.2f}, {:+.2f}, {:+.2f} mm; rotation {:+.2f}, {:+.2f}, "
           "{:+.2f} deg): execution rate {:.2f}; {}: {}: {}",
@@ -465,14 +489,7 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
           failed->detail);
     }
   }
-  for (const EnvironmentObject& object : scene.environment) {
-    if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
-      world->SetObjectPose(object.name, object.shape.X_LS);  // Back where the scene has it.
-    }
-  }
-  result.executable_fraction = options.robustness_samples > 0
-                                   ? static_cast<double>(executable) / options.robustness_samples
-                                   : 0.0;
+  result.executable_fraction = samples > 0 ? static_cast<double>(executable) / samples : 0.0;
   return result;
 }
 

@@ -364,6 +364,29 @@ TEST(LoadScene, ReadsHowTheClearanceTermSeesMeshes) {
                 "'triangles'"));
 }
 
+TEST(LoadScene, ReadsThreadsAsACountOrAuto) {
+  const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
+  // Absent: auto, one worker per hardware thread.
+  const Scene by_default = LoadSceneFromString(MinimalScene(), "s.yaml");
+  EXPECT_EQ(by_default.options.threads, 0);
+  EXPECT_GE(WorkerThreads(by_default.options), 1);
+  EXPECT_THAT(SceneToYaml(by_default, "s.yaml"), HasSubstr("threads: auto"));
+  const Scene automatic =
+      LoadSceneFromString(MinimalScene("", trajectory, "options: {threads: auto}\n"), "s.yaml");
+  EXPECT_EQ(automatic.options.threads, 0);
+  const Scene three =
+      LoadSceneFromString(MinimalScene("", trajectory, "options: {threads: 3}\n"), "s.yaml");
+  EXPECT_EQ(WorkerThreads(three.options), 3);
+  EXPECT_THAT(SceneToYaml(three, "s.yaml"), HasSubstr("threads: 3"));
+  // Written and read again: the same.
+  EXPECT_EQ(LoadSceneFromString(SceneToYaml(three, "s.yaml"), "s.yaml").options.threads, 3);
+  EXPECT_EQ(LoadSceneFromString(SceneToYaml(automatic, "s.yaml"), "s.yaml").options.threads, 0);
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "options: {threads: many}\n")),
+              HasSubstr("scene.yaml: options.threads: not an integer: 'many'"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "options: {threads: 0}\n")),
+              HasSubstr("scene.yaml: options.threads: must be in [1, 256], got 0"));
+}
+
 TEST(LoadScene, ReadsThePlannersJointMarginAndRefusesOneBelowTheChecks) {
   const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
   // Unset: the criteria keep the check's margin.

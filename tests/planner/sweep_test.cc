@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "roboplace/planner/optimizer.h"
+#include "roboplace/planner/parallel.h"
 #include "test_support.h"
 
 namespace roboplace::planner {

@@ -414,6 +414,31 @@ TEST(CheckRobustness, FractionIsAFractionAndTheSameOnEveryRun) {
   EXPECT_THAT(broken.worst_failure, HasSubstr("perturbation "));
 }
 
+TEST(CheckRobustness, TheSameOnAnyNumberOfThreads) {
+  // Perturbations large enough that some fail, so that the worst one is chosen among several.
+  Scene scene = DemoScene();
+  scene.verification.robustness_samples = 7;
+  scene.verification.robustness_translation = 0.05;
+  scene.verification.robustness_rotation = DegToRad(10.0);
+  const PlanResult plan = EvaluateScenePlacement(scene, CleanPlacement());
+  CollisionWorld world(scene);
+  const double before = VerifyPlan(scene, plan, &world).min_clearance.distance;
+  scene.options.threads = 1;
+  const RobustnessResult one = CheckRobustness(scene, plan, &world);
+  ASSERT_GT(one.executable_fraction, 0.0);
+  ASSERT_LT(one.executable_fraction, 1.0);
+  for (const int threads : {2, 3, 16}) {
+    scene.options.threads = threads;
+    const RobustnessResult many = CheckRobustness(scene, plan, &world);
+    EXPECT_EQ(many.executable_fraction, one.executable_fraction) << threads << " threads";
+    EXPECT_EQ(many.worst_min_clearance, one.worst_min_clearance) << threads << " threads";
+    EXPECT_EQ(many.worst_failure, one.worst_failure) << threads << " threads";
+  }
+  // The caller's world, which worker 0 used, is left as the scene has it.
+  scene.verification.robustness_samples = 0;
+  EXPECT_EQ(VerifyPlan(scene, plan, &world).min_clearance.distance, before);
+}
+
 TEST(CheckRobustness, CarriesTheHeadWithThePatient) {
   // The default scene's guide alone over the head sphere at P's origin, its tube tip 3 mm above
   // the skull on a radial trajectory, no contact allowed: the tube's end face is the nearest

@@ -86,7 +86,9 @@ struct PlanOptions {
   int starts = 8;     ///< Multi-start count for kAuto.
   unsigned seed = 1;  ///< Seed of every random choice: same seed, same plan.
   RollMode roll = RollMode::kPerRobot;
-  int threads = 1;             ///< Worker threads for the starts (results do not depend on it).
+  /// Worker threads of the starts, the hops and the robustness check (results do not depend on
+  /// it); 0 (key value `auto`): one per hardware thread (WorkerThreads).
+  int threads = 0;
   int insertion_samples = 0;   ///< Extra poses between entry and target in the criteria.
   int max_evaluations = 4000;  ///< Per local search.
   /// How the clearance term of Q sees mesh links (key clearance_meshes): by their convex hulls
@@ -99,6 +101,10 @@ struct PlanOptions {
   /// the verification's margin fails the check once the patient moves the least bit that way.
   std::optional<double> planning_joint_margin;
 };
+
+/// The worker threads options.threads asks for: itself, or with 0 (`auto`) the hardware threads
+/// (at least 1).
+int WorkerThreads(const PlanOptions& options);
 
 /// Thresholds of the execution check (verification.h). Scene key `verification`.
 struct VerificationOptions {

@@ -165,13 +165,6 @@ using SweepRowCallback = std::function<void(const SweepRow& row, const SweepProg
 std::vector<SweepRow> RunSweep(const Scene& scene, const std::vector<SweepPoint>& points,
                                const SweepOptions& options, const SweepRowCallback& on_row = {});
 
-/// Runs task(item, worker) for item = 0 .. count - 1 on `jobs` threads (worker = 0 .. jobs - 1,
-/// so per-worker scratch can be indexed by it); items are handed out in increasing order. Stops
-/// handing out items when *cancel becomes true or a task throws; the first exception is
-/// rethrown after every thread joined. Shared by sweeps and studies.
-void RunInParallel(int count, int jobs, const std::function<void(int item, int worker)>& task,
-                   const std::atomic<bool>* cancel = nullptr);
-
 // ---- Files -------------------------------------------------------------------------------
 
 /// A table read from or written to CSV (RFC 4180: fields with a comma, quote or newline are
