@@ -368,16 +368,15 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
   const Scene& scene = model.scene();
   const int n = model.num_robots();
   const int grid = RollGrid(scene);
-  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
-  std::vector<CostModel::WorkspacePtr> search_workspaces;
-  for (int t = 0; t < WorkerCount(kProjectedHopCandidates, threads); ++t) {
-    search_workspaces.push_back(model.MakeWorkspace());
-  }
+  constexpr int kCells = kProjectedHopGrid * kProjectedHopGrid;
+  // One workspace per worker, for the cells and for the candidates' searches.
+  std::vector<CostModel::WorkspacePtr> workspaces;
+  for (int t = 0; t < WorkerCount(kCells, threads); ++t) workspaces.push_back(model.MakeWorkspace());
   struct Candidate {
     double F;
     std::vector<double> x;
   };
-  std::vector<Candidate> candidates;
+  std::vector<Candidate> candidates(kCells);
   struct Searched {
     std::vector<double> x;
     double Q = kInfinity;
@@ -393,26 +392,26 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       if (hopped_at[r] == version) continue;
       hopped_at[r] = version;
       const Bounds& bounds = scene.RobotBounds(r);
-      candidates.clear();
-      for (int i = 0; i < kProjectedHopGrid; ++i) {
-        for (int j = 0; j < kProjectedHopGrid; ++j) {
-          Candidate candidate{0.0, *x};
-          candidate.x[2 * r] =
-              bounds.x_min + (bounds.x_max - bounds.x_min) * (i + 0.5) / kProjectedHopGrid;
-          candidate.x[2 * r + 1] =
-              bounds.y_min + (bounds.y_max - bounds.y_min) * (j + 0.5) / kProjectedHopGrid;
-          model.SelectGridRolls(candidate.x.data(), grid, workspace.get());
-          candidate.F = model.Evaluate(candidate.x.data(), workspace.get());
-          *evaluations += grid + 1;
-          candidates.push_back(std::move(candidate));
-        }
-      }
+      // Each cell scored on its own (a workspace's results do not depend on what it evaluated
+      // before), on up to `threads` threads.
+      RunInParallel(kCells, threads, [&](int cell, int worker) {
+        const int i = cell / kProjectedHopGrid, j = cell % kProjectedHopGrid;
+        Candidate& candidate = candidates[cell];
+        candidate.x = *x;
+        candidate.x[2 * r] =
+            bounds.x_min + (bounds.x_max - bounds.x_min) * (i + 0.5) / kProjectedHopGrid;
+        candidate.x[2 * r + 1] =
+            bounds.y_min + (bounds.y_max - bounds.y_min) * (j + 0.5) / kProjectedHopGrid;
+        model.SelectGridRolls(candidate.x.data(), grid, workspaces[worker].get());
+        candidate.F = model.Evaluate(candidate.x.data(), workspaces[worker].get());
+      });
+      *evaluations += kCells * (grid + 1);
       // Ties keep the grid order.
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
       const int tried = std::min(kProjectedHopCandidates, static_cast<int>(candidates.size()));
       RunInParallel(tried, threads, [&](int c, int worker) {
-        SearchState state = SearchState::From(model, search_workspaces[worker].get(), cancel,
+        SearchState state = SearchState::From(model, workspaces[worker].get(), cancel,
                                               candidates[c].x, candidates[c].F);
         RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, r);
         if (!state.ShouldStop()) {
