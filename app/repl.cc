@@ -20,8 +20,6 @@
 #include "file_output.h"
 #include "plan_commands.h"
 #include "plan_options.h"
-#include "roboplace/core/conditioning.h"
-#include "roboplace/core/urdf_loader.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/plan.h"
 #include "roboplace/planner/scene.h"
@@ -137,26 +135,6 @@ std::vector<double> Numbers(const std::vector<std::string>& words, const std::st
 
 // Loaded robots keyed by URDF and tool path: `set robot NAME tool` pays for loading and the
 // characteristic length once per combination.
-struct LoadedRobot {
-  std::shared_ptr<const Robot> robot;
-  double characteristic_length = 0.0;
-};
-
-LoadedRobot LoadRobotWithTool(const std::string& urdf, const std::string& tool,
-                              bool collision_meshes) {
-  static std::map<std::string, LoadedRobot> cache;
-  const std::string key = urdf + "\n" + tool + (collision_meshes ? "" : "\nno meshes");
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  RobotLoadOptions options;
-  options.tool_file = tool;
-  options.kinematics_only = !collision_meshes;
-  LoadedRobot loaded;
-  loaded.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf, options));
-  loaded.characteristic_length = ComputeCharacteristicLength(*loaded.robot).length;
-  cache[key] = loaded;
-  return loaded;
-}
-
 // The cancel flag of the running plan, read by the SIGINT handler installed while planning.
 std::atomic<bool>* g_plan_cancel = nullptr;
 
@@ -828,18 +806,15 @@ int ReplSession::Impl::RunSetRobot() {
       throw BadInput(fmt::format("{}: file not found: {}", what, values[0]));
     }
   }
-  LoadedRobot loaded;
+  Scene with_tool = RequireScene(what).scene;
   try {
-    const planner::SceneRobot& robot = RequireScene(what).scene.robots[r];
-    loaded = LoadRobotWithTool(robot.urdf_path, tool_path, robot.collision_meshes);
+    planner::SetRobotTool(&with_tool, r, tool_path);
   } catch (const std::exception&) {
     std::throw_with_nested(BadInput(what + ": cannot load the robot with this tool"));
   }
   return ApplyEdit(what, [&](Scene* scene) {
-    SceneRobot& robot = scene->robots[r];
-    robot.tool_path = tool_path;
-    robot.robot = loaded.robot;
-    robot.characteristic_length = loaded.characteristic_length;
+    *scene = std::move(with_tool);
+    const SceneRobot& robot = scene->robots[r];
     return fmt::format("robot {}: tool {} (L {:.4f} m)", robot.name,
                        tool_path.empty() ? std::string("none") : tool_path,
                        robot.characteristic_length);

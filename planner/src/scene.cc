@@ -79,6 +79,20 @@ namespace {
 // A loaded robot with its tool and characteristic length, shared by every scene that uses the
 // same URDF and tool files (same paths and same bytes): loading derives and verifies the IK model
 // and L is a global optimisation, both worth doing once per process.
+// Path as recorded in input_checksums: relative to the scene's folder, '/' separated.
+std::string InputName(const fs::path& scene_folder, const std::string& path) {
+  const fs::path absolute = fs::absolute(path).lexically_normal();
+  const fs::path folder = fs::absolute(scene_folder).lexically_normal();
+  const fs::path relative = absolute.lexically_relative(folder);
+  return relative.empty() ? absolute.generic_string() : relative.generic_string();
+}
+
+// The folder a scene's relative paths and input names are anchored at.
+fs::path SceneFolder(const Scene& scene) {
+  fs::path folder = fs::path(scene.source).parent_path();
+  return folder.empty() ? fs::current_path() : fs::absolute(folder);
+}
+
 struct LoadedRobot {
   std::shared_ptr<const Robot> robot;
   double characteristic_length = 0.0;
@@ -608,13 +622,7 @@ class SceneReader {
   }
 
  private:
-  // Path as recorded in input_checksums: relative to the scene's folder, '/' separated.
-  std::string RelativeName(const std::string& path) const {
-    const fs::path absolute = fs::absolute(path).lexically_normal();
-    const fs::path folder = fs::absolute(folder_).lexically_normal();
-    const fs::path relative = absolute.lexically_relative(folder);
-    return relative.empty() ? absolute.generic_string() : relative.generic_string();
-  }
+  std::string RelativeName(const std::string& path) const { return InputName(folder_, path); }
 
   std::string Checksum(const std::string& path, const std::string& key, Scene* scene) const {
     try {
@@ -778,8 +786,8 @@ void ValidateScene(const Scene& scene) {
 }
 
 Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
-  fs::path folder = fs::path(source).parent_path();
-  if (folder.empty()) folder = fs::current_path();
+  const fs::path folder =
+      fs::path(source).parent_path().empty() ? fs::current_path() : fs::path(source).parent_path();
   CheckUtf8(yaml, source);
   YAML::Node root;
   try {
@@ -791,6 +799,34 @@ Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
   Scene scene = SceneReader(source, fs::absolute(folder)).Read(root, yaml);
   ValidateScene(scene);
   return scene;
+}
+
+void SetRobotTool(Scene* scene, int robot, const std::string& tool_path) {
+  SceneRobot& target = scene->robots.at(robot);
+  const fs::path folder = SceneFolder(*scene);
+  // The robot is read again: its URDF must still be the file the scene was loaded with.
+  const std::string urdf_sha = Sha256FileHex(target.urdf_path);
+  const auto recorded = scene->input_checksums.find(InputName(folder, target.urdf_path));
+  if (recorded != scene->input_checksums.end() && recorded->second != urdf_sha) {
+    throw std::runtime_error(fmt::format(
+        "{}: changed since the scene was loaded (SHA-256 {}... then, {}... now); load the scene "
+        "again",
+        target.urdf_path, recorded->second.substr(0, 8), urdf_sha.substr(0, 8)));
+  }
+  const std::string tool_sha = tool_path.empty() ? "" : Sha256FileHex(tool_path);
+  const LoadedRobot loaded =
+      LoadRobotCached(target.urdf_path, urdf_sha, tool_path, tool_sha, target.collision_meshes);
+  const std::string old_tool = target.tool_path;
+  target.tool_path = tool_path;
+  target.robot = loaded.robot;
+  target.characteristic_length = loaded.characteristic_length;
+  // The inputs: the new tool file in, the old one out unless another robot still uses it.
+  if (!old_tool.empty()) {
+    const bool used = std::any_of(scene->robots.begin(), scene->robots.end(),
+                                  [&](const SceneRobot& r) { return r.tool_path == old_tool; });
+    if (!used) scene->input_checksums.erase(InputName(folder, old_tool));
+  }
+  if (!tool_path.empty()) scene->input_checksums[InputName(folder, tool_path)] = tool_sha;
 }
 
 Scene LoadScene(const std::string& path) {

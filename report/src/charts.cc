@@ -17,28 +17,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Heat map images have at most this many pixels a side (the drawing is 380 px).
 constexpr int kMaxImageSide = 380;
 
-// Finite range of values; {inf, -inf} when none.
-std::pair<double, double> FiniteRange(const std::vector<double>& values) {
-  double lo = kInf, hi = -kInf;
-  for (const double v : values) {
-    if (!std::isfinite(v)) continue;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  return {lo, hi};
-}
-
-// Linear axis limits with a little headroom, on round numbers when the range allows.
-std::pair<double, double> PaddedRange(double lo, double hi) {
-  if (!std::isfinite(lo) || !std::isfinite(hi)) return {0.0, 1.0};
-  if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
-    const double pad = std::max(1e-6, 0.1 * std::abs(hi));
-    return {lo - pad, hi + pad};
-  }
-  const double pad = 0.06 * (hi - lo);
-  return {lo - pad, hi + pad};
-}
-
 }  // namespace
 
 std::string ConvergenceSection(const PlanContext& ctx) {

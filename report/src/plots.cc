@@ -4,10 +4,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "format.h"
 
 namespace roboplace::report::internal {
+
+std::pair<double, double> FiniteRange(const std::vector<double>& values) {
+  const double inf = std::numeric_limits<double>::infinity();
+  double lo = inf, hi = -inf;
+  for (const double v : values) {
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return {lo, hi};
+}
+
+std::pair<double, double> PaddedRange(double lo, double hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return {0.0, 1.0};
+  if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
+    const double pad = std::max(1e-6, 0.1 * std::abs(hi));
+    return {lo - pad, hi + pad};
+  }
+  const double pad = 0.06 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
 
 std::vector<double> NiceTicks(double lo, double hi, int target) {
   std::vector<double> ticks;

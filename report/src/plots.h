@@ -7,11 +7,18 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "roboplace/report/svg.h"
 
 namespace roboplace::report::internal {
+
+/// The smallest and largest finite values; {inf, -inf} when there are none.
+std::pair<double, double> FiniteRange(const std::vector<double>& values);
+/// Linear axis limits around [lo, hi] with 6 % headroom each side ({0, 1} for a non-finite
+/// range; a range of one value widened by a tenth of it).
+std::pair<double, double> PaddedRange(double lo, double hi);
 
 /// About `target` round tick values covering [lo, hi] (steps of 1, 2 or 5 x 10^k).
 std::vector<double> NiceTicks(double lo, double hi, int target);

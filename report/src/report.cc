@@ -597,16 +597,7 @@ std::string TraceabilitySection(const PlanContext& ctx) {
 namespace {
 
 std::string PageCss(int num_robots) {
-  std::string css =
-      R"(:root{--ink:#1b1b1b;--muted:#595959;--line:#d4d4d4;--pass:#007a5a;--fail:#b84a00}
-*{box-sizing:border-box}
-body{margin:0;background:#fff;color:var(--ink);font:14px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,"Helvetica Neue",Arial,"Noto Sans","Liberation Sans",sans-serif}
-main{max-width:1080px;margin:0 auto;padding:12px 20px 40px}
-header h1{font-size:24px;margin:10px 0 2px}
-header p{margin:2px 0;color:var(--muted)}
-h2{font-size:19px;margin:30px 0 10px;padding-bottom:3px;border-bottom:2px solid #333}
-h3{font-size:15.5px;margin:18px 0 6px}
-nav{font-size:13px;margin:8px 0 4px}
+  std::string css = std::string(kPageBaseCss) + R"(nav{font-size:13px;margin:8px 0 4px}
 nav a{margin-right:12px;color:#0b5394}
 a{color:#0b5394}
 table{border-collapse:collapse;font-size:13px;margin:6px 0 12px}
@@ -620,13 +611,8 @@ td.low{color:var(--fail);font-weight:600}
 tr.total td{border-top:2px solid #333}
 .badge{display:inline-block;padding:0 7px;border-radius:3px;color:#fff;font-weight:700;font-size:12px;letter-spacing:.03em;vertical-align:1px}
 .pass{background:var(--pass)}.fail{background:var(--fail)}.unk{background:#666}
-.kpis{display:grid;grid-template-columns:repeat(auto-fill,minmax(165px,1fr));gap:8px;margin:8px 0}
-.kpi{border:1px solid var(--line);border-left:4px solid #888;border-radius:3px;padding:5px 10px}
-.kpi.ok{border-left-color:var(--pass)}.kpi.bad{border-left-color:var(--fail)}
-.kpi b{display:block;font-size:20px;font-variant-numeric:tabular-nums}
-.kpi span{display:block;color:var(--muted);font-size:12px;line-height:1.3}
-.na{color:var(--muted);font-style:italic;border-left:3px solid #aaa;background:#f6f6f6;padding:4px 10px}
-.alert{border-left:4px solid var(--fail);background:#fff3ea;padding:5px 12px}
+)" + std::string(kKpiCss) +
+                    R"(.alert{border-left:4px solid var(--fail);background:#fff3ea;padding:5px 12px}
 .note,.meta{color:var(--muted);font-size:12.5px}
 .sw{display:inline-block;width:10px;height:10px;border-radius:2px;margin-right:5px;vertical-align:0}
 .mono{font-family:ui-monospace,"SFMono-Regular",Menlo,Consolas,"Liberation Mono",monospace;font-size:12px;word-break:break-all}

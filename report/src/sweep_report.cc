@@ -19,8 +19,12 @@ namespace roboplace::report {
 namespace {
 
 using internal::AxisSpec;
+using internal::FiniteRange;
 using internal::Fixed;
 using internal::IdSource;
+using internal::kKpiCss;
+using internal::kPageBaseCss;
+using internal::PaddedRange;
 using internal::PlotFrame;
 using internal::RobotColour;
 using planner::FormatNumber;
@@ -45,49 +49,16 @@ std::string RobotName(const std::vector<std::string>& robots, int r) {
   return r < static_cast<int>(robots.size()) ? robots[r] : fmt::format("robot {}", r + 1);
 }
 
-std::pair<double, double> FiniteRange(const std::vector<double>& values) {
-  double lo = kInf, hi = -kInf;
-  for (double v : values) {
-    if (!std::isfinite(v)) continue;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  return {lo, hi};
-}
-
-std::pair<double, double> Padded(double lo, double hi) {
-  if (!std::isfinite(lo) || !std::isfinite(hi)) return {0.0, 1.0};
-  if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
-    const double pad = std::max(1e-6, 0.1 * std::abs(hi));
-    return {lo - pad, hi + pad};
-  }
-  const double pad = 0.06 * (hi - lo);
-  return {lo - pad, hi + pad};
-}
-
 std::string PageCss(int robots) {
-  std::string css =
-      R"(:root{--ink:#1b1b1b;--muted:#595959;--line:#d4d4d4;--pass:#007a5a;--fail:#b84a00}
-*{box-sizing:border-box}
-body{margin:0;background:#fff;color:var(--ink);font:14px/1.45 system-ui,-apple-system,"Segoe UI",Roboto,"Helvetica Neue",Arial,"Noto Sans","Liberation Sans",sans-serif}
-main{max-width:1080px;margin:0 auto;padding:12px 20px 40px}
-header h1{font-size:24px;margin:10px 0 2px}
-header p{margin:2px 0;color:var(--muted)}
-h2{font-size:19px;margin:30px 0 10px;padding-bottom:3px;border-bottom:2px solid #333}
-h3{font-size:15.5px;margin:18px 0 6px}
-table{border-collapse:collapse;font-size:12.5px;margin:6px 0 12px}
+  std::string css = std::string(kPageBaseCss) +
+                    R"(table{border-collapse:collapse;font-size:12.5px;margin:6px 0 12px}
 th,td{border-bottom:1px solid var(--line);padding:2px 7px;text-align:left;vertical-align:middle}
 th{background:#f2f2f2;font-weight:600}
 td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 td.bad{color:var(--fail);font-weight:600}
 tr.front td{background:#fff6df}
-.kpis{display:grid;grid-template-columns:repeat(auto-fill,minmax(165px,1fr));gap:8px;margin:8px 0}
-.kpi{border:1px solid var(--line);border-left:4px solid #888;border-radius:3px;padding:5px 10px}
-.kpi.ok{border-left-color:var(--pass)}.kpi.bad{border-left-color:var(--fail)}
-.kpi b{display:block;font-size:20px;font-variant-numeric:tabular-nums}
-.kpi span{display:block;color:var(--muted);font-size:12px;line-height:1.3}
-.na{color:var(--muted);font-style:italic;border-left:3px solid #aaa;background:#f6f6f6;padding:4px 10px}
-.note,.meta{color:var(--muted);font-size:12.5px}
+)" + std::string(kKpiCss) +
+                    R"(.note,.meta{color:var(--muted);font-size:12.5px}
 .mono{font-family:ui-monospace,"SFMono-Regular",Menlo,Consolas,"Liberation Mono",monospace;font-size:12px;word-break:break-all}
 .figs{display:flex;flex-wrap:wrap;gap:12px;align-items:flex-start}
 figure{margin:0}
@@ -332,8 +303,8 @@ std::string ParetoSvg(const SweepReportInput& input, const std::vector<int>& fro
     cs.push_back(MeanOf(row.c));
     j5s.push_back(row.min_j5_distance * 1000.0);
   }
-  const auto [c_lo, c_hi] = Padded(FiniteRange(cs).first, FiniteRange(cs).second);
-  const auto [j_lo, j_hi] = Padded(FiniteRange(j5s).first, FiniteRange(j5s).second);
+  const auto [c_lo, c_hi] = PaddedRange(FiniteRange(cs).first, FiniteRange(cs).second);
+  const auto [j_lo, j_hi] = PaddedRange(FiniteRange(j5s).first, FiniteRange(j5s).second);
   svg::Builder b(640, 400);
   PlotFrame frame(
       &b, 70, 12, 550, 330,
@@ -655,8 +626,8 @@ std::string RenderMonteCarloReport(const MonteCarloReportInput& input) {
       hs.push_back(row.height * 1000.0);
       ys.push_back(row.yaw_deg);
     }
-    const auto [h_lo, h_hi] = Padded(FiniteRange(hs).first, FiniteRange(hs).second);
-    const auto [y_lo, y_hi] = Padded(FiniteRange(ys).first, FiniteRange(ys).second);
+    const auto [h_lo, h_hi] = PaddedRange(FiniteRange(hs).first, FiniteRange(hs).second);
+    const auto [y_lo, y_hi] = PaddedRange(FiniteRange(ys).first, FiniteRange(ys).second);
     PlotFrame frame(&b, 58, 10, 405, 190, AxisSpec{y_lo, y_hi, false, "patient yaw, °"},
                     AxisSpec{h_lo, h_hi, false, "height offset, mm"}, ids.Next("clip"));
     for (const auto& row : rows) {

@@ -364,6 +364,74 @@ TEST(LoadScene, ReadsHowTheClearanceTermSeesMeshes) {
                 "'triangles'"));
 }
 
+// The input name of a file outside the scene's folder ends with its file name.
+bool HasInputEnding(const Scene& scene, const std::string& file_name, const std::string& sha) {
+  for (const auto& [name, checksum] : scene.input_checksums) {
+    if (name.size() >= file_name.size() &&
+        name.compare(name.size() - file_name.size(), file_name.size(), file_name) == 0) {
+      return sha.empty() || checksum == sha;
+    }
+  }
+  return false;
+}
+
+TEST(SetRobotTool, ReloadsTheRobotAndKeepsTheInputChecksumsTrue) {
+  Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  ASSERT_EQ(scene.input_checksums.count("../tools/drill.yaml"), 1u);
+  const std::string dir = testing::MakeTempDir();
+  const std::string drill = testing::ReadFile(testing::DataPath("tools/drill.yaml"));
+  const std::string copy = dir + "/drill_copy.yaml";
+  testing::WriteFile(copy, drill);
+
+  SetRobotTool(&scene, 1, copy);
+  EXPECT_EQ(scene.robots[1].tool_path, copy);
+  EXPECT_TRUE(HasInputEnding(scene, "/drill_copy.yaml", Sha256Hex(drill)));
+  EXPECT_EQ(scene.input_checksums.count("../tools/drill.yaml"), 0u);  // No robot uses it now.
+  EXPECT_EQ(scene.input_checksums.count("../tools/guide_tube.yaml"), 1u);
+  EXPECT_NEAR(scene.robots[1].robot->tool().X_FT.translation().x(), 0.30, 1e-12);
+
+  // The same path with other content: read again, not taken from the cache.
+  std::string longer = drill;
+  const std::string tcp = "tcp: {xyz: [0.30, 0, 0.10]";
+  ASSERT_NE(longer.find(tcp), std::string::npos);
+  longer.replace(longer.find(tcp), tcp.size(), "tcp: {xyz: [0.32, 0, 0.10]");
+  testing::WriteFile(copy, longer);
+  SetRobotTool(&scene, 1, copy);
+  EXPECT_NEAR(scene.robots[1].robot->tool().X_FT.translation().x(), 0.32, 1e-12);
+  EXPECT_TRUE(HasInputEnding(scene, "/drill_copy.yaml", Sha256Hex(longer)));
+
+  // A tool another robot still uses stays among the inputs.
+  SetRobotTool(&scene, 0, copy);
+  SetRobotTool(&scene, 1, "");
+  EXPECT_EQ(scene.robots[1].tool_path, "");
+  EXPECT_TRUE(HasInputEnding(scene, "/drill_copy.yaml", ""));
+  EXPECT_EQ(scene.input_checksums.count("../tools/guide_tube.yaml"), 0u);
+  SetRobotTool(&scene, 0, "");
+  EXPECT_FALSE(HasInputEnding(scene, "/drill_copy.yaml", ""));
+  ValidateScene(scene);
+}
+
+TEST(SetRobotTool, RefusesWhenTheUrdfChangedSinceTheSceneWasLoaded) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string urdf = dir + "/kr6.urdf";
+  const std::string text = testing::ReadFile(testing::DataPath("robots/kuka_kr6r900sixx.urdf"));
+  testing::WriteFile(urdf, text);
+  const std::string scene_path = dir + "/scene.yaml";
+  testing::WriteFile(scene_path,
+                     "name: one robot\nrobots:\n  - {name: guide, urdf: kr6.urdf, role: guide}\n"
+                     "patient:\n  X_WP: {xyz: [0, 0, 1.1], rpy_deg: [0, 0, 0]}\n"
+                     "trajectories:\n  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n");
+  Scene scene = LoadScene(scene_path);
+  testing::WriteFile(urdf, text + "<!-- edited -->\n");
+  try {
+    SetRobotTool(&scene, 0, testing::DataPath("tools/guide_tube.yaml"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("kr6.urdf: changed since the scene was loaded"));
+  }
+  EXPECT_EQ(scene.robots[0].tool_path, "");  // Unchanged.
+}
+
 TEST(LoadScene, ReadsThreadsAsACountOrAuto) {
   const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
   // Absent: auto, one worker per hardware thread.

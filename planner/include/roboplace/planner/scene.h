@@ -153,6 +153,13 @@ struct Scene {
 Scene LoadScene(const std::string& path);
 /// Same from YAML text; `source` names it in messages and anchors relative paths.
 Scene LoadSceneFromString(const std::string& yaml, const std::string& source);
+/// Gives robot `robot` another tool (`tool_path` absolute or relative to the working directory;
+/// empty: none): the robot is read again with it (its IK model and characteristic length
+/// change; robots are cached by the content of their files, not by path) and input_checksums
+/// follow (the new tool file in, the old one out unless another robot uses it). Throws
+/// std::runtime_error when a file cannot be read or loaded, or when the robot's URDF changed
+/// since the scene was loaded; *scene is then unchanged.
+void SetRobotTool(Scene* scene, int robot, const std::string& tool_path);
 /// Checks cross-field consistency (names unique, k not all zero, entry != target, ...); throws.
 void ValidateScene(const Scene& scene);
 /// Writes the scene back to YAML (for the REPL's save), paths relative to `path`'s folder.
