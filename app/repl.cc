@@ -77,6 +77,7 @@ struct PlanState {
   PlanResult result;
   long revision = 0;  // Revision of the session's scene it was planned for.
   std::string command;
+  std::vector<std::string> edits;  // The scene's edits since it was loaded, oldest first.
 };
 
 // Fixed-point text that never shows "-0.00" for a value that rounds to zero.
@@ -250,6 +251,7 @@ class ReplSession::Impl {
   bool PlanFresh() const { return plan_ && current_ && plan_->revision == current_->revision; }
   int ApplyEdit(const std::string& what, const std::function<std::string(Scene*)>& edit);
   std::string EditText() const;
+  std::vector<std::string> EditsSinceLoad() const;
 
   int RunLoad();
   int RunSave();
@@ -482,6 +484,21 @@ std::string ReplSession::Impl::EditText() const {
   std::vector<std::string> quoted;
   for (const std::string& word : current_words_) quoted.push_back(QuoteWord(word));
   return Join(quoted);
+}
+
+std::vector<std::string> ReplSession::Impl::EditsSinceLoad() const {
+  std::vector<std::string> edits;
+  auto loaded = [](const SceneState& state) { return state.edit.rfind("load ", 0) == 0; };
+  if (!current_ || loaded(*current_)) return edits;
+  edits.push_back(current_->edit);
+  bool found = false;
+  for (auto it = undo_.rbegin(); it != undo_.rend() && !found; ++it) {
+    found = loaded(*it);
+    if (!found) edits.push_back(it->edit);
+  }
+  if (!found) edits.push_back("...");  // The load is older than the undo history keeps.
+  std::reverse(edits.begin(), edits.end());
+  return edits;
 }
 
 int ReplSession::Impl::ApplyEdit(const std::string& what,
@@ -900,7 +917,8 @@ int ReplSession::Impl::RunPlan() {
           << "\n";
     return kExitNegative;
   }
-  plan_ = PlanState{std::move(planned), std::move(result), state.revision, EditText()};
+  plan_ = PlanState{std::move(planned), std::move(result), state.revision, EditText(),
+                    EditsSinceLoad()};
   PlanResult shown = plan_->result;
   if (options_.hide_times) shown.solver.seconds = 0.0;
   PrintPlanSummary(plan_->scene, shown, out());
@@ -970,7 +988,12 @@ int ReplSession::Impl::RunReport() {
     if (!robot.tool_path.empty()) inputs.push_back(robot.tool_path);
   }
   RefuseOverwritingInput(file, inputs);
-  const std::string html = RenderPlanHtml(plan_->scene, plan_->result, "repl: " + plan_->command);
+  // The scene file's checksum is of the file as loaded: the report says what was changed since.
+  std::string command = "repl: " + plan_->command;
+  if (!plan_->edits.empty()) {
+    command += "; the scene edited since it was loaded: " + Join(plan_->edits, "; ");
+  }
+  const std::string html = RenderPlanHtml(plan_->scene, plan_->result, command);
   WriteFileAtomically(file, html);
   out() << "wrote the report to " << file << "\n";
   return kExitOk;

@@ -530,6 +530,29 @@ TEST(ReplScript, WithoutArgumentsRunsTheRepl) {
   EXPECT_NE(run.output.find("trajectories ("), std::string::npos) << run.output;
 }
 
+TEST(ReplScript, TheReportSaysHowTheSceneWasEditedSinceItWasLoaded) {
+  if (!HaveDefaultScene()) GTEST_SKIP() << "no " << DefaultScene();
+  // The report's input checksums are of the files as loaded; the edits made since are named.
+  const ScriptRun run = RunScript("repl data/scenes/phantom_dual_kr6.yaml",
+                                  "set weights 0.2 0.5 0.3\n"
+                                  "set robot guide start -0.5 -0.8\n"
+                                  "undo\n"
+                                  "plan --starts 1\n"
+                                  "report edited.html\n"
+                                  "load data/scenes/phantom_dual_kr6.yaml\n"
+                                  "plan --starts 1\n"
+                                  "report loaded.html\n");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string edited = ReadFile(run.folder + "/edited.html");
+  EXPECT_NE(edited.find("repl: plan --starts 1; the scene edited since it was loaded: set weights "
+                        "0.2 0.5 0.3<"),
+            std::string::npos);
+  EXPECT_EQ(edited.find("set robot guide start"), std::string::npos);  // Undone.
+  const std::string loaded = ReadFile(run.folder + "/loaded.html");
+  EXPECT_NE(loaded.find("repl: plan --starts 1<"), std::string::npos);
+  EXPECT_EQ(loaded.find("edited since"), std::string::npos);
+}
+
 TEST(ReplScript, NegativeEvaluationExitsOne) {
   if (!HaveDefaultScene()) GTEST_SKIP() << "no " << DefaultScene();
   // Both bases far from the patient: nothing reachable, an expected negative outcome.
