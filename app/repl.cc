@@ -134,8 +134,6 @@ std::vector<double> Numbers(const std::vector<std::string>& words, const std::st
   return values;
 }
 
-// Loaded robots keyed by URDF and tool path: `set robot NAME tool` pays for loading and the
-// characteristic length once per combination.
 // The cancel flag of the running plan, read by the SIGINT handler installed while planning.
 std::atomic<bool>* g_plan_cancel = nullptr;
 

@@ -371,8 +371,9 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
   constexpr int kCells = kProjectedHopGrid * kProjectedHopGrid;
   // One workspace per worker, for the cells and for the candidates' searches.
   std::vector<CostModel::WorkspacePtr> workspaces;
-  for (int t = 0; t < WorkerCount(kCells, threads); ++t)
+  for (int t = 0; t < WorkerCount(kCells, threads); ++t) {
     workspaces.push_back(model.MakeWorkspace());
+  }
   struct Candidate {
     double F;
     std::vector<double> x;
