@@ -8,6 +8,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <initializer_list>
 #include <mutex>
 #include <set>
@@ -93,9 +94,11 @@ fs::path SceneFolder(const Scene& scene) {
   return folder.empty() ? fs::current_path() : fs::absolute(folder);
 }
 
+// A robot with its tool, and its characteristic length, computed on a thread of its own (the
+// dearest part of loading a scene: the robots of a scene are computed at the same time).
 struct LoadedRobot {
   std::shared_ptr<const Robot> robot;
-  double characteristic_length = 0.0;
+  std::shared_future<double> characteristic_length;
 };
 
 LoadedRobot LoadRobotCached(const std::string& urdf_path, const std::string& urdf_sha,
@@ -114,7 +117,9 @@ LoadedRobot LoadRobotCached(const std::string& urdf_path, const std::string& urd
   options.kinematics_only = !collision_meshes;
   LoadedRobot loaded;
   loaded.robot = std::make_shared<const Robot>(LoadRobotFromUrdf(urdf_path, options));
-  loaded.characteristic_length = ComputeCharacteristicLength(*loaded.robot).length;
+  loaded.characteristic_length = std::async(std::launch::async, [robot = loaded.robot] {
+                                   return ComputeCharacteristicLength(*robot).length;
+                                 }).share();
   std::lock_guard<std::mutex> lock(mutex);
   return cache.emplace(key, loaded).first->second;
 }
@@ -289,7 +294,9 @@ class SceneReader {
     return posture;
   }
 
-  SceneRobot ReadRobot(const YAML::Node& node, const std::string& key, Scene* scene) const {
+  // The robot at `node`; its characteristic length left to *length (LoadedRobot).
+  SceneRobot ReadRobot(const YAML::Node& node, const std::string& key, Scene* scene,
+                       std::shared_future<double>* length) const {
     ExpectMap(node, key);
     CheckKeys(node, key,
               {"name", "urdf", "tool", "role", "base", "start", "posture", "bounds", "collision"});
@@ -347,7 +354,7 @@ class SceneReader {
           fmt::format("{}: {}: cannot load robot '{}': {}", source_, key, robot.name, e.what())));
     }
     robot.robot = loaded.robot;
-    robot.characteristic_length = loaded.characteristic_length;
+    *length = loaded.characteristic_length;
     // Collision meshes of the URDF are inputs of the plan too.
     for (const ChainLink& link : robot.robot->links()) {
       for (const PlacedShape& placed : link.collision) {
@@ -608,8 +615,13 @@ class SceneReader {
     }
     if (!root["robots"]) Fail("", "missing key 'robots'");
     ExpectList(root["robots"], "robots");
+    std::vector<std::shared_future<double>> lengths(root["robots"].size());
     for (size_t r = 0; r < root["robots"].size(); ++r) {
-      scene.robots.push_back(ReadRobot(root["robots"][r], fmt::format("robots[{}]", r), &scene));
+      scene.robots.push_back(
+          ReadRobot(root["robots"][r], fmt::format("robots[{}]", r), &scene, &lengths[r]));
+    }
+    for (size_t r = 0; r < lengths.size(); ++r) {
+      scene.robots[r].characteristic_length = lengths[r].get();
     }
     if (const YAML::Node contacts = root["allowed_contacts"]) {
       ExpectList(contacts, "allowed_contacts");
@@ -816,10 +828,11 @@ void SetRobotTool(Scene* scene, int robot, const std::string& tool_path) {
   const std::string tool_sha = tool_path.empty() ? "" : Sha256FileHex(tool_path);
   const LoadedRobot loaded =
       LoadRobotCached(target.urdf_path, urdf_sha, tool_path, tool_sha, target.collision_meshes);
+  const double length = loaded.characteristic_length.get();
   const std::string old_tool = target.tool_path;
   target.tool_path = tool_path;
   target.robot = loaded.robot;
-  target.characteristic_length = loaded.characteristic_length;
+  target.characteristic_length = length;
   // The inputs: the new tool file in, the old one out unless another robot still uses it.
   if (!old_tool.empty()) {
     const bool used = std::any_of(scene->robots.begin(), scene->robots.end(),
