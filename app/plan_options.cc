@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <system_error>
 #include <vector>
 
 namespace roboplace::app {
@@ -17,10 +20,24 @@ void AddPlanOptions(CLI::App* command, PlanCliOptions* options) {
   command->add_option("--seed", options->seed, "Seed of every random choice");
   command->add_option("--weights", options->weights, "K1,K2,K3 (e.g. 0.1,0.6,0.3)");
   command
-      ->add_option(
-          "--threads", options->threads,
-          "Worker threads (default: the scene's, auto: one per core; results do not depend on it)")
-      ->check(CLI::Range(1, 256));
+      ->add_option("--threads", options->threads,
+                   "Worker threads, 1 .. 256 or auto (one per core); default: the scene's "
+                   "options.threads. The results do not depend on it")
+      ->transform(CLI::Validator(
+          [](std::string& value) -> std::string {
+            if (value == "auto") {
+              value = "0";  // PlanOptions::threads: 0 is auto.
+              return "";
+            }
+            int n = 0;
+            const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), n);
+            if (error != std::errc() || end != value.data() + value.size() || n < 1 || n > 256) {
+              return "expected 1 .. 256 or auto, got '" + value + "'";
+            }
+            return "";
+          },
+          "N|auto"))
+      ->option_text("N|auto");
 }
 
 planner::Weights ParseWeights(const std::string& text, const planner::Weights& base,

@@ -1034,7 +1034,7 @@ void ReplSession::Impl::PrintCommandList() const {
       {"traj add NAME EX EY EZ TX TY TZ", "add a trajectory (patient frame, m)"},
       {"traj remove NAME", "remove a trajectory"},
       {"traj edit NAME [--entry X Y Z] [--target X Y Z] [--name NEW]", "change a trajectory"},
-      {"plan [--solver S] [--starts N] [--seed N] [--weights K1,K2,K3] [--threads N]",
+      {"plan [--solver S] [--starts N] [--seed N] [--weights K1,K2,K3] [--threads N|auto]",
        "plan the placement"},
       {"evaluate X1 Y1 X2 Y2 A1 A2", "Q of a placement of your own (m, deg)"},
       {"check", "verify the plan (full-link clearance)"},

@@ -53,6 +53,27 @@ TEST(PlanCli, NamesThePairsTheArmsBuildKeepsWithinTheClearanceMargin) {
   EXPECT_EQ(check.exit_code, 0) << check.err;
 }
 
+// --threads takes a count or auto, and the plan is the same whatever it is.
+TEST(PlanCli, ThreadsTakesACountOrAutoAndDoesNotChangeThePlan) {
+  const std::string scene = SourcePath("data/scenes/single_kr6.yaml");
+  auto plan_with = [&](const std::string& threads) {
+    const auto run = RunRoboplace("plan '" + scene + "' --starts 2 --json --threads " + threads);
+    EXPECT_EQ(run.exit_code, 0) << threads << ": " << run.err;
+    nlohmann::json j = nlohmann::json::parse(run.out);
+    j.erase("timing");
+    return j.dump();
+  };
+  const std::string one = plan_with("1");
+  EXPECT_EQ(plan_with("auto"), one);
+  EXPECT_EQ(plan_with("3"), one);
+  for (const char* bad : {"0", "257", "fast", "2x", "-1"}) {
+    const auto run = RunRoboplace("plan '" + scene + "' --threads " + bad);
+    EXPECT_EQ(run.exit_code, 2) << bad;
+    EXPECT_THAT(run.err, HasSubstr("--threads: expected 1 .. 256 or auto")) << bad;
+    EXPECT_EQ(run.out, "") << bad;
+  }
+}
+
 // The clearance demo planned with the J5 separation alone (k_clearance 0) collides on every
 // trajectory; the reason says that the clearance term was off and how to turn it on.
 TEST(PlanCli, AFailedCollisionCheckSaysWhenTheSceneDoesNotWeightClearance) {
