@@ -621,7 +621,13 @@ class SceneReader {
           ReadRobot(root["robots"][r], fmt::format("robots[{}]", r), &scene, &lengths[r]));
     }
     for (size_t r = 0; r < lengths.size(); ++r) {
-      scene.robots[r].characteristic_length = lengths[r].get();
+      try {
+        scene.robots[r].characteristic_length = lengths[r].get();
+      } catch (const std::exception& e) {
+        std::throw_with_nested(std::runtime_error(fmt::format(
+            "{}: robots[{}]: cannot compute the characteristic length of robot '{}': {}", source_,
+            r, scene.robots[r].name, e.what())));
+      }
     }
     if (const YAML::Node contacts = root["allowed_contacts"]) {
       ExpectList(contacts, "allowed_contacts");
