@@ -88,9 +88,10 @@ std::string InputName(const fs::path& scene_folder, const std::string& path) {
   return relative.empty() ? absolute.generic_string() : relative.generic_string();
 }
 
-// The folder a scene's relative paths and input names are anchored at.
-fs::path SceneFolder(const Scene& scene) {
-  fs::path folder = fs::path(scene.source).parent_path();
+// The folder the relative paths and input names of the scene read from `source` are anchored
+// at (absolute): the file's folder, or the working directory.
+fs::path SceneFolder(const std::string& source) {
+  const fs::path folder = fs::path(source).parent_path();
   return folder.empty() ? fs::current_path() : fs::absolute(folder);
 }
 
@@ -804,8 +805,6 @@ void ValidateScene(const Scene& scene) {
 }
 
 Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
-  const fs::path folder =
-      fs::path(source).parent_path().empty() ? fs::current_path() : fs::path(source).parent_path();
   CheckUtf8(yaml, source);
   YAML::Node root;
   try {
@@ -814,14 +813,14 @@ Scene LoadSceneFromString(const std::string& yaml, const std::string& source) {
     throw std::runtime_error(fmt::format("{}: line {}, column {}: YAML syntax error: {}", source,
                                          e.mark.line + 1, e.mark.column + 1, e.msg));
   }
-  Scene scene = SceneReader(source, fs::absolute(folder)).Read(root, yaml);
+  Scene scene = SceneReader(source, SceneFolder(source)).Read(root, yaml);
   ValidateScene(scene);
   return scene;
 }
 
 void SetRobotTool(Scene* scene, int robot, const std::string& tool_path) {
   SceneRobot& target = scene->robots.at(robot);
-  const fs::path folder = SceneFolder(*scene);
+  const fs::path folder = SceneFolder(scene->source);
   // The robot is read again: its URDF must still be the file the scene was loaded with.
   const std::string urdf_sha = Sha256FileHex(target.urdf_path);
   const auto recorded = scene->input_checksums.find(InputName(folder, target.urdf_path));
