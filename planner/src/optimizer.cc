@@ -20,9 +20,11 @@ namespace roboplace::planner {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-/// auto, per-trajectory rolls: evaluations of the projected search (rolls eliminated) screening
-/// each start, and draws per start (each scored with its best grid rolls).
-constexpr int kScreenProjectedCalls = 20;
+/// auto, per-trajectory rolls: draws per start, each scored with its best grid rolls. The best
+/// draw of each start is its result: the hops search the floor from the best start on, and a
+/// local search of each start first (a projected search of 20 evaluations, then the rolls
+/// refined, until session 15) took 35 % of a plan's work for plans no better on average
+/// (docs/method.md, "The starts as draws").
 constexpr int kProjectedDrawsPerStart = 3;
 /// auto, per-trajectory rolls, before the polish (HopRobotsProjected): each robot's base over
 /// the cell centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor box; the
@@ -174,20 +176,18 @@ std::vector<double> WrapRolls(const Scene& scene, std::vector<double> x) {
   return x;
 }
 
-// Nelder-Mead over the base positions alone, on F(b) = Q(b, the best grid rolls at b)
-// (CostModel::SelectGridRolls): the rolls are eliminated, each evaluation picks them afresh. A
-// short search: 5 cm first simplex, f tolerance kScreenTolerance. With `only_robot` >= 0, over that
-// robot's base alone, the others kept where x has them (whose table rows are then computed once,
-// not at every call).
-void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls,
-                        int only_robot = -1) {
+// Nelder-Mead over the base position of `robot` alone, the others kept where x has them, on
+// F(b) = Q(b, the best grid rolls at b) (CostModel::SelectGridRolls): the rolls are eliminated,
+// each evaluation picks them afresh, and the other robots' table rows are computed once, not at
+// every call. A short search: 5 cm first simplex, f tolerance kScreenTolerance.
+void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls, int robot) {
   const Scene& scene = state->model->scene();
   // Each call costs a table (RollGrid evaluations) and Q: within the local search's budget.
   const int left = scene.options.max_evaluations - state->evaluations;
   max_calls = std::min(max_calls, left / (RollGrid(scene) + 1));
   if (max_calls < 1) return;
-  const int first = only_robot < 0 ? 0 : 2 * only_robot;
-  const int m = only_robot < 0 ? 2 * static_cast<int>(scene.robots.size()) : 2;
+  const int first = 2 * robot;
+  const int m = 2;
   std::vector<double> lower, upper;
   VariableBounds(scene, &lower, &upper);
   NelderMeadSettings settings;
@@ -210,20 +210,15 @@ void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls
 }
 
 // auto: one start's search, with the screening budget (its Q is compared with the other starts'
-// and the best one polished): the projected search over the bases, then the rolls locally.
+// and the best one polished). One roll per robot: the paper's few variables, all coupled,
+// Nelder-Mead over all of them. Per-trajectory rolls: none; the start's best draw at its grid
+// rolls is its result (kProjectedDrawsPerStart).
 void ScreenStart(SearchState* state, const std::vector<double>& x0) {
   const Scene& scene = state->model->scene();
-  if (scene.options.roll == RollMode::kPerRobot) {
-    // The paper's few variables, all coupled: Nelder-Mead over all of them.
-    RunNelderMead(scene, state, x0,
-                  std::min(scene.options.max_evaluations, kScreenEvaluations) - state->evaluations,
-                  1.0, kScreenTolerance);
-    return;
-  }
-  RunProjectedSearch(state, x0, kScreenProjectedCalls);
-  if (state->ShouldStop()) return;
-  std::vector<double> x = state->best_x;
-  state->SearchRollsAt(RollSearchScope::kLocal, &x);
+  if (scene.options.roll != RollMode::kPerRobot) return;
+  RunNelderMead(scene, state, x0,
+                std::min(scene.options.max_evaluations, kScreenEvaluations) - state->evaluations,
+                1.0, kScreenTolerance);
 }
 
 // The best start polished: with per-trajectory rolls, the rolls refined, then Nelder-Mead over
