@@ -19,6 +19,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/input_checks.h"
 #include "roboplace/core/urdf_loader.h"
+#include "roboplace/core/yaml_reader.h"
 #include "sha256.h"
 
 namespace roboplace::planner {
@@ -125,125 +126,11 @@ LoadedRobot LoadRobotCached(const std::string& urdf_path, const std::string& urd
   return cache.emplace(key, loaded).first->second;
 }
 
-std::string Describe(const YAML::Node& node) {
-  if (!node.IsDefined() || node.IsNull()) return "nothing";
-  if (node.IsScalar()) return "'" + node.Scalar() + "'";
-  if (node.IsSequence()) return fmt::format("a list of {}", node.size());
-  return "a map";
-}
-
-std::string JoinWords(std::initializer_list<const char*> words) {
-  std::string text;
-  for (const char* word : words) text += (text.empty() ? "" : ", ") + std::string(word);
-  return text;
-}
-
 // Reads one scene document. Every message is "FILE: KEY.PATH: problem, got VALUE".
-class SceneReader {
+class SceneReader : public YamlReader {
  public:
   SceneReader(std::string source, fs::path folder)
-      : source_(std::move(source)), folder_(std::move(folder)) {}
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw std::runtime_error(source_ + ": " + (key.empty() ? "" : key + ": ") + what);
-  }
-
-  void ExpectMap(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsMap()) Fail(key, "expected a map of keys, got " + Describe(node));
-  }
-
-  void ExpectList(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence()) Fail(key, "expected a list, got " + Describe(node));
-  }
-
-  void CheckKeys(const YAML::Node& node, const std::string& key,
-                 std::initializer_list<const char*> allowed) const {
-    std::set<std::string> seen;
-    for (const auto& entry : node) {
-      const std::string name = entry.first.Scalar();
-      bool known = false;
-      for (const char* a : allowed) known = known || name == a;
-      if (!known) {
-        Fail(key.empty() ? name : key + "." + name,
-             "unknown key '" + name + "' (expected one of " + JoinWords(allowed) + ")");
-      }
-      if (!seen.insert(name).second) Fail(key, "duplicate key '" + name + "'");
-    }
-  }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(key, "expected a number, got " + Describe(node));
-    double value = 0.0;
-    if (!YAML::convert<double>::decode(node, value)) {
-      Fail(key, "not a number: '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(value)) Fail(key, "not a finite number: '" + node.Scalar() + "'");
-    if (std::abs(value) > kMaxInputMagnitude) {
-      Fail(key, fmt::format("out of range: magnitude above {:g}, got '{}'", kMaxInputMagnitude,
-                            node.Scalar()));
-    }
-    return value;
-  }
-
-  double NonNegative(const YAML::Node& node, const std::string& key) const {
-    const double value = Number(node, key);
-    if (value < 0.0) Fail(key, "must not be negative, got " + node.Scalar());
-    return value;
-  }
-
-  double Positive(const YAML::Node& node, const std::string& key) const {
-    const double value = Number(node, key);
-    if (!(value > 0.0)) Fail(key, "must be positive, got " + node.Scalar());
-    return value;
-  }
-
-  long long Integer(const YAML::Node& node, const std::string& key, long long min_value,
-                    long long max_value) const {
-    if (!node.IsScalar()) Fail(key, "expected an integer, got " + Describe(node));
-    long long value = 0;
-    if (!YAML::convert<long long>::decode(node, value)) {
-      Fail(key, "not an integer: '" + node.Scalar() + "'");
-    }
-    if (value < min_value || value > max_value) {
-      Fail(key, fmt::format("must be in [{}, {}], got {}", min_value, max_value, node.Scalar()));
-    }
-    return value;
-  }
-
-  std::string String(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar() || node.Scalar().empty()) {
-      Fail(key, "expected a non-empty string, got " + Describe(node));
-    }
-    return node.Scalar();
-  }
-
-  Vector3 Vector(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 3) {
-      Fail(key, "expected a list of 3 numbers, got " + Describe(node));
-    }
-    Vector3 v;
-    for (int i = 0; i < 3; ++i) v[i] = Number(node[i], fmt::format("{}[{}]", key, i));
-    return v;
-  }
-
-  std::pair<double, double> Range(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 2) {
-      Fail(key, "expected [min, max], got " + Describe(node));
-    }
-    const double lo = Number(node[0], key + "[0]"), hi = Number(node[1], key + "[1]");
-    if (!(lo < hi)) Fail(key, fmt::format("min must be below max, got [{}, {}]", lo, hi));
-    return {lo, hi};
-  }
-
-  // {xyz: [3] metres, rpy_deg: [3] degrees}, both optional (zero).
-  Isometry3 Pose(const YAML::Node& node, const std::string& key) const {
-    ExpectMap(node, key);
-    CheckKeys(node, key, {"xyz", "rpy_deg"});
-    const Vector3 xyz = node["xyz"] ? Vector(node["xyz"], key + ".xyz") : Vector3::Zero();
-    const Vector3 rpy_deg =
-        node["rpy_deg"] ? Vector(node["rpy_deg"], key + ".rpy_deg") : Vector3::Zero();
-    return MakePose(xyz, rpy_deg * (kPi / 180.0));
-  }
+      : YamlReader(std::move(source)), folder_(std::move(folder)) {}
 
   // Absolute, normalised path of a file named relative to the scene file; must exist.
   std::string File(const YAML::Node& node, const std::string& key) const {
@@ -352,7 +239,7 @@ class SceneReader {
                                robot.collision_meshes);
     } catch (const std::exception& e) {
       std::throw_with_nested(std::runtime_error(
-          fmt::format("{}: {}: cannot load robot '{}': {}", source_, key, robot.name, e.what())));
+          fmt::format("{}: {}: cannot load robot '{}': {}", source(), key, robot.name, e.what())));
     }
     robot.robot = loaded.robot;
     *length = loaded.characteristic_length;
@@ -519,43 +406,15 @@ class SceneReader {
     const YAML::Node shape_node = node[found];
     ExpectMap(shape_node, shape_key);
     Shape& shape = object.shape.shape;
-    auto required = [&](const char* name) {
-      if (!shape_node[name]) Fail(shape_key, std::string("missing key '") + name + "'");
-      return shape_node[name];
-    };
-    if (found == "box") {
-      CheckKeys(shape_node, shape_key, {"size"});
-      shape.kind = ShapeKind::kBox;
-      shape.size = Vector(required("size"), shape_key + ".size");
-      for (int i = 0; i < 3; ++i) {
-        if (!(shape.size[i] > 0.0)) {
-          Fail(fmt::format("{}.size[{}]", shape_key, i),
-               fmt::format("must be positive, got {}", shape_node["size"][i].Scalar()));
-        }
-      }
-    } else if (found == "sphere") {
-      CheckKeys(shape_node, shape_key, {"radius"});
-      shape.kind = ShapeKind::kSphere;
-      shape.radius = Positive(required("radius"), shape_key + ".radius");
-    } else if (found == "cylinder" || found == "capsule") {
-      CheckKeys(shape_node, shape_key, {"radius", "length"});
-      shape.kind = found == "cylinder" ? ShapeKind::kCylinder : ShapeKind::kCapsule;
-      shape.radius = Positive(required("radius"), shape_key + ".radius");
-      shape.length = Positive(required("length"), shape_key + ".length");
+    if (found != "mesh") {
+      shape = PrimitiveShape(found, shape_node, shape_key);
     } else {
       CheckKeys(shape_node, shape_key, {"file", "scale"});
       shape.kind = ShapeKind::kMesh;
-      const std::string file = File(required("file"), shape_key + ".file");
-      Vector3 scale = Vector3::Ones();
-      if (shape_node["scale"]) {
-        scale = Vector(shape_node["scale"], shape_key + ".scale");
-        for (int i = 0; i < 3; ++i) {
-          if (!(scale[i] > 0.0)) {
-            Fail(fmt::format("{}.scale[{}]", shape_key, i),
-                 fmt::format("must be positive, got {}", shape_node["scale"][i].Scalar()));
-          }
-        }
-      }
+      const std::string file = File(Required(shape_node, shape_key, "file"), shape_key + ".file");
+      const Vector3 scale = shape_node["scale"]
+                                ? Vector(shape_node["scale"], shape_key + ".scale", true)
+                                : Vector3::Ones();
       Checksum(file, shape_key + ".file", scene);
       object.mesh_file = file;
       object.mesh_scale = scale;
@@ -563,7 +422,7 @@ class SceneReader {
         shape.mesh = std::make_shared<const TriangleMesh>(LoadTriangleMesh(file, scale));
       } catch (const std::exception& e) {
         std::throw_with_nested(std::runtime_error(
-            fmt::format("{}: {}: cannot load mesh: {}", source_, shape_key + ".file", e.what())));
+            fmt::format("{}: {}: cannot load mesh: {}", source(), shape_key + ".file", e.what())));
       }
     }
     if (node["pose"]) object.shape.X_LS = Pose(node["pose"], key + ".pose");
@@ -585,9 +444,9 @@ class SceneReader {
               {"name", "robots", "patient", "trajectories", "weights", "bounds", "options",
                "verification", "environment", "allowed_contacts"});
     Scene scene;
-    scene.source = source_;
-    scene.name = root["name"] ? String(root["name"], "name") : fs::path(source_).stem().string();
-    scene.input_checksums[RelativeName(source_)] = Sha256Hex(text);
+    scene.source = source();
+    scene.name = root["name"] ? String(root["name"], "name") : fs::path(source()).stem().string();
+    scene.input_checksums[RelativeName(source())] = Sha256Hex(text);
 
     // Options first: nothing else depends on them, but a bad option should not wait for robots.
     if (root["options"]) scene.options = ReadOptions(root["options"], "options");
@@ -626,7 +485,7 @@ class SceneReader {
         scene.robots[r].characteristic_length = lengths[r].get();
       } catch (const std::exception& e) {
         std::throw_with_nested(std::runtime_error(fmt::format(
-            "{}: robots[{}]: cannot compute the characteristic length of robot '{}': {}", source_,
+            "{}: robots[{}]: cannot compute the characteristic length of robot '{}': {}", source(),
             r, scene.robots[r].name, e.what())));
       }
     }
@@ -653,7 +512,6 @@ class SceneReader {
     }
   }
 
-  std::string source_;
   fs::path folder_;
 };
 

@@ -149,24 +149,37 @@ TEST(ToolYamlErrors, SyntaxErrorNamesTheLine) {
 
 TEST(ToolYamlErrors, UnknownKeysAreNamedWithTheirPath) {
   std::string path = WriteTool("name: x\ncolour: red\ntcp: {xyz: [0, 0, 0.1]}\n");
-  EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": unknown key 'colour' (expected name, tcp, geometry)"));
+  EXPECT_THAT(
+      ErrorOf([&] { LoadToolYaml(path); }),
+      HasSubstr(path + ": colour: unknown key 'colour' (expected one of name, tcp, geometry)"));
   path = WriteTool("tcp: {xyz: [0, 0, 0.1], rpy: [0, 0, 0]}\n");
   EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": tcp: unknown key 'rpy' (expected xyz, rpy_deg)"));
+              HasSubstr(path + ": tcp.rpy: unknown key 'rpy' (expected one of xyz, rpy_deg)"));
   path = WriteTool(R"(
 tcp: {xyz: [0, 0, 0.1]}
 geometry:
   - {sphere: {radius: 0.01}}
   - {cylinder: {radius: 0.01, lenght: 0.1}}
 )");
-  EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": geometry[1].cylinder: unknown key 'lenght' (expected radius, "
-                               "length)"));
+  EXPECT_THAT(
+      ErrorOf([&] { LoadToolYaml(path); }),
+      HasSubstr(path +
+                ": geometry[1].cylinder.lenght: unknown key 'lenght' (expected one of radius, "
+                "length)"));
   path = WriteTool("tcp: {xyz: [0, 0, 0.1]}\ngeometry:\n  - {cone: {radius: 0.01}}\n");
-  EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": geometry[0]: unknown key 'cone' (expected box, cylinder, "
-                               "sphere, capsule, pose)"));
+  EXPECT_THAT(
+      ErrorOf([&] { LoadToolYaml(path); }),
+      HasSubstr(path + ": geometry[0].cone: unknown key 'cone' (expected one of box, cylinder, "
+                       "sphere, capsule, pose)"));
+}
+
+// The tool reader shares the scene's rules (YamlReader): a key given twice is refused, not
+// silently overwritten by the second.
+TEST(ToolYamlErrors, RepeatedKeysAreRefused) {
+  std::string path = WriteTool("tcp: {xyz: [0, 0, 0.1]}\ntcp: {xyz: [0, 0, 0.2]}\n");
+  EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }), HasSubstr(path + ": duplicate key 'tcp'"));
+  path = WriteTool("tcp: {xyz: [0, 0, 0.1], xyz: [0, 0, 0.2]}\n");
+  EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }), HasSubstr(path + ": tcp: duplicate key 'xyz'"));
 }
 
 TEST(ToolYamlErrors, NegativeRadiusIsNamedWithItsValue) {
@@ -188,10 +201,10 @@ TEST(ToolYamlErrors, ZeroAndNonFiniteSizesAreNamed) {
               HasSubstr(path + ": geometry[0].box.size[1]: must be positive, got 0"));
   path = WriteTool("tcp: {}\ngeometry:\n  - {capsule: {radius: .nan, length: 0.1}}\n");
   EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": geometry[0].capsule.radius: must be finite, got nan"));
+              HasSubstr(path + ": geometry[0].capsule.radius: not a finite number: '.nan'"));
   path = WriteTool("tcp: {xyz: [0, .inf, 0]}\n");
   EXPECT_THAT(ErrorOf([&] { LoadToolYaml(path); }),
-              HasSubstr(path + ": tcp.xyz[1]: must be finite, got inf"));
+              HasSubstr(path + ": tcp.xyz[1]: not a finite number: '.inf'"));
 }
 
 TEST(ToolYamlErrors, MalformedValuesAreNamed) {
