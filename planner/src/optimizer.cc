@@ -535,6 +535,11 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       for (int r = 0; r < n_robots; ++r) {
         x0[2 * r] = scene.robots[r].start->x(), x0[2 * r + 1] = scene.robots[r].start->y();
       }
+      if (projected) {
+        // Scored at its best grid rolls, as the draws are.
+        model.SelectGridRolls(x0.data(), RollGrid(scene), workspace);
+        state.evaluations += RollGrid(scene);
+      }
       state.Evaluate(x0.data());
     } else {
       for (int d = 0; d < draws && (d == 0 || !state.ShouldStop()); ++d) {

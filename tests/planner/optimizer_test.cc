@@ -12,7 +12,10 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
+#include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/cost.h"
 #include "roboplace/planner/plan.h"
 #include "test_support.h"
 
@@ -282,9 +285,9 @@ std::pair<PlanResult, PlanResult> PlanWithAndWithoutHops(const Scene& scene) {
 }
 
 TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
-  // KR6 + UR5: the 8 screened starts all end where the best of them polishes to Q 2.766 (32
-  // starts: 2.587); the hops move the guide to another cell of its floor box and the search from
-  // there reaches 2.542, below the best of 200 starts without hops (2.567).
+  // KR6 + UR5: without the hops the best of the 8 starts polishes to a basin well above the
+  // one the hops reach, moving the guide to another cell of its floor box and searching there
+  // (session 8, with screened starts: 2.766 without hops, 32 starts 2.587, with hops 2.542).
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_kr6_ur5.yaml"));
   ASSERT_EQ(scene.options.starts, 8);
   const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
@@ -350,6 +353,27 @@ TEST(Plan, RejectsAnInvalidScene) {
   Scene scene = DefaultScene();
   scene.weights = Weights{0, 0, 0, 0, 0};
   EXPECT_THROW(Plan(scene), std::invalid_argument);
+}
+
+// With per-trajectory rolls a start is its best draw at its grid rolls, and so is the scene's
+// own start: at rolls 0 it would lose to any draw and the engineer's guess would be ignored.
+TEST(Plan, ScoresTheScenesStartAtItsBestGridRolls) {
+  Scene scene = LoadScene(testing::DataPath("scenes/single_kr6.yaml"));
+  ASSERT_EQ(scene.options.roll, RollMode::kPerTrajectory);
+  scene.robots[0].start = Vector2(-0.45, -0.7);
+  scene.options.starts = 1;
+  const CostModel model(scene, MakeClearanceTerm(scene));
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  std::vector<double> x(model.num_variables(), 0.0);
+  x[0] = -0.45, x[1] = -0.7;
+  const double at_zero_rolls = model.Evaluate(x.data(), workspace.get());
+  model.SelectGridRolls(x.data(), 12, workspace.get());  // the planner's grid for one robot
+  const double at_grid_rolls = model.Evaluate(x.data(), workspace.get());
+  ASSERT_LT(at_grid_rolls, at_zero_rolls);
+  const PlanResult plan = Plan(scene);
+  ASSERT_FALSE(plan.solver.history.empty());
+  EXPECT_EQ(plan.solver.history.front().second, at_grid_rolls);
+  EXPECT_LE(plan.cost.Q, at_grid_rolls);
 }
 
 TEST(Plan, OptimisesOneRollPerTrajectory) {
