@@ -66,6 +66,20 @@ struct ZeroGeometry {
 };
 ZeroGeometry ComputeZeroGeometry(const Robot& robot);
 
+/// The last step of DeriveOpw and DeriveUr: offset 6, which turns the solver's flange frame E
+/// about its z axis as close as possible to the tip frame at q = 0, then the model's offsets,
+/// signs, X_BC and X_FE. `forward(theta)` is the family's X_CE at canonical angles.
+template <typename Forward>
+void FinishModel(const ZeroGeometry& zero, const Isometry3& X_BC, const Angles& signs,
+                 Angles offsets, Forward forward, IkModel* model) {
+  const Matrix3 A = zero.X_BF.linear().transpose() * X_BC.linear() * forward(offsets).linear();
+  offsets[5] = std::atan2(A(0, 1) - A(1, 0), A(0, 0) + A(1, 1));
+  model->offsets = offsets;
+  model->signs = signs;
+  model->X_BC = X_BC;
+  model->X_FE = zero.X_BF.inverse() * X_BC * forward(offsets);
+}
+
 /// Try to recognise an OPW arm and fill model (kind, opw, offsets, signs, X_BC, X_FE).
 /// Returns false with the failed test in *why.
 bool DeriveOpw(const ZeroGeometry& zero, IkModel* model, std::string* why);

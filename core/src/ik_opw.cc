@@ -267,16 +267,11 @@ bool DeriveOpw(const ZeroGeometry& zero, IkModel* model, std::string* why) {
   Isometry3 X_BC = Isometry3::Identity();
   X_BC.linear() = R_BC;
   X_BC.translation() = O;
-  // Offset 6 turns E about its z axis as close as possible to the tip frame.
-  const Matrix3 A = zero.X_BF.linear().transpose() * R_BC * OpwForward(p, offsets).linear();
-  offsets[5] = std::atan2(A(0, 1) - A(1, 0), A(0, 0) + A(1, 1));
-
   model->kind = IkKind::kOpw;
   model->opw = p;
-  model->offsets = offsets;
-  model->signs = signs;
-  model->X_BC = X_BC;
-  model->X_FE = zero.X_BF.inverse() * X_BC * OpwForward(p, offsets);
+  FinishModel(
+      zero, X_BC, signs, offsets, [&p](const Angles& theta) { return OpwForward(p, theta); },
+      model);
   return true;
 }
 

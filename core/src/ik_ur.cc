@@ -247,15 +247,10 @@ bool DeriveUr(const ZeroGeometry& zero, IkModel* model, std::string* why) {
   X_BC.linear().col(1) = y0;
   X_BC.linear().col(2) = z0;
   X_BC.translation() = O;
-  const Matrix3 A = zero.X_BF.linear().transpose() * X_BC.linear() * UrForward(p, offsets).linear();
-  offsets[5] = std::atan2(A(0, 1) - A(1, 0), A(0, 0) + A(1, 1));
-
   model->kind = IkKind::kUr;
   model->ur = p;
-  model->offsets = offsets;
-  model->signs = signs;
-  model->X_BC = X_BC;
-  model->X_FE = zero.X_BF.inverse() * X_BC * UrForward(p, offsets);
+  FinishModel(
+      zero, X_BC, signs, offsets, [&p](const Angles& theta) { return UrForward(p, theta); }, model);
   return true;
 }
 
