@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <initializer_list>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -404,11 +403,11 @@ class SceneReader : public YamlReader {
     if (found.empty()) Fail(key, "needs one shape key: box, sphere, cylinder, capsule or mesh");
     const std::string shape_key = key + "." + found;
     const YAML::Node shape_node = node[found];
-    ExpectMap(shape_node, shape_key);
     Shape& shape = object.shape.shape;
     if (found != "mesh") {
       shape = PrimitiveShape(found, shape_node, shape_key);
     } else {
+      ExpectMap(shape_node, shape_key);
       CheckKeys(shape_node, shape_key, {"file", "scale"});
       shape.kind = ShapeKind::kMesh;
       const std::string file = File(Required(shape_node, shape_key, "file"), shape_key + ".file");
