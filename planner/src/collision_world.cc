@@ -201,17 +201,18 @@ struct ShapeEntry {
   Vector3 p_LC = Vector3::Zero();          // Bounding sphere centre in the body frame.
   double radius = 0.0;                     // Bounding sphere radius.
   BoundingCapsule capsule;                 // Bounding capsule, in the body frame.
-  // Current bounding sphere centre and capsule segment in W.
-  Vector3 p_WC = Vector3::Zero();
-  Vector3 p_WA = Vector3::Zero();
-  Vector3 p_WB = Vector3::Zero();
-  // For the separating-axis bound (SupportAlong): the primitive's kind and half sizes, and its
-  // current frame in W.
+  // For the separating-axis bound (SupportAlong): the primitive's kind and half sizes.
   ShapeKind kind = ShapeKind::kMesh;
   Vector3 half =
       Vector3::Zero();  // kBox: half edges; kCylinder, kCapsule: (radius, 0, half length).
-  Matrix3 R_WS = Matrix3::Identity();
-  Vector3 p_WS = Vector3::Zero();
+  // Where the body's current placement puts the shape (with `object`'s transform): its bounding
+  // sphere centre, capsule segment and frame in W. Mutable: derived on the first query that
+  // needs them (Impl::PlacedShapes), not at every move.
+  mutable Vector3 p_WC = Vector3::Zero();
+  mutable Vector3 p_WA = Vector3::Zero();
+  mutable Vector3 p_WB = Vector3::Zero();
+  mutable Matrix3 R_WS = Matrix3::Identity();
+  mutable Vector3 p_WS = Vector3::Zero();
   // kMesh as a convex hull: its vertices in the shape frame (owned by `geometry`), for the exact
   // support; null for a primitive or an exact (BVH) mesh.
   const std::vector<fcl::Vector3d>* hull_vertices = nullptr;
@@ -349,7 +350,10 @@ struct Body {
   Vector3 p_LC = Vector3::Zero();  // Bounding sphere of the whole body, in its frame.
   double radius = 0.0;
   Vector3 p_WC = Vector3::Zero();  // Its current centre in W.
-  Matrix3 R_WL = Matrix3::Identity();
+  Isometry3 X_WL = Isometry3::Identity();
+  // Whether the shapes' placement (ShapeEntry::p_WC ... and the FCL objects) is X_WL's: most
+  // pairs are pruned on the bodies' spheres, and their shapes never need placing.
+  mutable bool shapes_placed = false;
   // Names the body's placement, keys the pair cache: new at every move, unique across worlds
   // (NewPlacementVersion), so a placement copied from another world keeps its cached pairs.
   uint64_t version = 0;
@@ -369,8 +373,10 @@ struct CheckedPair {
   // clearance penalty counts such a pair only below this, when it is less than the margin.
   double reach = std::numeric_limits<double>::infinity();
   // Cache of the last distance, valid while both bodies keep these versions; filled by const
-  // queries.
+  // queries. With `at_least`, `distance` is only a lower bound: the pair was measured up to a
+  // threshold it does not come within (ForEachBelow).
   mutable bool cached = false;
+  mutable bool at_least = false;
   mutable uint64_t version_a = 0;
   mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
@@ -487,8 +493,20 @@ struct CollisionWorld::Impl {
     return entry;
   }
 
+  // Moves a body; its shapes follow when a query needs them (PlacedShapes).
   void PlaceBody(Body* body, const Isometry3& X_WL) {
-    for (ShapeEntry& shape : body->shapes) {
+    body->X_WL = X_WL;
+    body->p_WC = X_WL * body->p_LC;
+    body->shapes_placed = false;
+    body->version = NewPlacementVersion();
+  }
+
+  // The body, its shapes placed where it is.
+  const Body& PlacedShapes(int index) const {
+    const Body& body = bodies[index];
+    if (body.shapes_placed) return body;
+    const Isometry3& X_WL = body.X_WL;
+    for (const ShapeEntry& shape : body.shapes) {
       const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
       shape.object->setTransform(X_WS);
       shape.R_WS = X_WS.linear();
@@ -497,9 +515,8 @@ struct CollisionWorld::Impl {
       shape.p_WA = X_WL * shape.capsule.p_A;
       shape.p_WB = X_WL * shape.capsule.p_B;
     }
-    body->p_WC = X_WL * body->p_LC;
-    body->R_WL = X_WL.linear();
-    body->version = NewPlacementVersion();
+    body.shapes_placed = true;
+    return body;
   }
 
   void PlaceRobot(int r, const Isometry3& X_WB, const KinematicState& state) {
@@ -618,12 +635,13 @@ struct CollisionWorld::Impl {
   }
 
   // Exact signed distance between two bodies: the smallest over their shape pairs, skipping
-  // shape pairs whose spheres cannot beat the best so far.
-  // Without `depth`, bodies in contact give 0 at the first shape pair found touching.
-  double BodyDistance(int ia, int ib, bool depth = true) const {
-    const Body& a = bodies[ia];
-    const Body& b = bodies[ib];
-    double best = kInfinity;
+  // shape pairs whose bounds cannot beat the best so far. Measured up to `cap`: a distance of at
+  // least `cap` returns `cap` (shape pairs bounded beyond it are not measured), a smaller one is
+  // exact. Without `depth`, bodies in contact give 0 at the first shape pair found touching.
+  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity) const {
+    const Body& a = PlacedShapes(ia);
+    const Body& b = PlacedShapes(ib);
+    double best = cap;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
         if (ShapeLowerBound(sa, sb, best) >= best) continue;
@@ -634,10 +652,12 @@ struct CollisionWorld::Impl {
     return best;
   }
 
+  // The pair's cache holds for its bodies' placements (its distance, or a bound with at_least).
   bool Cached(const CheckedPair& pair) const {
     return pair.cached && pair.version_a == bodies[pair.a].version &&
            pair.version_b == bodies[pair.b].version;
   }
+  bool CachedExactly(const CheckedPair& pair) const { return Cached(pair) && !pair.at_least; }
 
   // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
   // less how far the bodies moved since is tighter; it pruned pairs inside the margin while FCL's
@@ -653,8 +673,8 @@ struct CollisionWorld::Impl {
   // as it is below `threshold`, when it cannot prune.
   double ShapesLowerBound(const CheckedPair& pair, double threshold) const {
     double bound = kInfinity;
-    for (const ShapeEntry& sa : bodies[pair.a].shapes) {
-      for (const ShapeEntry& sb : bodies[pair.b].shapes) {
+    for (const ShapeEntry& sa : PlacedShapes(pair.a).shapes) {
+      for (const ShapeEntry& sb : PlacedShapes(pair.b).shapes) {
         bound = std::min(bound, ShapeLowerBound(sa, sb, threshold));
         if (bound < threshold) return bound;  // Cannot prune: the rest does not matter.
       }
@@ -667,11 +687,12 @@ struct CollisionWorld::Impl {
     return pair.distance;
   }
 
-  void CachePair(const CheckedPair& pair, double distance) const {
+  void CachePair(const CheckedPair& pair, double distance, bool at_least = false) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
     pair.distance = distance;
     pair.cached = true;
+    pair.at_least = at_least;
     pair.version_a = a.version;
     pair.version_b = b.version;
   }
@@ -684,12 +705,14 @@ struct CollisionWorld::Impl {
     candidates.clear();
     for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
       const CheckedPair& pair = pairs[p];
-      if (Cached(pair)) {
+      if (CachedExactly(pair)) {
         ++statistics.cache_hits;
         if (pair.distance < best) {
           best = pair.distance;
           best_pair = p;
         }
+      } else if (Cached(pair)) {
+        candidates.emplace_back(std::max(pair.distance, LowerBound(pair)), p);
       } else {
         candidates.emplace_back(LowerBound(pair), p);
       }
@@ -724,17 +747,20 @@ struct CollisionWorld::Impl {
     for (const int p : selected) {
       const CheckedPair& pair = pairs[p];
       double d;
-      if (Cached(pair)) {
+      if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
         ++statistics.cache_hits;
         d = pair.distance;
       } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
-      } else if (depth) {
-        d = PairDistance(pair);
       } else {
-        d = BodyDistance(pair.a, pair.b, false);
-        if (d > 0.0) CachePair(pair, d);
+        // Measured only up to the threshold: the visit needs no more.
+        d = BodyDistance(pair.a, pair.b, depth, threshold);
+        if (d >= threshold) {
+          CachePair(pair, threshold, true);
+        } else if (depth || d > 0.0) {
+          CachePair(pair, d);
+        }
       }
       if (d >= threshold) continue;
       if constexpr (std::is_same_v<decltype(visit(p, d)), bool>) {
@@ -881,7 +907,8 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.p_LC = body.p_LC;
     twin.radius = body.radius;
     twin.p_WC = body.p_WC;
-    twin.R_WL = body.R_WL;
+    twin.X_WL = body.X_WL;
+    twin.shapes_placed = body.shapes_placed;
     twin.version = body.version;
     for (const ShapeEntry& shape : body.shapes) {
       ShapeEntry& shape_twin = twin.shapes.emplace_back();
@@ -974,7 +1001,7 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
   for (int i = entry.first_body; i < entry.end_body; ++i) {
     const Body& a = source.bodies[i];
     Body& b = to.bodies[i];
-    for (size_t k = 0; k < a.shapes.size(); ++k) {
+    for (size_t k = 0; a.shapes_placed && k < a.shapes.size(); ++k) {
       b.shapes[k].object->setTransform(a.shapes[k].object->getTransform());
       b.shapes[k].p_WC = a.shapes[k].p_WC;
       b.shapes[k].p_WA = a.shapes[k].p_WA;
@@ -983,7 +1010,8 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
       b.shapes[k].p_WS = a.shapes[k].p_WS;
     }
     b.p_WC = a.p_WC;
-    b.R_WL = a.R_WL;
+    b.X_WL = a.X_WL;
+    b.shapes_placed = a.shapes_placed;
     b.version = a.version;
   }
   // Its pairs with itself and the environment measured there hold here (the versions say
@@ -992,6 +1020,7 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     const CheckedPair& a = source.pairs[p];
     const CheckedPair& b = to.pairs[p];
     b.cached = a.cached;
+    b.at_least = a.at_least;
     b.version_a = a.version_a;
     b.version_b = a.version_b;
     b.distance = a.distance;
@@ -1043,12 +1072,18 @@ std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, int c
       z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
       return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
     };
-    for (int k = 0; k < configurations; ++k) {
+    // A pair once found at least the margin apart is not limited: it is measured no more (and
+    // only up to the margin), and the sampling ends when no pair is left.
+    std::size_t open = mine.size();
+    for (int k = 0; k < configurations && open > 0; ++k) {
       JointVector q;
       for (int i = 0; i < kNumJoints; ++i) q[i] = lower[i] + uniform() * (upper[i] - lower[i]);
       SetConfiguration(r, Isometry3::Identity(), q);
       for (size_t j = 0; j < mine.size(); ++j) {
-        most[j] = std::max(most[j], w.BodyDistance(w.pairs[mine[j]].a, w.pairs[mine[j]].b));
+        if (most[j] >= margin) continue;
+        most[j] = std::max(most[j], w.BodyDistance(w.pairs[mine[j]].a, w.pairs[mine[j]].b,
+                                                   /*depth=*/true, margin));
+        if (most[j] >= margin) --open;
       }
     }
     SetConfiguration(r, Isometry3::Identity(), JointVector::Zero());

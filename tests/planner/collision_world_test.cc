@@ -663,6 +663,43 @@ TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves)
   EXPECT_GT(pruned, 0);     // and pairs outside it are pruned.
 }
 
+// A query below a threshold measures pairs only up to it (a pair it finds farther is kept as
+// "at least the threshold"): later queries at a larger threshold and the minimum clearance must
+// still answer exactly what a fresh world answers.
+TEST(CollisionWorld, AnswersExactlyAfterAQueryThatMeasuredPairsOnlyUpToItsThreshold) {
+  Scene scene;
+  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
+  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
+                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  CollisionWorld walker(scene);
+  const CollisionWorld prototype = walker.Clone();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> spread(-0.3, 0.3);
+  int clear_of_the_threshold = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Isometry3 X_WB0 = BaseAt(spread(rng), -0.6 + spread(rng), kPi / 2);
+    const Isometry3 X_WB1 = BaseAt(1.0 + spread(rng), 0.6 + spread(rng), -kPi / 2);
+    const JointVector q0 = roboplace::testing::RandomJoints(*scene.robots[0].robot, rng);
+    const JointVector q1 = roboplace::testing::RandomJoints(*scene.robots[1].robot, rng);
+    walker.SetConfiguration(0, X_WB0, q0);
+    walker.SetConfiguration(1, X_WB1, q1);
+    CollisionWorld fresh = prototype.Clone();
+    fresh.SetConfiguration(0, X_WB0, q0);
+    fresh.SetConfiguration(1, X_WB1, q1);
+    const std::string context = "trial " + std::to_string(trial);
+    ExpectSameRecords(walker.ClearancesBelow(0.02), fresh.Clone().ClearancesBelow(0.02), context);
+    const ClearanceRecord nearest = walker.MinimumClearance();
+    const ClearanceRecord expected = fresh.MinimumClearance();
+    EXPECT_EQ(nearest.distance, expected.distance) << context;
+    EXPECT_EQ(nearest.body_a, expected.body_a) << context;
+    EXPECT_EQ(nearest.body_b, expected.body_b) << context;
+    ExpectSameRecords(walker.ClearancesBelow(0.08), fresh.ClearancesBelow(0.08), context);
+    if (expected.distance > 0.02) ++clear_of_the_threshold;
+  }
+  // Enough placements whose every pair is beyond the first query's threshold.
+  EXPECT_GT(clear_of_the_threshold, 5);
+}
+
 TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
