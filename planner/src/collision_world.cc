@@ -349,9 +349,14 @@ struct Body {
   std::vector<ShapeEntry> shapes;
   Vector3 p_LC = Vector3::Zero();  // Bounding sphere of the whole body, in its frame.
   double radius = 0.0;
+  Vector3 p_AC = Vector3::Zero();  // The sphere's centre in the attachment frame (X_AL p_LC).
   Vector3 p_WC = Vector3::Zero();  // Its current centre in W.
-  Isometry3 X_WL = Isometry3::Identity();
-  // Whether the shapes' placement (ShapeEntry::p_WC ... and the FCL objects) is X_WL's: most
+  // A robot's body: its attachment frame in the robot's base (where the body is, with the
+  // robot's X_WB). The body frame in W: set for the environment, derived from those for a
+  // robot's body when its shapes are placed.
+  Isometry3 X_BA = Isometry3::Identity();
+  mutable Isometry3 X_WL = Isometry3::Identity();
+  // Whether the shapes' placement (ShapeEntry::p_WC ... and the FCL objects) is the body's: most
   // pairs are pruned on the bodies' spheres, and their shapes never need placing.
   mutable bool shapes_placed = false;
   // Names the body's placement, keys the pair cache: new at every move, unique across worlds
@@ -450,6 +455,7 @@ struct CollisionWorld::Impl {
       hi = hi.cwiseMax(shape.p_LC + Vector3::Constant(shape.radius));
     }
     body.p_LC = body.shapes.size() == 1 ? body.shapes[0].p_LC : Vector3(0.5 * (lo + hi));
+    body.p_AC = body.X_AL * body.p_LC;
     body.radius = 0.0;
     for (const ShapeEntry& shape : body.shapes) {
       body.radius = std::max(body.radius, (shape.p_LC - body.p_LC).norm() + shape.radius);
@@ -505,6 +511,9 @@ struct CollisionWorld::Impl {
   const Body& PlacedShapes(int index) const {
     const Body& body = bodies[index];
     if (body.shapes_placed) return body;
+    if (body.robot >= 0) {
+      body.X_WL = Compose(Compose(robots[body.robot].X_WB, body.X_BA), body.X_AL);
+    }
     const Isometry3& X_WL = body.X_WL;
     for (const ShapeEntry& shape : body.shapes) {
       const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
@@ -526,7 +535,10 @@ struct CollisionWorld::Impl {
     entry.q = state.q;
     for (int i = entry.first_body; i < entry.end_body; ++i) {
       Body& body = bodies[i];
-      PlaceBody(&body, Compose(Compose(X_WB, state.X_BL[body.frame]), body.X_AL));
+      body.X_BA = state.X_BL[body.frame];
+      body.p_WC = X_WB * (body.X_BA * body.p_AC);
+      body.shapes_placed = false;
+      body.version = NewPlacementVersion();
     }
   }
 
@@ -905,6 +917,8 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.frame = body.frame;
     twin.X_AL = body.X_AL;
     twin.p_LC = body.p_LC;
+    twin.p_AC = body.p_AC;
+    twin.X_BA = body.X_BA;
     twin.radius = body.radius;
     twin.p_WC = body.p_WC;
     twin.X_WL = body.X_WL;
@@ -1010,6 +1024,7 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
       b.shapes[k].p_WS = a.shapes[k].p_WS;
     }
     b.p_WC = a.p_WC;
+    b.X_BA = a.X_BA;
     b.X_WL = a.X_WL;
     b.shapes_placed = a.shapes_placed;
     b.version = a.version;
