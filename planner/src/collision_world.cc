@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -729,11 +730,17 @@ struct CollisionWorld::Impl {
         candidates.emplace_back(LowerBound(pair), p);
       }
     }
-    std::sort(candidates.begin(), candidates.end());
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      const auto [bound, p] = candidates[i];
+    // In increasing order of the bound (the pairs are distinct, so the order is the sorted one),
+    // from a min-heap: the search mostly ends after a few, and sorting them all cost more than
+    // the search.
+    const auto later = std::greater<std::pair<double, int>>();
+    std::make_heap(candidates.begin(), candidates.end(), later);
+    while (!candidates.empty()) {
+      std::pop_heap(candidates.begin(), candidates.end(), later);
+      const auto [bound, p] = candidates.back();
+      candidates.pop_back();
       if (bound >= best) {
-        statistics.pruned += static_cast<long>(candidates.size() - i);
+        statistics.pruned += static_cast<long>(candidates.size() + 1);
         break;
       }
       if (ShapesLowerBound(pairs[p], best) >= best) {
