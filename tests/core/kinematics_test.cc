@@ -6,6 +6,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <filesystem>
+#include <fstream>
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
@@ -50,12 +51,13 @@ KDL::Chain ChainFromUrdf(const std::string& path, const std::string& tip, const 
   for (const auto& joint : joints) {
     const KDL::Frame F_PJ = ToKdl(joint->parent_to_joint_origin_transform);
     if (joint->type == urdf::Joint::FIXED) {
-      chain.addSegment(KDL::Segment(joint->child_link_name, KDL::Joint(joint->name, KDL::Joint::None), F_PJ));
+      chain.addSegment(
+          KDL::Segment(joint->child_link_name, KDL::Joint(joint->name, KDL::Joint::None), F_PJ));
     } else {
       const KDL::Vector axis(joint->axis.x, joint->axis.y, joint->axis.z);
-      chain.addSegment(KDL::Segment(
-          joint->child_link_name,
-          KDL::Joint(joint->name, F_PJ.p, F_PJ.M * axis, KDL::Joint::RotAxis), F_PJ));
+      chain.addSegment(
+          KDL::Segment(joint->child_link_name,
+                       KDL::Joint(joint->name, F_PJ.p, F_PJ.M * axis, KDL::Joint::RotAxis), F_PJ));
     }
   }
   chain.addSegment(KDL::Segment("tcp", KDL::Joint(KDL::Joint::None), ToKdl(X_FT)));
@@ -72,9 +74,11 @@ struct RobotCase {
 std::vector<RobotCase> AllRobots() {
   std::vector<RobotCase> cases;
   for (const auto& entry : fs::directory_iterator(DataPath("robots"))) {
-    if (entry.path().extension() == ".urdf") cases.push_back({entry.path().string(), {}, false, ""});
+    if (entry.path().extension() == ".urdf")
+      cases.push_back({entry.path().string(), {}, false, ""});
   }
-  cases.push_back({DataPath("robots/kuka_kr6r900sixx.urdf"), {}, false, DataPath("tools/drill.yaml")});
+  cases.push_back(
+      {DataPath("robots/kuka_kr6r900sixx.urdf"), {}, false, DataPath("tools/drill.yaml")});
   const std::string vendor = VendorUrdfDir();
   if (!vendor.empty()) {
     cases.push_back({vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", {vendor}, false, ""});
@@ -110,7 +114,8 @@ TEST(ForwardKinematics, MatchesKdlOnTenThousandRandomConfigurationsOfEveryRobot)
     // Segment index (1-based count) that ends with each movable joint's child link.
     std::vector<int> joint_segment;
     for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
-      if (chain.getSegment(s).getJoint().getType() != KDL::Joint::None) joint_segment.push_back(s + 1);
+      if (chain.getSegment(s).getJoint().getType() != KDL::Joint::None)
+        joint_segment.push_back(s + 1);
     }
     std::mt19937 rng(42);
     KinematicState state;
@@ -145,6 +150,52 @@ TEST(ForwardKinematics, MatchesKdlOnTenThousandRandomConfigurationsOfEveryRobot)
     EXPECT_LT(worst_jacobian, 1e-12);
     EXPECT_LT(worst_origin, 1e-12);
   }
+}
+
+// Joint axes off the coordinate axes (forward kinematics turns about coordinate axes in a short
+// path and about any other axis in full) and joint frames turned from their parents.
+TEST(ForwardKinematics, MatchesKdlWithObliqueJointAxes) {
+  const char* axes[6] = {"0 0 1", "0.6 0 0.8", "0 -1 0", "0.48 0.6 0.64", "-1 0 0", "0 0.8 -0.6"};
+  const char* rpy[6] = {"0 0 0", "0.3 0 0", "0 0 0", "0 0.5 -0.2", "0 0 0", "1.2 0.1 0"};
+  std::string urdf = "<robot name=\"oblique\"><link name=\"base\"/>";
+  for (int k = 0; k < 6; ++k) {
+    urdf += "<link name=\"l" + std::to_string(k + 1) + "\"/>";
+    urdf += "<joint name=\"j" + std::to_string(k + 1) + "\" type=\"revolute\"><parent link=\"" +
+            (k == 0 ? std::string("base") : "l" + std::to_string(k)) + "\"/><child link=\"l" +
+            std::to_string(k + 1) + "\"/><origin xyz=\"0.05 0.02 0.2\" rpy=\"" + rpy[k] +
+            "\"/><axis xyz=\"" + axes[k] +
+            "\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>";
+  }
+  urdf += "</robot>";
+  const fs::path path = fs::temp_directory_path() / "roboplace_oblique_axes.urdf";
+  {
+    std::ofstream out(path);
+    out << urdf;
+  }
+  RobotLoadOptions options;
+  options.kinematics_only = true;
+  const Robot robot = LoadRobotFromUrdf(path.string(), options);
+  KDL::Chain chain = ChainFromUrdf(path.string(), robot.tip_link(), robot.tool().X_FT);
+  fs::remove(path);
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  std::mt19937 rng(7);
+  KinematicState state;
+  KDL::JntArray q_kdl(6);
+  double worst = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    const JointVector q = RandomJoints(robot, rng);
+    for (int k = 0; k < 6; ++k) q_kdl(k) = q[k];
+    ForwardKinematics(robot, q, &state);
+    KDL::Frame X;
+    ASSERT_GE(fk.JntToCart(q_kdl, X), 0);
+    for (int r = 0; r < 3; ++r) {
+      worst = std::max(worst, std::abs(X.p(r) - state.X_BT.translation()(r)));
+      for (int col = 0; col < 3; ++col) {
+        worst = std::max(worst, std::abs(X.M(r, col) - state.X_BT.linear()(r, col)));
+      }
+    }
+  }
+  EXPECT_LT(worst, 1e-12);
 }
 
 Vector3 RotationError(const Matrix3& R_a, const Matrix3& R_b) {
