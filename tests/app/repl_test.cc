@@ -752,6 +752,9 @@ TEST(ReplTerminal, CtrlCClearsTheLineAndCtrlDQuits) {
   TmuxRepl tmux(home);
   ASSERT_TRUE(tmux.WaitFor("roboplace>")) << tmux.Screen();
   tmux.Type("nonsense that is never run");
+  // Read by the line editor first: the terminal turns Ctrl-C into SIGINT at once and drops the
+  // input not read yet (this test failed once so).
+  ASSERT_TRUE(tmux.WaitFor("roboplace> nonsense that is never run")) << tmux.Screen();
   tmux.Keys("C-c");
   ASSERT_TRUE(tmux.WaitFor("never run^C")) << tmux.Screen();
   tmux.Type("undo");
