@@ -37,6 +37,18 @@ KDL::Frame ToKdl(const Isometry3& X) {
   return KDL::Frame(R, KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
 }
 
+// The largest difference of a coefficient of the rotation or the translation.
+double LargestDifference(const KDL::Frame& X_kdl, const Isometry3& X) {
+  double worst = 0.0;
+  for (int r = 0; r < 3; ++r) {
+    worst = std::max(worst, std::abs(X_kdl.p(r) - X.translation()(r)));
+    for (int col = 0; col < 3; ++col) {
+      worst = std::max(worst, std::abs(X_kdl.M(r, col) - X.linear()(r, col)));
+    }
+  }
+  return worst;
+}
+
 // The chain from the root link to `tip`, one KDL segment per URDF joint, as kdl_parser builds it.
 KDL::Chain ChainFromUrdf(const std::string& path, const std::string& tip, const Isometry3& X_FT) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
@@ -130,12 +142,7 @@ TEST(ForwardKinematics, MatchesKdlOnTenThousandRandomConfigurationsOfEveryRobot)
       KDL::Frame X;
       ASSERT_GE(fk.JntToCart(q_kdl, X), 0);
       ASSERT_GE(jac.JntToJac(q_kdl, J_kdl), 0);
-      for (int r = 0; r < 3; ++r) {
-        worst_pose = std::max(worst_pose, std::abs(X.p(r) - state.X_BT.translation()(r)));
-        for (int col = 0; col < 3; ++col) {
-          worst_pose = std::max(worst_pose, std::abs(X.M(r, col) - state.X_BT.linear()(r, col)));
-        }
-      }
+      worst_pose = std::max(worst_pose, LargestDifference(X, state.X_BT));
       for (int r = 0; r < 6; ++r)
         for (int col = 0; col < 6; ++col)
           worst_jacobian = std::max(worst_jacobian, std::abs(J_kdl(r, col) - J(r, col)));
@@ -188,12 +195,7 @@ TEST(ForwardKinematics, MatchesKdlWithObliqueJointAxes) {
     ForwardKinematics(robot, q, &state);
     KDL::Frame X;
     ASSERT_GE(fk.JntToCart(q_kdl, X), 0);
-    for (int r = 0; r < 3; ++r) {
-      worst = std::max(worst, std::abs(X.p(r) - state.X_BT.translation()(r)));
-      for (int col = 0; col < 3; ++col) {
-        worst = std::max(worst, std::abs(X.M(r, col) - state.X_BT.linear()(r, col)));
-      }
-    }
+    worst = std::max(worst, LargestDifference(X, state.X_BT));
   }
   EXPECT_LT(worst, 1e-12);
 }

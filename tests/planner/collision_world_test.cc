@@ -579,11 +579,17 @@ TEST(CollisionWorld, ReportsTwoToolsMeetingTipToTipByName) {
   EXPECT_NEAR(apart.distance, 0.04, 1e-5);
 }
 
-TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
+// Guide and instrument KR6s with a head (sphere) and a table (box).
+Scene TwoArmsAtAHeadAndTable() {
   Scene scene;
   scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
   scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
                        Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  return scene;
+}
+
+TEST(CollisionWorld, MinimumClearanceEqualsBruteForceOverTheCheckedPairs) {
+  const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> spread(-0.3, 0.3);
@@ -628,10 +634,7 @@ void ExpectSameRecords(const std::vector<ClearanceRecord>& actual,
 // never saw the earlier placements. (A motion-based pruning bound 5 times too tight failed it at
 // step 137.)
 TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves) {
-  Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
-  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
-                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld walker(scene);
   const CollisionWorld prototype = walker.Clone();
   std::mt19937 rng(11);
@@ -667,10 +670,7 @@ TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves)
 // "at least the threshold"): later queries at a larger threshold and the minimum clearance must
 // still answer exactly what a fresh world answers.
 TEST(CollisionWorld, AnswersExactlyAfterAQueryThatMeasuredPairsOnlyUpToItsThreshold) {
-  Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
-  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
-                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld walker(scene);
   const CollisionWorld prototype = walker.Clone();
   std::mt19937 rng(5);
@@ -840,10 +840,7 @@ TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
 }
 
 TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
-  Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
-  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
-                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> spread(-0.2, 0.2);
@@ -876,10 +873,7 @@ TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
 }
 
 TEST(TouchingClearancePenalty, IsALowerBoundExactWithoutContactAndFlagsContacts) {
-  Scene scene;
-  scene.robots = {Member("guide", Kr6("guide_tube.yaml")), Member("instrument", Kr6("drill.yaml"))};
-  scene.environment = {Object("head", Sphere(0.09), At(0.5, 0, 0.6)),
-                       Object("table", Box(1.9, 0.55, 0.06), At(0.5, 0, 0.3))};
+  const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);
   CollisionWorld fresh = world.Clone();
   std::mt19937 rng(11);
