@@ -133,6 +133,9 @@ struct CostModel::RobotModel {
     return outside(*from_shoulder);
   }
   bool flip_invariant = false;  ///< Wrist flip leaves c and p_J5 unchanged (spherical wrist).
+  /// The joint-5 origin is fixed in the TCP frame (at p_TJ5) whatever q is: at every tool roll
+  /// about a trajectory's axis it lies on one circle about that axis (CannotReach).
+  bool wrist_centre_fixed = false;
   bool automatic = true;
   int fixed_branch = 0;
   bool guide = true;
@@ -257,6 +260,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     m.shell_min = std::numeric_limits<double>::infinity();
     m.shell_max = 0.0;
     bool flip_invariant = true;
+    bool wrist_centre_fixed = true;
     for (int k = 0; k < 4000; ++k) {
       JointVector q;
       for (int j = 0; j < kNumJoints; ++j) {
@@ -267,6 +271,8 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
       m.shell_min = std::min(m.shell_min, d);
       m.shell_max = std::max(m.shell_max, d);
       if (k < 16) {
+        wrist_centre_fixed =
+            wrist_centre_fixed && (state.X_BT.inverse() * state.p_BJ[4] - m.p_TJ5).norm() < 1e-9;
         // Flip: q4 + pi, -q5, q6 + pi reaches the same TCP pose; with a spherical wrist it leaves
         // the joint-5 origin and the condition number unchanged.
         JointVector qf = q;
@@ -279,6 +285,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
       }
     }
     m.flip_invariant = flip_invariant;
+    m.wrist_centre_fixed = wrist_centre_fixed;
     robots_.push_back(m);
   }
 
@@ -401,6 +408,35 @@ double CostModel::AddClearance(double Q0, int count, double scale, double bound,
   const double Q = Q0 + k * *penalty;
   // Stopped above a limit below the cap: only known to be at least the bound.
   return measured > limit && limit < kClearanceCap ? std::max(Q, bound) : Q;
+}
+
+bool CostModel::CannotReach(const double* x, int robot) const {
+  const RobotModel& m = robots_[robot];
+  if (!m.wrist_centre_fixed) return false;
+  // The shell was sampled: the margin covers the samples' shortfall from the true extremes.
+  constexpr double kMargin = 0.02;
+  const Vector3 p_WB(x[2 * robot], x[2 * robot + 1], m.z);
+  // At every roll the wrist centre is on the circle of radius rho about the axis point offset
+  // along the axis by the TCP-frame z of p_TJ5; its distances from the shoulder's circle are
+  // within rho of the centre's (front and back are distances to the nearest and farthest
+  // shoulder positions, both 1-Lipschitz).
+  const double along = m.p_TJ5.z();
+  const double rho = std::hypot(m.p_TJ5.x(), m.p_TJ5.y());
+  const int T = static_cast<int>(p_WE_.size());
+  for (int i = 0; i < T; ++i) {
+    const SlotModel& slot = slots_[robot * T + i];
+    for (const double s : slot.s) {
+      const Vector3 p_WC = p_WE_[i] + s * (p_WG_[i] - p_WE_[i]) + along * d_W_[i];
+      const Vector3 v = m.R_BW * (p_WC - p_WB) - m.axis_point;
+      const double h = v.dot(m.axis);
+      const double radial = (v - h * m.axis).norm();
+      const double dz = h - m.shoulder_height;
+      const double front = std::hypot(radial - m.shoulder_radius, dz);
+      const double back = std::hypot(radial + m.shoulder_radius, dz);
+      if (front - rho > m.shell_max + kMargin || back + rho < m.shell_min - kMargin) return true;
+    }
+  }
+  return false;
 }
 
 void CostModel::PlaceBases(const double* x, Workspace* ws) const {

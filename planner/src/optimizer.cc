@@ -34,6 +34,10 @@ constexpr int kProjectedHopGrid = 7;
 constexpr int kProjectedHopCandidates = 3;
 constexpr int kHopProjectedCalls = 12;
 constexpr int kProjectedHopRounds = 2;
+/// Evaluations per roll of the roll refinement that ends each candidate's search. Three robots'
+/// tools crowd round each entry, so their rolls interact and need the whole default budget; one
+/// or two robots' rolls settle in a third of it for plans as good (docs/method.md).
+int HopRollEvaluationsPerRoll(int robots) { return robots >= 3 ? kRollEvaluationsPerRoll : 4; }
 
 /// auto, one roll per robot: evaluations screening each start (its draws included), and of each
 /// continuation of the successive halving that follows (RaceStarts).
@@ -47,9 +51,13 @@ constexpr int kHopRollOffsets = 2;
 constexpr double kHopRollStep = 12.0 * kPi / 180.0;
 constexpr int kHopEvaluations = 250;
 
-/// auto: budgets of the polishing Nelder-Mead (per-trajectory rolls, one roll per robot) and, one
-/// roll per robot, of the Ceres iterations after it.
-constexpr int kPolishEvaluations = 800;
+/// auto, per-trajectory rolls: the polish's Nelder-Mead over the bases (RunBaseSearch), its
+/// budget, first simplex (m) and the evaluations per roll of the roll refinement at each point.
+constexpr int kPolishBaseEvaluations = 40;
+constexpr double kPolishBaseStep = 0.025;
+constexpr int kPolishRollEvaluationsPerRoll = 6;
+/// auto, one roll per robot: budgets of the polishing Nelder-Mead and of the Ceres iterations
+/// after it.
 constexpr int kPolishEvaluationsPerRobot = 250;
 constexpr int kPolishCeresIterations = 5;
 /// auto: relative tolerances of the screening and polishing searches.
@@ -128,12 +136,14 @@ struct SearchState {
     return cancelled;
   }
   /// The rolls of *x searched (roll_search.h); a Q_i evaluation counts as 1/T of one of Q.
-  void SearchRollsAt(RollSearchScope scope, std::vector<double>* x) {
+  /// Returns Q at the rolls found.
+  double SearchRollsAt(RollSearchScope scope, std::vector<double>* x,
+                       int evaluations_per_roll = kRollEvaluationsPerRoll) {
     RollSearchCount count;
-    SearchRolls(*model, workspace, scope, x, &count, cancel);
+    SearchRolls(*model, workspace, scope, x, &count, cancel, evaluations_per_roll);
     const int T = static_cast<int>(model->scene().trajectories.size());
     evaluations += count.evaluations + (count.trajectory_evaluations + T - 1) / std::max(T, 1);
-    Evaluate(x->data());
+    return Evaluate(x->data());
   }
 };
 
@@ -221,10 +231,41 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
                 1.0, kScreenTolerance);
 }
 
-// The best start polished: with per-trajectory rolls, the rolls refined, then Nelder-Mead over
-// every variable on a smaller simplex; with one roll per robot, that Nelder-Mead, then a few
-// Ceres steps. Returns the best point seen, and its Q. (A projected search of the bases first,
-// and Ceres after the per-trajectory Nelder-Mead, did not pay: docs/benchmarks.md, session 12.)
+// Per-trajectory rolls, the polish: Nelder-Mead over every base (the rolls are not its
+// variables), each point scored at rolls refined locally (SearchRolls) from those of the best
+// point so far, so that the rolls follow the bases. Moving the bases at fixed rolls, or all the
+// variables at once, leaves plans worse for more evaluations (docs/method.md, "The polish").
+// The objective depends on the search's history through that start, which is the same for the
+// same inputs: the search stays deterministic.
+void RunBaseSearch(SearchState* state, int max_calls) {
+  const Scene& scene = state->model->scene();
+  const int m = 2 * static_cast<int>(scene.robots.size());
+  std::vector<double> lower, upper;
+  VariableBounds(scene, &lower, &upper);
+  NelderMeadSettings settings;
+  settings.lower.assign(lower.begin(), lower.begin() + m);
+  settings.upper.assign(upper.begin(), upper.begin() + m);
+  settings.steps.assign(m, kPolishBaseStep);
+  settings.max_evaluations = max_calls;
+  settings.ftol_rel = kPolishTolerance;
+  std::vector<double> bases(state->best_x.begin(), state->best_x.begin() + m);
+  std::vector<double> x;
+  MinimizeNelderMead(
+      [&](const double* v, double /*bound*/, bool* stop) {
+        x = state->best_x;
+        std::copy(v, v + m, x.begin());
+        const double Q =
+            state->SearchRollsAt(RollSearchScope::kLocal, &x, kPolishRollEvaluationsPerRoll);
+        *stop = state->ShouldStop();
+        return Q;
+      },
+      settings, &bases);
+}
+
+// The best start polished: with per-trajectory rolls, the rolls refined, then the bases searched
+// with their rolls (RunBaseSearch) and the rolls refined at the result; with one roll per robot,
+// Nelder-Mead over every variable on a smaller simplex, then a few Ceres steps. Returns the best
+// point seen, and its Q.
 struct PolishResult {
   std::vector<double> x;
   double Q = kInfinity;
@@ -242,11 +283,20 @@ PolishResult Polish(const CostModel& model, const std::vector<double>& x, double
   if (per_trajectory) {
     std::vector<double> rolled = state.best_x;
     state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+    // A call: at most kPolishRollEvaluationsPerRoll * n + 1 calls of each Q_i (about as many of
+    // Q) and one of Q.
+    const int per_call = kPolishRollEvaluationsPerRoll * model.num_robots() + 2;
+    const int calls = std::min(kPolishBaseEvaluations, options.max_evaluations / per_call);
+    if (calls > 0 && !state.ShouldStop()) RunBaseSearch(&state, calls);
+    if (!state.ShouldStop()) {
+      rolled = state.best_x;
+      state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+    }
+  } else {
+    RunNelderMead(scene, &state, state.best_x,
+                  std::min(options.max_evaluations, kPolishEvaluationsPerRobot), 0.5,
+                  kPolishTolerance);
   }
-  RunNelderMead(scene, &state, state.best_x,
-                std::min(options.max_evaluations,
-                         per_trajectory ? kPolishEvaluations : kPolishEvaluationsPerRobot),
-                0.5, kPolishTolerance);
   PolishResult result;
   result.x = state.best_x;
   result.Q = state.best_Q;
@@ -390,8 +440,11 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
       hopped_at[r] = version;
       const Bounds& bounds = scene.RobotBounds(r);
       // Each cell scored on its own (a workspace's results do not depend on what it evaluated
-      // before), on up to `threads` threads.
-      RunInParallel(kCells, threads, [&](int cell, int worker) {
+      // before), on up to `threads` threads. A cell from which the robot cannot reach every
+      // trajectory (CostModel::CannotReach) is infeasible, so it is scored only when fewer than
+      // kProjectedHopCandidates cells are feasible: only then can its rank choose a candidate.
+      std::vector<int> scored, unreachable;
+      for (int cell = 0; cell < kCells; ++cell) {
         const int i = cell / kProjectedHopGrid, j = cell % kProjectedHopGrid;
         Candidate& candidate = candidates[cell];
         candidate.x = *x;
@@ -399,10 +452,23 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
             bounds.x_min + (bounds.x_max - bounds.x_min) * (i + 0.5) / kProjectedHopGrid;
         candidate.x[2 * r + 1] =
             bounds.y_min + (bounds.y_max - bounds.y_min) * (j + 0.5) / kProjectedHopGrid;
-        model.SelectGridRolls(candidate.x.data(), grid, workspaces[worker].get());
-        candidate.F = model.Evaluate(candidate.x.data(), workspaces[worker].get());
-      });
-      *evaluations += kCells * (grid + 1);
+        candidate.F = kInfinity;
+        (model.CannotReach(candidate.x.data(), r) ? unreachable : scored).push_back(cell);
+      }
+      auto score = [&](const std::vector<int>& cells) {
+        RunInParallel(static_cast<int>(cells.size()), threads, [&](int item, int worker) {
+          Candidate& candidate = candidates[cells[item]];
+          model.SelectGridRolls(candidate.x.data(), grid, workspaces[worker].get());
+          candidate.F = model.Evaluate(candidate.x.data(), workspaces[worker].get());
+        });
+        *evaluations += static_cast<int>(cells.size()) * (grid + 1);
+      };
+      score(scored);
+      int feasible = 0;
+      for (const Candidate& candidate : candidates) {
+        feasible += candidate.F < model.infeasible_offset() ? 1 : 0;
+      }
+      if (feasible < kProjectedHopCandidates) score(unreachable);
       // Ties keep the grid order.
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.F < b.F; });
@@ -413,7 +479,7 @@ void HopRobotsProjected(const CostModel& model, int threads, std::vector<double>
         RunProjectedSearch(&state, candidates[c].x, kHopProjectedCalls, r);
         if (!state.ShouldStop()) {
           std::vector<double> rolled = state.best_x;
-          state.SearchRollsAt(RollSearchScope::kLocal, &rolled);
+          state.SearchRollsAt(RollSearchScope::kLocal, &rolled, HopRollEvaluationsPerRoll(n));
         }
         const double exact = ExactQ(model, state.best_x);
         searched[c] = {std::move(state.best_x), exact, state.evaluations, state.cancelled};

@@ -8,14 +8,14 @@
 namespace roboplace::planner {
 namespace {
 
-/// Nelder-Mead budget per roll searched, and the first simplex of the local scope (rad).
-constexpr int kLocalEvaluationsPerRoll = 12;
+/// The first simplex of the local scope (rad).
 constexpr double kLocalStep = 0.15;
 
 // Searches the entries `indices` of *x on f (which reads the whole vector); returns the calls.
 int SearchRollSet(const std::function<double(const double*, double)>& f,
                   const std::vector<int>& indices, RollSearchScope scope, int grid,
-                  const std::atomic<bool>* cancel, std::vector<double>* x) {
+                  int evaluations_per_roll, const std::atomic<bool>* cancel,
+                  std::vector<double>* x) {
   auto cancelled = [&] { return cancel != nullptr && cancel->load(std::memory_order_relaxed); };
   const int m = static_cast<int>(indices.size());
   int calls = 0;
@@ -28,7 +28,7 @@ int SearchRollSet(const std::function<double(const double*, double)>& f,
     settings.lower.assign(m, -HUGE_VAL);
     settings.upper.assign(m, HUGE_VAL);
     settings.steps.assign(m, step);
-    settings.max_evaluations = kLocalEvaluationsPerRoll * m;
+    settings.max_evaluations = evaluations_per_roll * m;
     settings.ftol_rel = 1e-6;
     std::vector<double> rolls(m);
     for (int a = 0; a < m; ++a) rolls[a] = best[indices[a]];
@@ -51,7 +51,8 @@ int SearchRollSet(const std::function<double(const double*, double)>& f,
 }  // namespace
 
 void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSearchScope scope,
-                 std::vector<double>* x, RollSearchCount* count, const std::atomic<bool>* cancel) {
+                 std::vector<double>* x, RollSearchCount* count, const std::atomic<bool>* cancel,
+                 int evaluations_per_roll) {
   const Scene& scene = model.scene();
   const int n = model.num_robots();
   const int T = static_cast<int>(scene.trajectories.size());
@@ -65,7 +66,7 @@ void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSe
     for (int r = 0; r < n; ++r) indices[r] = 2 * n + r;
     count->evaluations += SearchRollSet(
         [&](const double* v, double bound) { return model.Evaluate(v, workspace, bound); }, indices,
-        scope, grid, cancel, x);
+        scope, grid, evaluations_per_roll, cancel, x);
     return;
   }
   for (int i = 0; i < T; ++i) {
@@ -74,7 +75,7 @@ void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSe
         [&](const double* v, double bound) {
           return model.EvaluateTrajectory(i, v, workspace, bound);
         },
-        indices, scope, grid, cancel, x);
+        indices, scope, grid, evaluations_per_roll, cancel, x);
   }
 }
 

@@ -33,13 +33,18 @@ enum class RollSearchScope {
   kLocal,   ///< Nelder-Mead from the rolls in x.
 };
 
+/// Nelder-Mead evaluations per roll searched, by default (the budget of SearchRolls).
+inline constexpr int kRollEvaluationsPerRoll = 12;
+
 struct RollSearchCount {
   int evaluations = 0;             ///< Of Q (a grid search counts as kRollGrid).
   int trajectory_evaluations = 0;  ///< Of some Q_i.
 };
 
+/// `evaluations_per_roll` bounds each Nelder-Mead: that many calls per roll it searches.
 void SearchRolls(const CostModel& model, CostModel::Workspace* workspace, RollSearchScope scope,
                  std::vector<double>* x, RollSearchCount* count,
-                 const std::atomic<bool>* cancel = nullptr);
+                 const std::atomic<bool>* cancel = nullptr,
+                 int evaluations_per_roll = kRollEvaluationsPerRoll);
 
 }  // namespace roboplace::planner

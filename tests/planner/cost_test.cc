@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
@@ -376,6 +378,55 @@ TEST(CostModel, KeepsTheWristCentreFixedInTheToolFrame) {
   }
   // The guide tube is mounted across the flange: its wrist centre is off the trajectory axis.
   EXPECT_GT(model.p_TJ5(0).head<2>().norm(), 0.1);
+}
+
+// CannotReach may only flag bases from which no roll reaches every trajectory: every Q there,
+// at every roll of that robot, is infeasible. It must also flag most of what is out of reach,
+// or the hops would score those cells in full.
+TEST(CostModel, CannotReachOnlyWhereNoRollReachesEveryTrajectory) {
+  // Each scene with a feasible placement of its bases (FeasiblePoint(); the KR6 + UR5 plan's,
+  // rounded).
+  const std::vector<std::pair<std::string, std::array<double, 4>>> cases = {
+      {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
+       {-0.25, -0.70, -0.19, 0.67}},
+      {testing::DataPath("scenes/phantom_kr6_ur5.yaml"), {-0.41, -0.48, -0.09, 0.73}}};
+  for (const auto& [path, bases] : cases) {
+    SCOPED_TRACE(path);
+    const Scene scene = LoadScene(path);
+    const CostModel model(scene);
+    auto ws = model.MakeWorkspace();
+    const int n = model.num_robots();
+    const int rolls_per_robot = (model.num_variables() - 2 * n) / n;
+    std::mt19937 rng{7};
+    std::uniform_real_distribution<double> floor(-1.6, 1.6);
+    for (int r = 0; r < n; ++r) {
+      int flagged = 0, infeasible_everywhere = 0;
+      for (int trial = 0; trial < 120; ++trial) {
+        std::vector<double> x(model.num_variables(), 0.0);
+        std::copy(bases.begin(), bases.end(), x.begin());
+        x[2 * r] = floor(rng), x[2 * r + 1] = floor(rng);
+        const bool cannot = model.CannotReach(x.data(), r);
+        bool all_infeasible = true;
+        for (int k = 0; k < 36; ++k) {
+          for (int j = 0; j < rolls_per_robot; ++j) {
+            x[2 * n + r * rolls_per_robot + j] = -kPi + 2.0 * kPi * k / 36;
+          }
+          all_infeasible =
+              all_infeasible && model.Evaluate(x.data(), ws.get()) >= model.infeasible_offset();
+        }
+        if (cannot) EXPECT_TRUE(all_infeasible) << "base " << x[2 * r] << ", " << x[2 * r + 1];
+        flagged += cannot;
+        infeasible_everywhere += all_infeasible;
+      }
+      // Most of the 3.2 m box is beyond a 0.9 m arm's reach of the phantom; not all of it.
+      EXPECT_GT(flagged, 60) << "robot " << r;
+      EXPECT_LT(flagged, 110) << "robot " << r;
+      EXPECT_GE(infeasible_everywhere, flagged) << "robot " << r;
+    }
+    std::vector<double> x(model.num_variables(), 0.0);
+    std::copy(bases.begin(), bases.end(), x.begin());
+    for (int r = 0; r < n; ++r) EXPECT_FALSE(model.CannotReach(x.data(), r)) << "robot " << r;
+  }
 }
 
 class ConstantClearance : public ClearanceTerm {

@@ -287,11 +287,12 @@ std::pair<PlanResult, PlanResult> PlanWithAndWithoutHops(const Scene& scene) {
 TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
   // KR6 + UR5: without the hops the best of the 8 starts polishes to a basin well above the
   // one the hops reach, moving the guide to another cell of its floor box and searching there
-  // (session 8, with screened starts: 2.766 without hops, 32 starts 2.587, with hops 2.542).
+  // (session 8, with screened starts: 2.766 without hops, 32 starts 2.587, with hops 2.542;
+  // session 17, whose polish moves the bases with their rolls: 2.581 without hops, 2.478 with).
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_kr6_ur5.yaml"));
   ASSERT_EQ(scene.options.starts, 8);
   const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
-  EXPECT_LT(hopped.cost.Q, 0.95 * unhopped.cost.Q);
+  EXPECT_LT(hopped.cost.Q, 0.97 * unhopped.cost.Q);
   // The history only ever goes down, the hops' entry included.
   const auto& history = hopped.solver.history;
   for (size_t k = 1; k < history.size(); ++k) {

@@ -137,6 +137,11 @@ class CostModel {
   /// rolls chosen (mean of the Q_i, or Q). Allocates only on the first call with a given grid.
   double SelectGridRolls(double* x, int grid, Workspace* workspace) const;
   static constexpr int kMaxRollCombinations = 20000;
+  /// True when `robot`, at its base in x, cannot reach some point of some trajectory at any tool
+  /// roll: its wrist centre would lie outside its reach shell by more than a margin. Then Q is
+  /// infeasible at x whatever the rolls and the other bases are. False when unsure (always for
+  /// robots whose wrist centre moves in the TCP frame). Cheap: no IK.
+  bool CannotReach(const double* x, int robot) const;
   /// Q and its terms after an Evaluate() with this workspace.
   const CostBreakdown& LastBreakdown(const Workspace& workspace) const;
   /// Everything for reporting: the terms, every pose and every trajectory record, with the
