@@ -207,8 +207,15 @@ void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls
   settings.max_evaluations = max_calls;
   settings.ftol_rel = kScreenTolerance;
   std::vector<double> bases(x.begin() + first, x.begin() + first + m);
+  // The first call is at x; when the search continues from x (SearchState::From), its value is
+  // known (the same grid rolls, the same Q) and not evaluated again.
+  bool at_start = state->best_x == x && state->best_Q < kInfinity;
   MinimizeNelderMead(
       [&](const double* v, double bound, bool* stop) {
+        if (at_start) {
+          at_start = false;
+          return state->best_Q;
+        }
         std::copy(v, v + m, x.begin() + first);
         state->evaluations += RollGrid(scene);
         state->model->SelectGridRolls(x.data(), RollGrid(scene), state->workspace);

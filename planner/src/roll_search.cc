@@ -33,8 +33,15 @@ int SearchRollSet(const std::function<double(const double*, double)>& f,
     std::vector<double> rolls(m);
     for (int a = 0; a < m; ++a) rolls[a] = best[indices[a]];
     trial = best;
+    // The search's first call is at its start, whose value is known: not evaluated again.
+    bool at_start = true;
     calls += MinimizeNelderMead(
         [&](const double* r, double bound, bool* stop) {
+          if (at_start) {
+            at_start = false;
+            --calls;
+            return best_f;
+          }
           for (int a = 0; a < m; ++a) trial[indices[a]] = r[a];
           // At or above the bound: above the best so far, so not kept.
           const double value = f(trial.data(), bound);

@@ -321,5 +321,30 @@ TEST(SearchRolls, GlobalThenLocalNeverWorsensAndLocalKeepsTheBases) {
   }
 }
 
+TEST(SearchRolls, KeepsToItsBudgetPerRollAndEvaluatesItsStartOnce) {
+  const Scene& scene = DefaultScene();
+  const CostModel model(scene, Clearance(scene));
+  auto ws = model.MakeWorkspace();
+  const int T = static_cast<int>(scene.trajectories.size());
+  const int n = model.num_robots();
+  std::vector<double> start = DefaultBases(scene);
+  model.SelectGridRolls(start.data(), RollGrid(scene), ws.get());
+  for (const int per_roll : {2, 6, kRollEvaluationsPerRoll}) {
+    SCOPED_TRACE(per_roll);
+    std::vector<double> x = start;
+    RollSearchCount count;
+    SearchRolls(model, ws.get(), RollSearchScope::kLocal, &x, &count, nullptr, per_roll);
+    // Per trajectory: its start once, then at most per_roll * n calls of Nelder-Mead, whose
+    // first (the start again) is not evaluated.
+    EXPECT_LE(count.trajectory_evaluations, T * per_roll * n);
+    EXPECT_GT(count.trajectory_evaluations, T * (n + 1));
+    EXPECT_EQ(count.evaluations, 0);
+    for (int i = 0; i < T; ++i) {
+      EXPECT_LE(model.EvaluateTrajectory(i, x.data(), ws.get()),
+                model.EvaluateTrajectory(i, start.data(), ws.get()));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace roboplace::planner
