@@ -35,11 +35,10 @@ int SearchRollSet(const std::function<double(const double*, double)>& f,
     trial = best;
     // The search's first call is at its start, whose value is known: not evaluated again.
     bool at_start = true;
-    calls += MinimizeNelderMead(
+    const int searched = MinimizeNelderMead(
         [&](const double* r, double bound, bool* stop) {
           if (at_start) {
             at_start = false;
-            --calls;
             return best_f;
           }
           for (int a = 0; a < m; ++a) trial[indices[a]] = r[a];
@@ -50,6 +49,7 @@ int SearchRollSet(const std::function<double(const double*, double)>& f,
           return value;
         },
         settings, &rolls);
+    calls += at_start ? searched : searched - 1;
   }
   *x = best;
   return calls;
