@@ -119,18 +119,24 @@ struct CostModel::RobotModel {
   /// Distance of the wrist point p_BW from the shoulder, the shoulder turned towards it (front)
   /// or away from it (back), whichever is closer to the shell; and how far outside the shell.
   double ShellDistance(const Vector3& p_BW, double* from_shoulder) const {
-    const Vector3 v = p_BW - axis_point;
-    const double h = v.dot(axis);
-    const double rho = (v - h * axis).norm();
-    const double dz = h - shoulder_height;
-    const double front = std::hypot(rho - shoulder_radius, dz);
-    const double back = std::hypot(rho + shoulder_radius, dz);
+    double front = 0.0, back = 0.0;
+    ShoulderDistances(p_BW, &front, &back);
     auto outside = [&](double d) {
       return std::max(0.0, d - shell_max) + std::max(0.0, shell_min - d);
     };
     const bool use_front = outside(front) <= outside(back);
     *from_shoulder = use_front ? front : back;
     return outside(*from_shoulder);
+  }
+  /// Distances of the point p_BW from the nearest and the farthest point of the shoulder's
+  /// circle about joint 1's axis.
+  void ShoulderDistances(const Vector3& p_BW, double* front, double* back) const {
+    const Vector3 v = p_BW - axis_point;
+    const double h = v.dot(axis);
+    const double rho = (v - h * axis).norm();
+    const double dz = h - shoulder_height;
+    *front = std::hypot(rho - shoulder_radius, dz);
+    *back = std::hypot(rho + shoulder_radius, dz);
   }
   bool flip_invariant = false;  ///< Wrist flip leaves c and p_J5 unchanged (spherical wrist).
   /// The joint-5 origin is fixed in the TCP frame (at p_TJ5) whatever q is: at every tool roll
@@ -426,13 +432,10 @@ bool CostModel::CannotReach(const double* x, int robot) const {
   for (int i = 0; i < T; ++i) {
     const SlotModel& slot = slots_[robot * T + i];
     for (const double s : slot.s) {
+      // C: the centre of the wrist centre's circle at this point of the axis.
       const Vector3 p_WC = p_WE_[i] + s * (p_WG_[i] - p_WE_[i]) + along * d_W_[i];
-      const Vector3 v = m.R_BW * (p_WC - p_WB) - m.axis_point;
-      const double h = v.dot(m.axis);
-      const double radial = (v - h * m.axis).norm();
-      const double dz = h - m.shoulder_height;
-      const double front = std::hypot(radial - m.shoulder_radius, dz);
-      const double back = std::hypot(radial + m.shoulder_radius, dz);
+      double front = 0.0, back = 0.0;
+      m.ShoulderDistances(m.R_BW * (p_WC - p_WB), &front, &back);
       if (front - rho > m.shell_max + kMargin || back + rho < m.shell_min - kMargin) return true;
     }
   }

@@ -95,6 +95,21 @@ void VariableBounds(const Scene& scene, std::vector<double>* lower, std::vector<
   }
 }
 
+// Nelder-Mead settings over the `count` variables from `first` (a base's x, y: inside its floor
+// box), every first step `step`.
+NelderMeadSettings SettingsOver(const Scene& scene, int first, int count, double step,
+                                int max_evaluations, double ftol_rel) {
+  std::vector<double> lower, upper;
+  VariableBounds(scene, &lower, &upper);
+  NelderMeadSettings settings;
+  settings.lower.assign(lower.begin() + first, lower.begin() + first + count);
+  settings.upper.assign(upper.begin() + first, upper.begin() + first + count);
+  settings.steps.assign(count, step);
+  settings.max_evaluations = max_evaluations;
+  settings.ftol_rel = ftol_rel;
+  return settings;
+}
+
 // The search record of one local run: every evaluation counted, the best point kept.
 struct SearchState {
   const CostModel* model = nullptr;
@@ -198,14 +213,8 @@ void RunProjectedSearch(SearchState* state, std::vector<double> x, int max_calls
   if (max_calls < 1) return;
   const int first = 2 * robot;
   const int m = 2;
-  std::vector<double> lower, upper;
-  VariableBounds(scene, &lower, &upper);
-  NelderMeadSettings settings;
-  settings.lower.assign(lower.begin() + first, lower.begin() + first + m);
-  settings.upper.assign(upper.begin() + first, upper.begin() + first + m);
-  settings.steps.assign(m, 0.05);
-  settings.max_evaluations = max_calls;
-  settings.ftol_rel = kScreenTolerance;
+  const NelderMeadSettings settings =
+      SettingsOver(scene, first, m, 0.05, max_calls, kScreenTolerance);
   std::vector<double> bases(x.begin() + first, x.begin() + first + m);
   // The first call is at x; when the search continues from x (SearchState::From), its value is
   // known (the same grid rolls, the same Q) and not evaluated again.
@@ -247,14 +256,8 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
 void RunBaseSearch(SearchState* state, int max_calls) {
   const Scene& scene = state->model->scene();
   const int m = 2 * static_cast<int>(scene.robots.size());
-  std::vector<double> lower, upper;
-  VariableBounds(scene, &lower, &upper);
-  NelderMeadSettings settings;
-  settings.lower.assign(lower.begin(), lower.begin() + m);
-  settings.upper.assign(upper.begin(), upper.begin() + m);
-  settings.steps.assign(m, kPolishBaseStep);
-  settings.max_evaluations = max_calls;
-  settings.ftol_rel = kPolishTolerance;
+  const NelderMeadSettings settings =
+      SettingsOver(scene, 0, m, kPolishBaseStep, max_calls, kPolishTolerance);
   std::vector<double> bases(state->best_x.begin(), state->best_x.begin() + m);
   std::vector<double> x;
   MinimizeNelderMead(
