@@ -398,13 +398,13 @@ TEST(CostModel, CannotReachOnlyWhereNoRollReachesEveryTrajectory) {
     const int n = model.num_robots();
     const int rolls_per_robot = (model.num_variables() - 2 * n) / n;
     std::mt19937 rng{7};
-    std::uniform_real_distribution<double> floor(-1.6, 1.6);
+    std::uniform_real_distribution<double> on_floor(-1.6, 1.6);
     for (int r = 0; r < n; ++r) {
       int flagged = 0, infeasible_everywhere = 0;
       for (int trial = 0; trial < 120; ++trial) {
         std::vector<double> x(model.num_variables(), 0.0);
         std::copy(bases.begin(), bases.end(), x.begin());
-        x[2 * r] = floor(rng), x[2 * r + 1] = floor(rng);
+        x[2 * r] = on_floor(rng), x[2 * r + 1] = on_floor(rng);
         const bool cannot = model.CannotReach(x.data(), r);
         bool all_infeasible = true;
         for (int k = 0; k < 36; ++k) {
