@@ -108,9 +108,9 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
               t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
           if (links && !(scene.weights.k_clearance > 0.0)) {
             plan.reason +=
-                "; the scene does not weight clearance (weights.k_clearance is 0), so the planner "
-                "kept only the J5 points apart, not the links: set k_clearance (100 in the "
-                "shipped scenes) to plan clear of collisions";
+                "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
+                "formulation), so the planner kept only the J5 points apart, not the links: leave "
+                "k_clearance out (default 100) to plan clear of collisions";
           }
           break;
         }

@@ -6,6 +6,9 @@
 // Figures go to docs/benchmarks.md, never into assertions.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -159,6 +162,81 @@ BENCHMARK(BM_Verify)
     ->Args({0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// The whole `roboplace plan` job, search and verification with the scene's 32 robustness samples,
+// on both threads. Range(0): 0 = the shipped default scene (primitive robots), 1 = the same
+// phantom with two vendor KR6 R900 and their collision meshes at the default weights
+// (tests/planner/data/vendor_dual_kr6.yaml; skipped without ../shared/vendor-urdf). Counters:
+// the search's share (search_s) and the execution rate.
+void BM_PlanAndVerify(benchmark::State& state) {
+  Scene scene;
+  if (state.range(0) == 0) {
+    scene = LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/data/scenes/phantom_dual_kr6.yaml");
+  } else {
+    const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
+    if (!std::ifstream(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf")) {
+      state.SkipWithError("no ../shared/vendor-urdf");
+      return;
+    }
+    setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+    scene = LoadScene(std::string(ROBOPLACE_SOURCE_DIR) +
+                      "/tests/planner/data/vendor_dual_kr6.yaml");
+  }
+  double search = 0.0, rate = 0.0;
+  for (auto _ : state) {
+    const PlanResult plan = Plan(scene);
+    search = plan.solver.seconds;
+    rate = VerifyPlan(scene, plan).execution_rate;
+    benchmark::DoNotOptimize(rate);
+  }
+  state.counters["search_s"] = search;
+  state.counters["execution_rate"] = rate;
+  state.SetLabel(state.range(0) == 0 ? "primitives" : "vendor meshes");
+}
+BENCHMARK(BM_PlanAndVerify)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+
+// How a plan of the default scene grows with the trajectories: range(0) of them on the phantom,
+// generated (entries on the head's upper half, 25-100 mm deep, towards its centre), one thread.
+void BM_PlanScale(benchmark::State& state) {
+  Scene scene = ShippedScene("phantom_dual_kr6");
+  const int count = static_cast<int>(state.range(0));
+  uint64_t bits = 0x243f6a8885a308d3ULL;
+  auto uniform = [&bits] {  // splitmix64: the same trajectories on every platform.
+    uint64_t z = (bits += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  scene.trajectories.clear();
+  for (int i = 0; i < count; ++i) {
+    const double azimuth = 2.0 * 3.14159265358979 * uniform(), polar = 0.9 * uniform();
+    const Vector3 u(std::sin(polar) * std::cos(azimuth), std::sin(polar) * std::sin(azimuth),
+                    std::cos(polar));
+    Trajectory t;
+    t.name = "T" + std::to_string(i + 1);
+    t.p_PE = 0.088 * u;
+    t.p_PG = t.p_PE - (0.025 + 0.075 * uniform()) * u;
+    scene.trajectories.push_back(t);
+  }
+  int evaluations = 0;
+  for (auto _ : state) {
+    const PlanResult plan = Plan(scene);
+    evaluations = plan.solver.evaluations;
+    benchmark::DoNotOptimize(plan.cost.Q);
+  }
+  state.counters["evaluations"] = evaluations;
+}
+BENCHMARK(BM_PlanScale)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A plan of the shipped scenes with one, two and three robots (single_kr6, phantom_dual_kr6,
+// three_robots), one thread.
+void BM_PlanRobots(benchmark::State& state) {
+  static const char* const kScenes[] = {"single_kr6", "phantom_dual_kr6", "three_robots"};
+  const Scene& scene = ShippedScene(kScenes[state.range(0) - 1]);
+  for (auto _ : state) benchmark::DoNotOptimize(Plan(scene).cost.Q);
+  state.SetLabel(kScenes[state.range(0) - 1]);
+}
+BENCHMARK(BM_PlanRobots)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace roboplace::planner

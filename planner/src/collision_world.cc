@@ -15,6 +15,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
+#include <numbers>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
@@ -100,8 +103,7 @@ std::shared_ptr<fcl::CollisionGeometryd> MakePrimitive(const Shape& shape) {
 }
 
 // The convex hull of a mesh as an FCL convex shape (faces as [3, i, j, k, 3, ...]).
-std::shared_ptr<fcl::CollisionGeometryd> MakeConvexHull(const TriangleMesh& mesh) {
-  const TriangleMesh hull = ConvexHull(mesh);
+std::shared_ptr<fcl::Convexd> MakeConvexHull(const TriangleMesh& hull) {
   auto vertices =
       std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices.begin(), hull.vertices.end());
   auto faces = std::make_shared<std::vector<int>>();
@@ -124,6 +126,169 @@ std::shared_ptr<fcl::CollisionGeometryd> MakeMesh(const TriangleMesh& mesh) {
   model->endModel();
   model->computeLocalAABB();
   return model;
+}
+
+// What FCL needs of one mesh, made once per process (a plan builds several worlds of one scene,
+// and a robot's meshes are shared by every scene that loads it): its hull, whether the mesh is
+// that hull's surface (then the hull is the mesh, exactly), and its BVH, made on first use.
+// The vertex neighbours of a convex hull (compressed rows: those of vertex i are
+// neighbours[offsets[i] .. offsets[i + 1])), for the support search by hill climbing.
+struct HullAdjacency {
+  std::vector<int> offsets;
+  std::vector<int> neighbours;
+};
+
+HullAdjacency MakeAdjacency(const TriangleMesh& hull) {
+  std::vector<std::vector<int>> lists(hull.vertices.size());
+  for (const auto& t : hull.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      lists[t[k]].push_back(t[(k + 1) % 3]);
+      lists[t[k]].push_back(t[(k + 2) % 3]);
+    }
+  }
+  HullAdjacency adjacency;
+  adjacency.offsets.push_back(0);
+  for (auto& list : lists) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    adjacency.neighbours.insert(adjacency.neighbours.end(), list.begin(), list.end());
+    adjacency.offsets.push_back(static_cast<int>(adjacency.neighbours.size()));
+  }
+  return adjacency;
+}
+
+// A few of a big hull's vertices, spread by farthest-point sampling, and their own hull: the hull
+// lies within `margin` of it, so a distance to the coarse hull less the margin is a lower bound
+// of the distance to the hull, for a GJK on tens of vertices instead of thousands.
+struct CoarseHull {
+  std::shared_ptr<fcl::Convexd> convex;
+  double margin = 0.0;
+  std::vector<int> hull_index;  // [coarse vertex] its index among the hull's vertices.
+};
+
+double SegmentDistance(const Vector3& p1, const Vector3& q1, const Vector3& p2, const Vector3& q2);
+
+// Distance from p to the solid triangle mesh `hull` (convex, outward): 0 inside.
+double DistanceToConvex(const TriangleMesh& hull, const Vector3& p) {
+  bool outside = false;
+  for (const auto& t : hull.triangles) {
+    const Vector3& a = hull.vertices[t[0]];
+    const Vector3 n = (hull.vertices[t[1]] - a).cross(hull.vertices[t[2]] - a);
+    if (n.dot(p - a) > 0.0) {
+      outside = true;
+      break;
+    }
+  }
+  if (!outside) return 0.0;
+  double best = kInfinity;
+  for (const auto& t : hull.triangles) {
+    // Closest point of the triangle (Ericson 5.1.5), through the segment distance of its edges
+    // when the projection falls outside.
+    const Vector3& a = hull.vertices[t[0]];
+    const Vector3& b = hull.vertices[t[1]];
+    const Vector3& c = hull.vertices[t[2]];
+    const Vector3 n = (b - a).cross(c - a);
+    const double area2 = n.squaredNorm();
+    double d = kInfinity;
+    if (area2 > 0.0) {
+      const Vector3 q = p - n * (n.dot(p - a) / area2);
+      const double u = (c - b).cross(q - b).dot(n), v = (a - c).cross(q - c).dot(n),
+                   w = (b - a).cross(q - a).dot(n);
+      if (u >= 0.0 && v >= 0.0 && w >= 0.0) d = (p - q).norm();
+    }
+    if (!std::isfinite(d)) {
+      d = std::min({SegmentDistance(p, p, a, b), SegmentDistance(p, p, b, c),
+                    SegmentDistance(p, p, c, a)});
+    }
+    best = std::min(best, d);
+  }
+  return best;
+}
+
+// Vertices of a hull above which a coarse hull is made, and how many it keeps.
+constexpr std::size_t kCoarseHullAbove = 64;
+constexpr int kCoarseHullVertices = 48;
+
+std::optional<CoarseHull> MakeCoarseHull(const TriangleMesh& hull) {
+  if (hull.vertices.size() <= kCoarseHullAbove) return std::nullopt;
+  const std::size_t n = hull.vertices.size();
+  Vector3 centre = Vector3::Zero();
+  for (const Vector3& v : hull.vertices) centre += v;
+  centre /= static_cast<double>(n);
+  std::vector<double> nearest(n, kInfinity);
+  std::vector<int> chosen;
+  int next = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((hull.vertices[i] - centre).norm() > (hull.vertices[next] - centre).norm()) {
+      next = static_cast<int>(i);
+    }
+  }
+  while (static_cast<int>(chosen.size()) < kCoarseHullVertices) {
+    chosen.push_back(next);
+    int farthest = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      nearest[i] = std::min(nearest[i], (hull.vertices[i] - hull.vertices[next]).norm());
+      if (nearest[i] > nearest[farthest]) farthest = static_cast<int>(i);
+    }
+    next = farthest;
+  }
+  TriangleMesh points;
+  for (const int i : chosen) points.vertices.push_back(hull.vertices[i]);
+  const TriangleMesh coarse = ConvexHull(points);
+  if (coarse.triangles.size() < 4) return std::nullopt;
+  CoarseHull result;
+  for (const Vector3& v : hull.vertices) {
+    result.margin = std::max(result.margin, DistanceToConvex(coarse, v));
+  }
+  result.margin = result.margin * (1.0 + 1e-9) + 1e-9;  // Rounding.
+  // ConvexHull keeps the extreme points: map each back to the hull's index.
+  for (const Vector3& v : coarse.vertices) {
+    int index = chosen[0];
+    for (const int i : chosen) {
+      if ((hull.vertices[i] - v).squaredNorm() < (hull.vertices[index] - v).squaredNorm()) index = i;
+    }
+    result.hull_index.push_back(index);
+  }
+  result.convex = MakeConvexHull(coarse);
+  return result;
+}
+
+struct MeshGeometryCache {
+  std::weak_ptr<const TriangleMesh> mesh;
+  std::shared_ptr<fcl::Convexd> hull;
+  std::shared_ptr<const HullAdjacency> adjacency;
+  std::shared_ptr<const CoarseHull> coarse;  // Null for a hull of few vertices.
+  bool convex = false;
+  std::shared_ptr<fcl::CollisionGeometryd> bvh;
+};
+
+std::mutex& MeshCacheMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+std::map<const TriangleMesh*, MeshGeometryCache>& MeshCache() {
+  static std::map<const TriangleMesh*, MeshGeometryCache> cache;
+  return cache;
+}
+
+// The cache entry of `mesh`, its hull made if new (under the lock: two threads building one
+// world's meshes would otherwise hull the same mesh twice).
+MeshGeometryCache& CachedMesh(const std::shared_ptr<const TriangleMesh>& mesh) {
+  auto& cache = MeshCache();
+  MeshGeometryCache& entry = cache[mesh.get()];
+  if (entry.hull == nullptr || entry.mesh.lock() != mesh) {
+    const TriangleMesh hull = ConvexHull(*mesh);
+    entry = MeshGeometryCache{};
+    entry.mesh = mesh;
+    entry.hull = MakeConvexHull(hull);
+    entry.adjacency = std::make_shared<const HullAdjacency>(MakeAdjacency(hull));
+    if (std::optional<CoarseHull> coarse = MakeCoarseHull(hull)) {
+      entry.coarse = std::make_shared<const CoarseHull>(std::move(*coarse));
+    }
+    entry.convex = IsOwnConvexHull(*mesh, hull);
+  }
+  return entry;
 }
 
 // Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection 5.1.9).
@@ -217,6 +382,28 @@ struct ShapeEntry {
   // kMesh as a convex hull: its vertices in the shape frame (owned by `geometry`), for the exact
   // support; null for a primitive or an exact (BVH) mesh.
   const std::vector<fcl::Vector3d>* hull_vertices = nullptr;
+  // An exact (BVH) mesh, which is not convex: its triangles (for the point-inside test) and its
+  // hull as a convex bound (distances to the hull are lower bounds of those to the mesh), with
+  // the hull's vertices. Null otherwise.
+  std::shared_ptr<const TriangleMesh> mesh;
+  std::shared_ptr<fcl::CollisionGeometryd> bound_geometry;
+  std::unique_ptr<fcl::CollisionObjectd> bound_object;
+  const std::vector<fcl::Vector3d>* bound_vertices = nullptr;
+  // The neighbours of convex_vertices(), and the vertex the last support search ended at (the
+  // next one starts there: successive directions are mostly close).
+  std::shared_ptr<const HullAdjacency> adjacency;
+  // The coarse hull of convex_vertices() (CoarseHull), when it has many; placed with the shape.
+  std::shared_ptr<const CoarseHull> coarse;
+  std::unique_ptr<fcl::CollisionObjectd> coarse_object;
+
+  // The object FCL measures in the bound tier: the hull of a BVH mesh, else the shape itself.
+  fcl::CollisionObjectd* convex_object() const {
+    return bound_object ? bound_object.get() : object.get();
+  }
+  // The vertices behind ExactSupportAlong in the bound tier.
+  const std::vector<fcl::Vector3d>* convex_vertices() const {
+    return bound_vertices != nullptr ? bound_vertices : hull_vertices;
+  }
 };
 
 // max over the shape of u . x (u a unit vector in W): exact for primitives, the bounding sphere's
@@ -249,18 +436,69 @@ double GapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
   return -SupportAlong(b, -u) - SupportAlong(a, u);
 }
 
-// SupportAlong, exact for convex hulls too (a pass over the hull's vertices).
+// SupportAlong, exact for convex hulls too (a pass over the hull's vertices); for a BVH mesh,
+// its hull's support (the mesh's own: the hull's vertices are the mesh's extreme points).
+// A hull's vertices are searched by hill climbing over its edges, from the extreme vertex of its
+// coarse hull (CoarseHull) when it has one: a vertex no neighbour of which is further along u is
+// the furthest of a convex polytope, and the coarse one lies close to it.
 double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u) {
-  if (shape.hull_vertices == nullptr) return SupportAlong(shape, u);
+  const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices();
+  if (vertices == nullptr) return SupportAlong(shape, u);
   const Vector3 u_S = shape.R_WS.transpose() * u;
   double most = -kInfinity;
-  for (const fcl::Vector3d& v : *shape.hull_vertices) most = std::max(most, u_S.dot(v));
+  if (shape.coarse == nullptr || shape.adjacency == nullptr) {
+    for (const fcl::Vector3d& v : *vertices) most = std::max(most, u_S.dot(v));
+    return u.dot(shape.p_WS) + most;
+  }
+  int at = 0;
+  for (const int i : shape.coarse->hull_index) {
+    const double value = u_S.dot((*vertices)[i]);
+    if (value > most) {
+      most = value;
+      at = i;
+    }
+  }
+  const HullAdjacency& adjacency = *shape.adjacency;
+  for (bool moved = true; moved;) {
+    moved = false;
+    for (int k = adjacency.offsets[at]; k < adjacency.offsets[at + 1]; ++k) {
+      const int next = adjacency.neighbours[k];
+      const double value = u_S.dot((*vertices)[next]);
+      if (value > most) {
+        most = value;
+        at = next;
+        moved = true;
+      }
+    }
+  }
   return u.dot(shape.p_WS) + most;
+}
+
+// At least ExactSupportAlong, cheaper for big hulls: their coarse hull's support plus its margin.
+double SupportBound(const ShapeEntry& shape, const Vector3& u) {
+  if (shape.coarse == nullptr) return ExactSupportAlong(shape, u);
+  const Vector3 u_S = shape.R_WS.transpose() * u;
+  double most = -kInfinity;
+  for (const fcl::Vector3d& v : shape.coarse->convex->getVertices()) most = std::max(most, u_S.dot(v));
+  return u.dot(shape.p_WS) + most + shape.coarse->margin;
+}
+
+// A lower bound of the gap along u (SupportBound).
+double GapBoundAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
+  return -SupportBound(b, -u) - SupportBound(a, u);
 }
 
 // GapAlong with exact supports (convex hulls by their vertices).
 double ExactGapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
   return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
+}
+
+// FCL's DistanceResult leaves its witness points uninitialised and fills them only on some
+// paths: zeroed before each query, so that a query that gives none has none (WitnessGap then
+// certifies nothing) instead of whatever the memory held, on which the distance would depend.
+void ClearWitnesses(fcl::DistanceResultd* result) {
+  result->nearest_points[0].setZero();
+  result->nearest_points[1].setZero();
 }
 
 // Lower bound of two convex shapes' distance from a distance query's witness points: the gap
@@ -363,6 +601,11 @@ struct Body {
   // Names the body's placement, keys the pair cache: new at every move, unique across worlds
   // (NewPlacementVersion), so a placement copied from another world keeps its cached pairs.
   uint64_t version = 0;
+  // Whether a shape is a BVH mesh: its distances in the bound tier are its hull's.
+  bool has_bvh = false;
+  // R_WL at placement `rotation_version` (Impl::Rotation), for the motion since a measurement.
+  mutable Matrix3 R_WL = Matrix3::Identity();
+  mutable uint64_t rotation_version = 0;
 };
 
 // A placement version no body of any world has had: versions only compare equal for one
@@ -380,13 +623,64 @@ struct CheckedPair {
   double reach = std::numeric_limits<double>::infinity();
   // Cache of the last distance, valid while both bodies keep these versions; filled by const
   // queries. With `at_least`, `distance` is only a lower bound: the pair was measured up to a
-  // threshold it does not come within (ForEachBelow).
+  // threshold it does not come within (ForEachBelow), or, with `bound_tier` too, measured on the
+  // hulls of its BVH meshes (NearestBound).
   mutable bool cached = false;
   mutable bool at_least = false;
+  mutable bool bound_tier = false;
   mutable uint64_t version_a = 0;
   mutable uint64_t version_b = 0;
   mutable double distance = 0.0;
+  // Where the two bodies were when `distance` was measured (bounding-sphere centres and
+  // rotations in W): after they move, `distance` less the most any of their points moved is
+  // still a lower bound (Impl::LowerBound), which skips most pairs between nearby poses.
+  mutable Vector3 p_WCa = Vector3::Zero();
+  mutable Vector3 p_WCb = Vector3::Zero();
+  mutable Matrix3 R_WLa = Matrix3::Identity();
+  mutable Matrix3 R_WLb = Matrix3::Identity();
+  // The unit direction from a's closest point to b's at the last measurement that had one: the
+  // gap of the moved bodies along it is a lower bound (separating-axis), close to the distance
+  // after a small move, so it prunes most pairs between nearby poses without FCL.
+  mutable bool has_axis = false;
+  mutable Vector3 axis = Vector3::UnitX();
 };
+
+// The smallest clearance found by a query: the pair, its distance, and whether that distance is
+// exact (false: a lower bound, from the hull of a BVH mesh).
+struct NearestPair {
+  int pair = -1;
+  double distance = kInfinity;
+  bool exact = true;
+};
+
+// Whether the point p_S (in a mesh's frame) lies inside the closed surface `mesh`: the parity of
+// the crossings of three rays from p_S, by majority (one ray through an edge or a hole in an open
+// surface does not decide). Moller-Trumbore per triangle.
+bool PointInsideMesh(const TriangleMesh& mesh, const Vector3& p_S) {
+  static const std::array<Vector3, 3> kRays = {Vector3(0.5773, 0.5774, 0.5775).normalized(),
+                                               Vector3(-0.6412, 0.2311, 0.7319).normalized(),
+                                               Vector3(0.1234, -0.8765, -0.4650).normalized()};
+  int inside = 0;
+  for (const Vector3& d : kRays) {
+    int crossings = 0;
+    for (const auto& t : mesh.triangles) {
+      const Vector3& v0 = mesh.vertices[t[0]];
+      const Vector3 e1 = mesh.vertices[t[1]] - v0, e2 = mesh.vertices[t[2]] - v0;
+      const Vector3 h = d.cross(e2);
+      const double det = e1.dot(h);
+      if (std::abs(det) < 1e-15) continue;
+      const Vector3 w = p_S - v0;
+      const double u = w.dot(h) / det;
+      if (u < 0.0 || u > 1.0) continue;
+      const Vector3 q = w.cross(e1);
+      const double v = d.dot(q) / det;
+      if (v < 0.0 || u + v > 1.0) continue;
+      if (e2.dot(q) / det > 0.0) ++crossings;
+    }
+    if (crossings % 2 == 1) ++inside;
+  }
+  return inside >= 2;
+}
 
 struct RobotEntry {
   std::shared_ptr<const Robot> robot;
@@ -447,6 +741,12 @@ struct CollisionWorld::Impl {
   mutable CollisionStatistics statistics;
   // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
   mutable std::vector<std::pair<double, int>> candidates;
+  // The direction between the witness points of the last convex distance FCL measured, and of
+  // the shape pair nearest in the last BodyDistance (for CheckedPair::axis).
+  mutable Vector3 last_witness = Vector3::UnitX();
+  mutable bool has_witness = false;
+  mutable Vector3 body_witness = Vector3::UnitX();
+  mutable bool has_body_witness = false;
 
   void AddBody(Body body) {
     if (body.shapes.empty()) return;
@@ -461,26 +761,38 @@ struct CollisionWorld::Impl {
     for (const ShapeEntry& shape : body.shapes) {
       body.radius = std::max(body.radius, (shape.p_LC - body.p_LC).norm() + shape.radius);
     }
+    for (const ShapeEntry& shape : body.shapes) body.has_bvh = body.has_bvh || shape.is_mesh;
     body_index[body.name] = static_cast<int>(bodies.size());
     bodies.push_back(std::move(body));
   }
 
-  ShapeEntry MakeShape(
-      const PlacedShape& placed, const std::string& owner,
-      std::map<const TriangleMesh*, std::shared_ptr<fcl::CollisionGeometryd>>* meshes) {
+  ShapeEntry MakeShape(const PlacedShape& placed, const std::string& owner) {
     ShapeEntry entry;
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     if (placed.shape.kind == ShapeKind::kMesh) {
       if (!placed.shape.mesh || placed.shape.mesh->triangles.empty()) {
         throw std::runtime_error(owner + ": mesh shape without triangles");
       }
-      auto& shared = (*meshes)[placed.shape.mesh.get()];
-      const bool hull = mesh_geometry == MeshGeometry::kConvexHull;
-      if (!shared)
-        shared = hull ? MakeConvexHull(*placed.shape.mesh) : MakeMesh(*placed.shape.mesh);
-      geometry = shared;
-      entry.is_mesh = !hull;  // A hull is convex: FCL's signed distance handles it.
-      if (hull) entry.hull_vertices = &static_cast<const fcl::Convexd&>(*shared).getVertices();
+      std::lock_guard<std::mutex> lock(MeshCacheMutex());
+      MeshGeometryCache& cached = CachedMesh(placed.shape.mesh);
+      // A hull is convex: FCL's signed distance handles it. A mesh that is its own hull is
+      // measured as that hull, exactly (and as a solid); any other mesh exactly only as a BVH.
+      const bool hull = mesh_geometry == MeshGeometry::kConvexHull || cached.convex;
+      entry.adjacency = cached.adjacency;
+      entry.coarse = cached.coarse;
+      if (entry.coarse) entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
+      if (hull) {
+        geometry = cached.hull;
+        entry.hull_vertices = &cached.hull->getVertices();
+      } else {
+        if (!cached.bvh) cached.bvh = MakeMesh(*placed.shape.mesh);
+        geometry = cached.bvh;
+        entry.is_mesh = true;
+        entry.mesh = placed.shape.mesh;
+        entry.bound_geometry = cached.hull;
+        entry.bound_object = std::make_unique<fcl::CollisionObjectd>(entry.bound_geometry);
+        entry.bound_vertices = &cached.hull->getVertices();
+      }
     } else {
       geometry = MakePrimitive(placed.shape);
     }
@@ -519,6 +831,8 @@ struct CollisionWorld::Impl {
     for (const ShapeEntry& shape : body.shapes) {
       const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
       shape.object->setTransform(X_WS);
+      if (shape.bound_object) shape.bound_object->setTransform(X_WS);
+      if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
       shape.R_WS = X_WS.linear();
       shape.p_WS = X_WS.translation();
       shape.p_WC = X_WL * shape.p_LC;
@@ -549,12 +863,15 @@ struct CollisionWorld::Impl {
   // counted in statistics().fcl_failures. (FCL's EPA did both: two equal cylinders on one axis
   // threw "Cannot compute face normal for a degenerate (zero-area) triangle", a cylinder standing
   // on a box face asserted; it is no longer called, and this guards the queries that remain.)
-  double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true) const {
+  // With `bound`, BVH meshes are measured as their hulls: a lower bound of the distance (and of
+  // minus the penetration depth: a translation that separates the hulls separates the meshes).
+  double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true,
+                       bool bound = false) const {
     try {
-      return FclShapeDistance(a, b, with_depth);
+      return FclShapeDistance(a, b, with_depth, bound);
     } catch (const std::exception&) {
       ++statistics.fcl_failures;
-      return FallbackDistance(a, b, with_depth);
+      return FallbackDistance(a, b, with_depth, bound);
     }
   }
 
@@ -562,12 +879,13 @@ struct CollisionWorld::Impl {
   // spheres' gap when they are apart (at most the distance); else touching (0) or, asked for the
   // depth, ContactDepth (a pair FCL's collision query finds apart is taken as touching), and
   // should that fail too, the spheres' overlap (at least the penetration depth).
-  double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
+  double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
+                          bool bound) const {
     const double overlap = SphereOverlap(a, b);
     if (overlap < -kContactDistance) return -overlap;
     if (!with_depth) return 0.0;
     try {
-      return ContactDepth(a, b);
+      return ContactDepth(a, b, bound);
     } catch (const std::exception&) {
       return -std::max(overlap, kContactDistance);
     }
@@ -580,21 +898,83 @@ struct CollisionWorld::Impl {
     return a.radius + b.radius - (a.p_WC - b.p_WC).norm();
   }
 
-  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth) const {
+  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
+                          bool bound) const {
     ++statistics.fcl_queries;
     // The unsigned distance (analytic for many primitive pairs); the depth only for contacts.
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
-    const bool convex = !a.is_mesh && !b.is_mesh;
+    ClearWitnesses(&result);
+    const bool convex = bound || (!a.is_mesh && !b.is_mesh);
     request.enable_nearest_points = convex;
-    fcl::distance(a.object.get(), b.object.get(), request, result);
+    fcl::distance(Object(a, bound), Object(b, bound), request, result);
     double distance = result.min_distance;
     // (The other solver may find the shapes touching: FCL answers -1 then.)
     if (convex && distance > kContactDistance)
-      distance = CertifiedDistance(a, b, &request, &result);
+      distance = CertifiedDistance(a, b, &request, &result, bound);
+    if (convex && distance > kContactDistance) {
+      const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
+      const double norm = d.norm();
+      if (norm > 0.0 && std::isfinite(norm)) {
+        last_witness = d / norm;
+        has_witness = true;
+      }
+    }
     if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
-    return ContactDepth(a, b);
+    return ContactDepth(a, b, bound);
+  }
+
+  // A lower bound of the bound tier's distance of two shapes, from their coarse hulls (a shape
+  // without one as it is in the bound tier) less the coarse margins; -inf in contact.
+  double CoarseDistance(const ShapeEntry& a, const ShapeEntry& b) const {
+    ++statistics.fcl_queries;
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    ClearWitnesses(&result);
+    fcl::CollisionObjectd* object_a = a.coarse_object ? a.coarse_object.get() : a.convex_object();
+    fcl::CollisionObjectd* object_b = b.coarse_object ? b.coarse_object.get() : b.convex_object();
+    request.enable_nearest_points = true;
+    try {
+      fcl::distance(object_a, object_b, request, result);
+    } catch (const std::exception&) {
+      return -kInfinity;
+    }
+    if (!(result.min_distance > kContactDistance)) return -kInfinity;
+    // FCL's GJK may stop short (CertifiedDistance): its answer is an upper bound; the gap along
+    // the line through its witness points is the lower bound, and SupportBound adds the margins.
+    const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
+    const double norm = d.norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) return -kInfinity;
+    return GapBoundAlong(a, b, d / norm);
+  }
+
+  static fcl::CollisionObjectd* Object(const ShapeEntry& shape, bool bound) {
+    return bound ? shape.convex_object() : shape.object.get();
+  }
+
+  // The exact distance of a shape pair with a BVH mesh, given its bound tier's `hull` distance:
+  // FCL's BVH distance, which sees surfaces only, so where it finds them apart while the hulls
+  // overlap, one shape may lie wholly inside a mesh: tested with a point of it, and a contact
+  // (of at least the gap between the surfaces) when it does.
+  double MeshShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
+                           double hull) const {
+    const double distance = ShapeDistance(a, b, with_depth);
+    if (distance <= kContactDistance || hull > kContactDistance) return distance;
+    if (!Inside(a, b) && !Inside(b, a)) return distance;
+    ++statistics.enclosed;
+    return with_depth ? -distance : 0.0;
+  }
+
+  // Whether a point of `shape` lies inside `other`, when `other` is a BVH mesh (a solid shape
+  // enclosing another is a contact to FCL already).
+  static bool Inside(const ShapeEntry& shape, const ShapeEntry& other) {
+    if (!other.is_mesh) return false;
+    Vector3 p_WQ = shape.p_WS;  // A primitive's centre.
+    if (const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices()) {
+      p_WQ = shape.R_WS * (*vertices)[0] + shape.p_WS;
+    }
+    return PointInsideMesh(*other.mesh, other.R_WS.transpose() * (p_WQ - other.p_WS));
   }
 
   // Minus the penetration depth of two shapes in contact (0 when FCL's collision query finds
@@ -607,10 +987,10 @@ struct CollisionWorld::Impl {
   // three. (A contact fails the verification whatever its depth; the clearance term needs a depth
   // that grows with the overlap and points out of it.) FCL 0.7's signed mesh distance asserts
   // when its own collision query finds no contact, too.
-  double ContactDepth(const ShapeEntry& a, const ShapeEntry& b) const {
+  double ContactDepth(const ShapeEntry& a, const ShapeEntry& b, bool bound = false) const {
     fcl::CollisionRequestd collision_request(kMaxContacts, true);
     fcl::CollisionResultd collision_result;
-    fcl::collide(a.object.get(), b.object.get(), collision_request, collision_result);
+    fcl::collide(Object(a, bound), Object(b, bound), collision_request, collision_result);
     if (!collision_result.isCollision()) return 0.0;
     double depth = 0.0;
     std::array<Vector3, kMaxContacts> normals;
@@ -632,14 +1012,15 @@ struct CollisionWorld::Impl {
   // falls short is asked of the other solver, and the smaller kept; an answer neither certifies
   // is counted (statistics().uncertified) and the smaller one returned.
   double CertifiedDistance(const ShapeEntry& a, const ShapeEntry& b, fcl::DistanceRequestd* request,
-                           fcl::DistanceResultd* result) const {
+                           fcl::DistanceResultd* result, bool bound) const {
     double upper = result->min_distance;
     double lower = WitnessGap(a, b, *result);
     if (upper - lower <= kCertificateTolerance) return upper;
     ++statistics.second_solver;
     request->gjk_solver_type = fcl::GST_INDEP;
     result->clear();
-    fcl::distance(a.object.get(), b.object.get(), *request, *result);
+    ClearWitnesses(result);
+    fcl::distance(Object(a, bound), Object(b, bound), *request, *result);
     request->gjk_solver_type = fcl::GST_LIBCCD;
     upper = std::min(upper, result->min_distance);
     lower = std::max(lower, WitnessGap(a, b, *result));
@@ -651,14 +1032,32 @@ struct CollisionWorld::Impl {
   // shape pairs whose bounds cannot beat the best so far. Measured up to `cap`: a distance of at
   // least `cap` returns `cap` (shape pairs bounded beyond it are not measured), a smaller one is
   // exact. Without `depth`, bodies in contact give 0 at the first shape pair found touching.
-  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity) const {
+  // With `bound`, the bound tier: BVH meshes as their hulls (a lower bound; exact for bodies
+  // without BVH meshes). Exactly, a pair with a BVH mesh is measured on the hulls first and on the
+  // triangles only when the hulls come within the best so far.
+  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity,
+                      bool bound = false) const {
     const Body& a = PlacedShapes(ia);
     const Body& b = PlacedShapes(ib);
     double best = cap;
+    has_body_witness = false;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
         if (ShapeLowerBound(sa, sb, best) >= best) continue;
-        best = std::min(best, ShapeDistance(sa, sb, depth));
+        if ((sa.coarse || sb.coarse) && best > 0.0 && CoarseDistance(sa, sb) >= best) continue;
+        has_witness = false;
+        double d = 0.0;
+        if (sa.is_mesh || sb.is_mesh) {
+          const double hull = ShapeDistance(sa, sb, depth, /*bound=*/true);
+          d = bound || hull >= best ? hull : MeshShapeDistance(sa, sb, depth, hull);
+        } else {
+          d = ShapeDistance(sa, sb, depth);
+        }
+        if (d < best) {
+          best = d;
+          has_body_witness = has_witness;
+          body_witness = last_witness;
+        }
         if (!depth && best <= 0.0) return 0.0;
       }
     }
@@ -679,15 +1078,56 @@ struct CollisionWorld::Impl {
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
-    return (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    const double spheres = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    if (!pair.cached || !(pair.distance > 0.0)) return spheres;
+    // Only a clearance bounds the next one so: a depth is an estimate (ContactDepth), and the
+    // comparisons with other pairs' depths need bounds of those estimates, which spheres give.
+    const double moved = pair.distance - Motion(pair.a, pair.p_WCa, pair.R_WLa) -
+                         Motion(pair.b, pair.p_WCb, pair.R_WLb);
+    return moved > 0.0 ? std::max(spheres, moved) : spheres;
+  }
+
+  // The most any point of a body moved since it was at (sphere centre p_WC, rotation R_WL): the
+  // centre's displacement plus the radius times |R - R_then| (spectral norm, at most the
+  // Frobenius norm over sqrt(2), which is exact for a rotation), and a rounding allowance.
+  double Motion(int index, const Vector3& p_WC, const Matrix3& R_WL) const {
+    const Body& body = bodies[index];
+    if (body.version == 0) return 0.0;
+    const double turned = (Rotation(index) - R_WL).norm() * std::numbers::sqrt2 / 2.0;
+    return (body.p_WC - p_WC).norm() + body.radius * turned + 1e-12;
+  }
+
+  // The body's rotation in W at its current placement, computed once per placement.
+  const Matrix3& Rotation(int index) const {
+    const Body& body = bodies[index];
+    if (body.rotation_version != body.version) {
+      body.R_WL = body.robot >= 0 ? Matrix3(robots[body.robot].X_WB.linear() *
+                                            body.X_BA.linear() * body.X_AL.linear())
+                                  : Matrix3(body.X_WL.linear());
+      body.rotation_version = body.version;
+    }
+    return body.R_WL;
   }
 
   // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
   // as it is below `threshold`, when it cannot prune.
   double ShapesLowerBound(const CheckedPair& pair, double threshold) const {
+    const Body& a = PlacedShapes(pair.a);
+    const Body& b = PlacedShapes(pair.b);
+    if (pair.has_axis) {
+      double gap = kInfinity;
+      for (const ShapeEntry& sa : a.shapes) {
+        for (const ShapeEntry& sb : b.shapes) {
+          gap = std::min(gap, GapBoundAlong(sa, sb, pair.axis));
+          if (gap < threshold) break;
+        }
+        if (gap < threshold) break;
+      }
+      if (gap >= threshold && gap > 0.0) return gap;  // (Depths are estimates: LowerBound.)
+    }
     double bound = kInfinity;
-    for (const ShapeEntry& sa : PlacedShapes(pair.a).shapes) {
-      for (const ShapeEntry& sb : PlacedShapes(pair.b).shapes) {
+    for (const ShapeEntry& sa : a.shapes) {
+      for (const ShapeEntry& sb : b.shapes) {
         bound = std::min(bound, ShapeLowerBound(sa, sb, threshold));
         if (bound < threshold) return bound;  // Cannot prune: the rest does not matter.
       }
@@ -695,37 +1135,40 @@ struct CollisionWorld::Impl {
     return bound;
   }
 
-  double PairDistance(const CheckedPair& pair) const {
-    CachePair(pair, BodyDistance(pair.a, pair.b));
-    return pair.distance;
-  }
-
-  void CachePair(const CheckedPair& pair, double distance, bool at_least = false) const {
+  void CachePair(const CheckedPair& pair, double distance, bool at_least = false,
+                 bool bound_tier = false) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
     pair.distance = distance;
     pair.cached = true;
-    pair.at_least = at_least;
+    pair.at_least = at_least || bound_tier;
+    pair.bound_tier = bound_tier;
     pair.version_a = a.version;
     pair.version_b = b.version;
+    pair.p_WCa = a.p_WC;
+    pair.p_WCb = b.p_WC;
+    pair.R_WLa = Rotation(pair.a);
+    pair.R_WLb = Rotation(pair.b);
+    if (has_body_witness) {
+      pair.axis = body_witness;
+      pair.has_axis = true;
+      has_body_witness = false;
+    }
   }
 
-  // Index of the nearest checked pair and its distance; (-1, inf) when there is none.
-  std::pair<int, double> Nearest() const {
+  // The nearest checked pair and its distance; (-1, inf) when there is none. With `bound`, in the
+  // bound tier: the distance is a lower bound of the exact smallest clearance (exact unless a BVH
+  // mesh's hull gave it), for a caller that only needs the exact value below some threshold.
+  NearestPair Nearest(bool bound = false) const {
     statistics.pair_queries += static_cast<long>(pairs.size());
-    double best = kInfinity;
-    int best_pair = -1;
+    NearestPair best;
     candidates.clear();
     for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
       const CheckedPair& pair = pairs[p];
-      if (CachedExactly(pair)) {
+      const bool cached = Cached(pair);
+      if (cached && (!pair.at_least || (bound && pair.bound_tier))) {
         ++statistics.cache_hits;
-        if (pair.distance < best) {
-          best = pair.distance;
-          best_pair = p;
-        }
-      } else if (Cached(pair)) {
-        candidates.emplace_back(std::max(pair.distance, LowerBound(pair)), p);
+        if (pair.distance < best.distance) best = {p, pair.distance, !pair.at_least};
       } else {
         candidates.emplace_back(LowerBound(pair), p);
       }
@@ -737,23 +1180,23 @@ struct CollisionWorld::Impl {
     std::make_heap(candidates.begin(), candidates.end(), later);
     while (!candidates.empty()) {
       std::pop_heap(candidates.begin(), candidates.end(), later);
-      const auto [bound, p] = candidates.back();
+      const auto [lower, p] = candidates.back();
       candidates.pop_back();
-      if (bound >= best) {
+      if (lower >= best.distance) {
         statistics.pruned += static_cast<long>(candidates.size() + 1);
         break;
       }
-      if (ShapesLowerBound(pairs[p], best) >= best) {
+      const CheckedPair& pair = pairs[p];
+      if (ShapesLowerBound(pair, best.distance) >= best.distance) {
         ++statistics.pruned;
         continue;
       }
-      const double d = PairDistance(pairs[p]);
-      if (d < best) {
-        best = d;
-        best_pair = p;
-      }
+      const bool inexact = bound && (bodies[pair.a].has_bvh || bodies[pair.b].has_bvh);
+      const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, kInfinity, inexact);
+      CachePair(pair, d, false, inexact);
+      if (d < best.distance) best = {p, d, !inexact};
     }
-    return {best_pair, best};
+    return best;
   }
 
   // Calls visit(pair index, distance) for every checked pair closer than threshold, until it
@@ -814,6 +1257,10 @@ struct CollisionWorld::Impl {
     return it->second;
   }
 
+  ClearanceRecord Record(const NearestPair& nearest) const {
+    return Record(nearest.pair, nearest.distance);
+  }
+
   ClearanceRecord Record(int p, double d) const {
     ClearanceRecord record;
     record.distance = d;
@@ -830,7 +1277,6 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
   ValidateAllowedContacts(scene);
   Impl& w = *impl_;
   w.mesh_geometry = mesh_geometry;
-  std::map<const TriangleMesh*, std::shared_ptr<fcl::CollisionGeometryd>> meshes;
   w.robots.resize(scene.robots.size());
   for (std::size_t r = 0; r < scene.robots.size(); ++r) {
     const SceneRobot& scene_robot = scene.robots[r];
@@ -849,7 +1295,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
       body.frame = link.frame;
       body.X_AL = link.X_AL;
       for (const PlacedShape& placed : link.collision) {
-        body.shapes.push_back(w.MakeShape(placed, body.name, &meshes));
+        body.shapes.push_back(w.MakeShape(placed, body.name));
       }
       w.AddBody(std::move(body));
     }
@@ -859,7 +1305,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
     tool.frame = kNumJoints;
     tool.X_AL = robot.X_L6F();
     for (const PlacedShape& placed : robot.tool().geometry) {
-      tool.shapes.push_back(w.MakeShape(placed, tool.name, &meshes));
+      tool.shapes.push_back(w.MakeShape(placed, tool.name));
     }
     w.AddBody(std::move(tool));
     entry.end_body = static_cast<int>(w.bodies.size());
@@ -868,7 +1314,7 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
     Body body;
     body.name = object.name;
     body.shapes.push_back(
-        w.MakeShape(PlacedShape{object.shape.shape, Isometry3::Identity()}, object.name, &meshes));
+        w.MakeShape(PlacedShape{object.shape.shape, Isometry3::Identity()}, object.name));
     w.AddBody(std::move(body));
     w.PlaceBody(&w.bodies.back(), object.shape.X_LS);
   }
@@ -931,6 +1377,9 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.X_WL = body.X_WL;
     twin.shapes_placed = body.shapes_placed;
     twin.version = body.version;
+    twin.has_bvh = body.has_bvh;
+    twin.R_WL = body.R_WL;
+    twin.rotation_version = body.rotation_version;
     for (const ShapeEntry& shape : body.shapes) {
       ShapeEntry& shape_twin = twin.shapes.emplace_back();
       shape_twin.geometry = shape.geometry;
@@ -938,6 +1387,19 @@ CollisionWorld CollisionWorld::Clone() const {
           std::make_unique<fcl::CollisionObjectd>(shape.geometry, shape.object->getTransform());
       shape_twin.is_mesh = shape.is_mesh;
       shape_twin.hull_vertices = shape.hull_vertices;
+      shape_twin.mesh = shape.mesh;
+      shape_twin.bound_geometry = shape.bound_geometry;
+      shape_twin.bound_vertices = shape.bound_vertices;
+      shape_twin.adjacency = shape.adjacency;
+      shape_twin.coarse = shape.coarse;
+      if (shape.coarse) {
+        shape_twin.coarse_object = std::make_unique<fcl::CollisionObjectd>(
+            shape.coarse->convex, shape.object->getTransform());
+      }
+      if (shape.bound_geometry) {
+        shape_twin.bound_object = std::make_unique<fcl::CollisionObjectd>(
+            shape.bound_geometry, shape.object->getTransform());
+      }
       shape_twin.X_LS = shape.X_LS;
       shape_twin.p_LC = shape.p_LC;
       shape_twin.radius = shape.radius;
@@ -1024,6 +1486,12 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     Body& b = to.bodies[i];
     for (size_t k = 0; a.shapes_placed && k < a.shapes.size(); ++k) {
       b.shapes[k].object->setTransform(a.shapes[k].object->getTransform());
+      if (b.shapes[k].bound_object) {
+        b.shapes[k].bound_object->setTransform(a.shapes[k].object->getTransform());
+      }
+      if (b.shapes[k].coarse_object) {
+        b.shapes[k].coarse_object->setTransform(a.shapes[k].object->getTransform());
+      }
       b.shapes[k].p_WC = a.shapes[k].p_WC;
       b.shapes[k].p_WA = a.shapes[k].p_WA;
       b.shapes[k].p_WB = a.shapes[k].p_WB;
@@ -1035,6 +1503,8 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     b.X_WL = a.X_WL;
     b.shapes_placed = a.shapes_placed;
     b.version = a.version;
+    b.R_WL = a.R_WL;
+    b.rotation_version = a.rotation_version;
   }
   // Its pairs with itself and the environment measured there hold here (the versions say
   // whether the environment is placed alike).
@@ -1043,9 +1513,16 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     const CheckedPair& b = to.pairs[p];
     b.cached = a.cached;
     b.at_least = a.at_least;
+    b.bound_tier = a.bound_tier;
     b.version_a = a.version_a;
     b.version_b = a.version_b;
     b.distance = a.distance;
+    b.p_WCa = a.p_WCa;
+    b.p_WCb = a.p_WCb;
+    b.R_WLa = a.R_WLa;
+    b.R_WLb = a.R_WLb;
+    b.has_axis = a.has_axis;
+    b.axis = a.axis;
   }
 }
 
@@ -1058,8 +1535,13 @@ void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_W
 }
 
 ClearanceRecord CollisionWorld::MinimumClearance() const {
-  const auto [pair, distance] = impl_->Nearest();
-  return impl_->Record(pair, distance);
+  return impl_->Record(impl_->Nearest());
+}
+
+ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact) const {
+  const NearestPair nearest = impl_->Nearest(/*bound=*/true);
+  if (exact != nullptr) *exact = nearest.exact;
+  return impl_->Record(nearest);
 }
 
 std::vector<ClearanceRecord> CollisionWorld::ClearancesBelow(double threshold) const {

@@ -12,4 +12,11 @@ namespace roboplace::planner {
 /// std::invalid_argument on a mesh without vertices.
 TriangleMesh ConvexHull(const TriangleMesh& mesh);
 
+/// Whether `mesh` is the closed surface of its own convex hull `hull` (ConvexHull(mesh)): every
+/// distinct vertex of the mesh is a vertex of the hull and the two surfaces have the same area
+/// (to 1e-6 relative). Such a mesh (most vendors' collision meshes are) is a convex solid: its
+/// distances are those of the hull, exactly. Conservative: a convex mesh with a vertex inside a
+/// flat face, or an open or doubled surface, is reported not convex.
+bool IsOwnConvexHull(const TriangleMesh& mesh, const TriangleMesh& hull);
+
 }  // namespace roboplace::planner

@@ -140,9 +140,12 @@ struct RobotRun {
 
 class TrajectoryChecker {
  public:
+  // With `stop_at_failure`, the check ends at its first failure (a perturbed patient pose only
+  // needs to know whether it passes); otherwise it runs to the target for the report.
   TrajectoryChecker(const Scene& scene, const PlanResult& plan, int trajectory,
-                    const std::vector<double>& characteristic_lengths, CollisionWorld* world)
-      : options_(scene.verification), world_(world) {
+                    const std::vector<double>& characteristic_lengths, CollisionWorld* world,
+                    bool stop_at_failure = false)
+      : options_(scene.verification), world_(world), stop_at_failure_(stop_at_failure) {
     const Trajectory& trajectory_in_p = scene.trajectories[trajectory];
     check_.name = trajectory_in_p.name;
     p_WE_ = scene.X_WP * trajectory_in_p.p_PE;
@@ -195,7 +198,9 @@ class TrajectoryChecker {
       if (!placed) break;
       ++check_.samples;
       Measure(s);
+      if (stop_at_failure_ && !check_.failure.empty()) break;
     }
+    RefineMinimumClearance();
     check_.ok = check_.failure.empty();
     return std::move(check_);
   }
@@ -347,13 +352,23 @@ class TrajectoryChecker {
             std::min(check_.j5_distance, (robots_[a].p_WJ5 - robots_[b].p_WJ5).norm());
       }
     }
-    ClearanceRecord clearance = world_->MinimumClearance();
+    // A lower bound first (meshes that are not convex as their hulls), exact when it is below
+    // the margin: a sample whose bound clears the margin passes whatever its exact clearance.
+    bool exact = true;
+    ClearanceRecord clearance = world_->MinimumClearanceBound(&exact);
+    if (!exact && clearance.distance < options_.clearance_margin) {
+      clearance = world_->MinimumClearance();
+      exact = true;
+    }
     clearance.s = s;
     check_.clearance_profile.emplace_back(s, clearance.distance);
-    if (clearance.distance < check_.min_clearance.distance) {
-      check_.min_clearance = clearance;
-      check_.min_clearance_q.clear();
-      for (const RobotRun& run : robots_) check_.min_clearance_q.push_back(run.q);
+    if (!exact) {
+      BoundedSample& sample = bounded_.emplace_back();
+      sample.bound = clearance.distance;
+      sample.profile_index = static_cast<int>(check_.clearance_profile.size()) - 1;
+      for (const RobotRun& run : robots_) sample.q.push_back(run.q);
+    } else if (clearance.distance < check_.min_clearance.distance) {
+      RecordMinimum(clearance);
     }
     if (clearance.distance < options_.clearance_margin && check_.failure.empty()) {
       const bool contact = clearance.distance <= 0.0;
@@ -385,8 +400,46 @@ class TrajectoryChecker {
     }
   }
 
+  void RecordMinimum(const ClearanceRecord& clearance) {
+    check_.min_clearance = clearance;
+    check_.min_clearance_q.clear();
+    for (const RobotRun& run : robots_) check_.min_clearance_q.push_back(run.q);
+  }
+
+  // The trajectory's smallest clearance made exact: the samples known only by a lower bound are
+  // measured exactly, smallest bound first, while their bound is below the least exact clearance
+  // found (the rest cannot be smaller). Mostly one sample, often none.
+  void RefineMinimumClearance() {
+    std::sort(bounded_.begin(), bounded_.end(),
+              [](const BoundedSample& a, const BoundedSample& b) {
+                return a.bound < b.bound || (a.bound == b.bound && a.profile_index < b.profile_index);
+              });
+    for (const BoundedSample& sample : bounded_) {
+      if (sample.bound >= check_.min_clearance.distance) break;
+      for (int r = 0; r < static_cast<int>(robots_.size()); ++r) {
+        robots_[r].q = sample.q[r];
+        world_->SetConfiguration(r, robots_[r].X_WB, sample.q[r]);
+      }
+      ClearanceRecord clearance = world_->MinimumClearance();
+      auto& [s, distance] = check_.clearance_profile[sample.profile_index];
+      clearance.s = s;
+      distance = clearance.distance;
+      if (clearance.distance < check_.min_clearance.distance) RecordMinimum(clearance);
+    }
+    bounded_.clear();
+  }
+
+  // A sample whose clearance is known only by a lower bound (MinimumClearanceBound).
+  struct BoundedSample {
+    double bound = 0.0;
+    int profile_index = 0;
+    std::vector<JointVector> q;  // [robot]
+  };
+
   const VerificationOptions& options_;
   CollisionWorld* world_;
+  bool stop_at_failure_ = false;
+  std::vector<BoundedSample> bounded_;
   Vector3 p_WE_ = Vector3::Zero();
   Vector3 d_W_ = Vector3::UnitZ();
   double length_ = 0.0;
@@ -398,12 +451,13 @@ class TrajectoryChecker {
 
 VerificationResult VerifyTrajectories(const Scene& scene, const PlanResult& plan,
                                       const std::vector<double>& characteristic_lengths,
-                                      CollisionWorld* world) {
+                                      CollisionWorld* world, bool stop_at_failure = false) {
   VerificationResult result;
   result.min_clearance.distance = kInfinity;
   int passed = 0;
   for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
-    TrajectoryCheck check = TrajectoryChecker(scene, plan, i, characteristic_lengths, world).Run();
+    TrajectoryCheck check =
+        TrajectoryChecker(scene, plan, i, characteristic_lengths, world, stop_at_failure).Run();
     if (check.ok) ++passed;
     if (check.min_clearance.distance < result.min_clearance.distance) {
       result.min_clearance = check.min_clearance;
@@ -456,7 +510,8 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
       moved.environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
       moved_world->SetObjectPose(object.name, moved.environment[i].shape.X_LS);
     }
-    checked[k] = VerifyTrajectories(moved, plan, characteristic_lengths, moved_world);
+    checked[k] = VerifyTrajectories(moved, plan, characteristic_lengths, moved_world,
+                                    /*stop_at_failure=*/true);
   });
   for (const EnvironmentObject& object : scene.environment) {
     if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
@@ -529,7 +584,8 @@ VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan, Collis
   CheckPlanMatchesScene(scene, plan);
   const std::vector<double> lengths = CharacteristicLengths(scene);
   VerificationResult result = VerifyTrajectories(scene, plan, lengths, world);
-  if (scene.verification.robustness_samples > 0) {
+  // A plan that fails at the nominal patient pose is not re-checked under perturbed ones.
+  if (scene.verification.robustness_samples > 0 && result.all_pass()) {
     result.robustness = Robustness(scene, plan, lengths, world);
   }
   return result;

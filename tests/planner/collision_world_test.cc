@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -403,6 +404,114 @@ TEST(CollisionWorld, SeesAMeshAsItsConvexHullOnRequest) {
   EXPECT_NEAR(hull.Distance("pair", "beyond"), 0.1, 1e-6);
   // Its clones keep the hulls.
   EXPECT_NEAR(hull.Clone().Distance("pair", "inside"), hull.Distance("pair", "inside"), 1e-12);
+}
+
+TEST(ConvexHull, TellsAMeshThatIsItsOwnHullFromOneThatIsNot) {
+  const TriangleMesh box = *MeshBox(Vector3(0.2, 0.3, 0.1)).mesh;
+  EXPECT_TRUE(IsOwnConvexHull(box, ConvexHull(box)));
+  const TriangleMesh pair = *TwoBoxMesh(0.1, 0.2).mesh;
+  EXPECT_FALSE(IsOwnConvexHull(pair, ConvexHull(pair)));
+  // Open (a face missing) or with a face twice: the surface is not the hull's.
+  TriangleMesh open = box;
+  open.triangles.pop_back();
+  EXPECT_FALSE(IsOwnConvexHull(open, ConvexHull(open)));
+  TriangleMesh doubled = box;
+  doubled.triangles.push_back(box.triangles.front());
+  EXPECT_FALSE(IsOwnConvexHull(doubled, ConvexHull(doubled)));
+}
+
+TEST(CollisionWorld, MeasuresAConvexMeshAsASolidAndFindsABodyWhollyInsideAConcaveOne) {
+  Scene scene;
+  // The concave pair of 10 cm boxes (x from -0.05 to 0.35, a gap from 0.05 to 0.15), a convex
+  // mesh box, and small bodies wholly inside them, touching no surface.
+  scene.environment = {
+      Object("pair", TwoBoxMesh(0.1, 0.1), At(0, 0, 0.5)),
+      Object("cube", MeshBox(Vector3::Constant(0.1)), At(1, 0, 0.5)),
+      Object("ball_in_pair", Sphere(0.02), At(0, 0, 0.5)),
+      Object("mesh_in_pair", TwoBoxMesh(0.01, 0.01), At(0.21, 0.01, 0.49)),
+      Object("ball_in_cube", Sphere(0.02), At(1, 0, 0.5)),
+      Object("ball_in_gap", Sphere(0.02), At(0.1, 0, 0.5)),
+  };
+  const CollisionWorld world(scene);
+  EXPECT_LE(world.Distance("pair", "ball_in_pair"), 0.0);
+  EXPECT_LE(world.Distance("pair", "mesh_in_pair"), 0.0);
+  EXPECT_LE(world.Distance("cube", "ball_in_cube"), 0.0);
+  // Inside the hull but not the mesh: 3 cm from either box.
+  EXPECT_NEAR(world.Distance("pair", "ball_in_gap"), 0.03, 1e-6);
+  EXPECT_GE(world.statistics().enclosed, 2);
+}
+
+// Two robots at the table: the primitive KR6 and the concave pair of boxes beside its arm.
+Scene RobotBesideConcaveMesh() {
+  Scene scene;
+  scene.robots = {Member("arm", Kr6("drill.yaml"))};
+  scene.environment = {Object("pair", TwoBoxMesh(0.1, 0.3), At(0.45, -0.1, 0.45)),
+                       Object("table", Box(0.6, 0.4, 0.05), At(0.6, 0.35, 0.4))};
+  return scene;
+}
+
+TEST(CollisionWorld, BoundsTheSmallestClearanceFromBelowExactlyWhereNoConcaveMeshDecides) {
+  const Scene scene = RobotBesideConcaveMesh();
+  CollisionWorld world(scene);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  int inexact = 0;
+  for (int k = 0; k < 200; ++k) {
+    JointVector q;
+    for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+    world.SetConfiguration(0, Isometry3::Identity(), q);
+    bool exact = false;
+    const ClearanceRecord bound = world.MinimumClearanceBound(&exact);
+    CollisionWorld fresh(scene);
+    fresh.SetConfiguration(0, Isometry3::Identity(), q);
+    const ClearanceRecord truth = fresh.MinimumClearance();
+    // (To the precision of a convex distance: certified to 1e-4 m, mostly far better.)
+    ASSERT_LE(bound.distance, truth.distance + 1e-4) << k;
+    if (exact) {
+      EXPECT_NEAR(bound.distance, truth.distance, 1e-4) << k;
+    } else {
+      ++inexact;
+      EXPECT_TRUE(bound.body_a == "pair" || bound.body_b == "pair") << k;
+    }
+    EXPECT_NEAR(world.MinimumClearance().distance, truth.distance, 1e-4) << k;
+  }
+  EXPECT_GT(inexact, 0);
+}
+
+// A world that has measured many nearby poses answers as a fresh one does: the bounds that skip
+// pairs after small moves (last distance less the motion, the last closest-point direction) are
+// certified.
+TEST(CollisionWorld, AnswersAsAFreshWorldAfterManySmallMovesOfTwoRobots) {
+  Scene scene = RobotBesideConcaveMesh();
+  scene.robots.push_back(Member("other", Kr6("guide_tube.yaml")));
+  CollisionWorld world(scene);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> step(-0.02, 0.02);
+  JointVector q0, q1;
+  q0 << 0.3, -0.4, 0.6, 0.2, 0.8, -0.3;
+  q1 << -0.5, -0.2, 0.3, -0.4, 0.5, 0.6;
+  Vector3 base1(0.9, 0.2, 0.0);
+  for (int k = 0; k < 300; ++k) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      q0[i] += step(rng);
+      q1[i] += step(rng);
+    }
+    base1.x() += 0.2 * step(rng);
+    const Isometry3 X_WB1 = At(base1.x(), base1.y(), 0.0, Vector3(0, 0, 3.0));
+    world.SetConfiguration(0, Isometry3::Identity(), q0);
+    world.SetConfiguration(1, X_WB1, q1);
+    CollisionWorld fresh(scene);
+    fresh.SetConfiguration(0, Isometry3::Identity(), q0);
+    fresh.SetConfiguration(1, X_WB1, q1);
+    ASSERT_NEAR(world.MinimumClearance().distance, fresh.MinimumClearance().distance, 1e-12)
+        << k;
+    ASSERT_NEAR(ClearancePenalty(world, 0.05), ClearancePenalty(fresh, 0.05), 1e-12) << k;
+    bool exact = false;
+    ASSERT_LE(world.MinimumClearanceBound(&exact).distance,
+              fresh.MinimumClearance().distance + 1e-12)
+        << k;
+  }
+  EXPECT_GT(world.statistics().pruned, 0);
 }
 
 // --- Which pairs are checked. ------------------------------------------------------------------
@@ -934,6 +1043,46 @@ TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
   // Raised into the arm, the mesh pair reports contact.
   scene.environment[0].shape.X_LS = At(0.3, 0, 0.33);
   EXPECT_LE(CollisionWorld(scene).MinimumClearance().distance, 0.0);
+}
+
+// Two vendor KR6 R900 moved in small steps, as the verification samples an insertion: every
+// distance as a fresh world measures it, the bound never above it, and the bound exact when no
+// concave mesh (link 2, link 4) is the closest.
+TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelowThem) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  auto robot = std::make_shared<const Robot>(
+      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  Scene scene;
+  scene.robots = {Member("a", robot), Member("b", robot)};
+  scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
+  CollisionWorld world(scene);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> step(-0.01, 0.01);
+  JointVector qa, qb;
+  qa << 0.4, -0.6, 0.5, 0.3, 0.9, 0.1;
+  qb << -0.3, -0.5, 0.4, -0.2, 0.7, -0.4;
+  const Isometry3 X_WBb = At(1.1, 0.2, 0.0, Vector3(0, 0, 3.0));
+  for (int k = 0; k < 60; ++k) {
+    for (int i = 0; i < kNumJoints; ++i) {
+      qa[i] += step(rng);
+      qb[i] += step(rng);
+    }
+    world.SetConfiguration(0, Isometry3::Identity(), qa);
+    world.SetConfiguration(1, X_WBb, qb);
+    CollisionWorld fresh(scene);
+    fresh.SetConfiguration(0, Isometry3::Identity(), qa);
+    fresh.SetConfiguration(1, X_WBb, qb);
+    const ClearanceRecord truth = fresh.MinimumClearance();
+    ASSERT_NEAR(world.MinimumClearance().distance, truth.distance, 1e-12) << k;
+    ASSERT_NEAR(ClearancePenalty(world, 0.05), ClearancePenalty(fresh, 0.05), 1e-12) << k;
+    bool exact = false;
+    const ClearanceRecord bound = world.MinimumClearanceBound(&exact);
+    ASSERT_LE(bound.distance, truth.distance + 1e-12) << k;
+    if (exact) EXPECT_NEAR(bound.distance, truth.distance, 1e-9) << k;
+  }
 }
 
 }  // namespace

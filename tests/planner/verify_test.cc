@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -496,6 +497,51 @@ TEST(VerifyPlan, RunsOnTheVendorCollisionMeshesWhenPresent) {
   EXPECT_TRUE(v.all_pass());
   EXPECT_GT(v.min_clearance.distance, scene.verification.clearance_margin);
   EXPECT_LT(v.min_clearance.distance, 0.2);
+}
+
+// The default phantom with two vendor KR6 R900 and their meshes, at the default weights: planned
+// clear of collisions and verified, robustness included (tests/planner/data/vendor_dual_kr6.yaml).
+TEST(VerifyPlan, PlansTheVendorMeshSceneCollisionFreeAtTheDefaultWeights) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  const Scene scene =
+      LoadScene(roboplace::testing::SourcePath("tests/planner/data/vendor_dual_kr6.yaml"));
+  ASSERT_EQ(scene.robots[0].robot->links()[1].collision[0].shape.kind, ShapeKind::kMesh);
+  EXPECT_GT(scene.weights.k_clearance, 0.0);  // Not in the file: the default.
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  const VerificationResult v = VerifyPlan(scene, plan);
+  for (const TrajectoryCheck& check : v.trajectories) {
+    EXPECT_TRUE(check.ok) << check.name << ": " << check.detail;
+  }
+  EXPECT_GT(v.min_clearance.distance, scene.verification.clearance_margin);
+  ASSERT_TRUE(v.robustness.has_value());
+  EXPECT_EQ(v.robustness->samples, scene.verification.robustness_samples);
+  // The reported minimum is exact: a fresh world at its configuration measures the same.
+  for (const TrajectoryCheck& check : v.trajectories) {
+    if (check.min_clearance.body_a != v.min_clearance.body_a ||
+        check.min_clearance.distance != v.min_clearance.distance) {
+      continue;
+    }
+    CollisionWorld world(scene);
+    for (int r = 0; r < 2; ++r) {
+      world.SetConfiguration(r, BasePose(scene, plan.placement, r), check.min_clearance_q[r]);
+    }
+    EXPECT_NEAR(world.MinimumClearance().distance, v.min_clearance.distance, 1e-12);
+  }
+}
+
+// A plan that fails at the nominal patient pose is not re-checked under perturbed poses.
+TEST(VerifyPlan, SkipsTheRobustnessSamplesOfAPlanThatFailsNominally) {
+  Scene j5_only = DemoScene();
+  j5_only.weights.k_clearance = 0.0;
+  const PlanResult plan = Plan(j5_only);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  j5_only.verification.robustness_samples = 8;
+  const VerificationResult v = VerifyPlan(j5_only, plan);
+  ASSERT_FALSE(v.all_pass());
+  EXPECT_FALSE(v.robustness.has_value());
 }
 
 // --- The clearance term in the optimization: data/scenes/clearance_demo.yaml. ------------------

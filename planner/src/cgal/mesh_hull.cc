@@ -4,8 +4,11 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 namespace roboplace::planner {
@@ -15,7 +18,29 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
 
+double SurfaceArea(const TriangleMesh& mesh) {
+  double area = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Vector3& a = mesh.vertices[t[0]];
+    area += 0.5 * (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
+  }
+  return area;
+}
+
 }  // namespace
+
+bool IsOwnConvexHull(const TriangleMesh& mesh, const TriangleMesh& hull) {
+  if (hull.triangles.size() < 4 || mesh.triangles.empty()) return false;
+  // Distinct vertices: STL files repeat each vertex once per triangle.
+  std::vector<std::tuple<double, double, double>> distinct;
+  distinct.reserve(mesh.vertices.size());
+  for (const Vector3& v : mesh.vertices) distinct.emplace_back(v.x(), v.y(), v.z());
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  if (distinct.size() != hull.vertices.size()) return false;
+  const double mesh_area = SurfaceArea(mesh), hull_area = SurfaceArea(hull);
+  return std::abs(mesh_area - hull_area) <= 1e-6 * hull_area;
+}
 
 TriangleMesh ConvexHull(const TriangleMesh& mesh) {
   if (mesh.vertices.empty()) {

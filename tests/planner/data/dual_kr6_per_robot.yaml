@@ -33,8 +33,8 @@ trajectories:                        # in P, metres; depth = |target - entry|
   - {name: T8, entry: [0.0693, 0.0252, 0.0516], target: [-0.0247, 0.0034, -0.0011]}   # 110 mm
   - {name: T9, entry: [-0.0332, 0.0395, 0.0737], target: [-0.0040, 0.0058, 0.0337]}   # 60 mm
   - {name: T10, entry: [-0.0598, -0.0218, 0.0636], target: [0.0041, -0.0009, -0.0104]} # 100 mm
-# The paper's weights (eq. 8), nothing else.
-weights: {k1: 0.1, k2: 0.6, k3: 0.3}
+# The paper's weights (eq. 8) and nothing else: the clearance term off.
+weights: {k1: 0.1, k2: 0.6, k3: 0.3, k_clearance: 0}
 bounds: {x: [-1.2, 1.2], y: [-1.2, 1.2]}
 options: {solver: auto, starts: 8, seed: 1, roll: per-robot}
 environment:

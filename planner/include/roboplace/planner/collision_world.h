@@ -15,12 +15,16 @@
 // non-adjacent self pairs.
 //
 // Distances are signed: positive is the gap, negative the penetration depth of primitive pairs
-// (for meshes, the depth of the deepest contact FCL reports, or 0). A mesh body wholly inside
-// another body without touching its surface is not detected (FCL meshes are surfaces).
+// (for meshes, the depth of the deepest contact FCL reports, or 0). A mesh that is its own
+// convex hull is measured as that hull (exactly, a solid); any other mesh by FCL's BVH, with its
+// hull as a bound first and a point-inside test where the BVH sees two surfaces apart while the
+// hulls overlap (a body wholly inside a mesh is a contact). docs/verification.md#distances.
 //
 // A cheap broad phase runs first: each body carries a bounding sphere, pairs whose spheres are
-// farther apart than the best distance found so far are never sent to FCL, and pair distances
-// are cached until one of the two bodies moves (so a guide robot held still is queried once).
+// farther apart than the best distance found so far are never sent to FCL, pair distances are
+// cached until one of the two bodies moves (so a guide robot held still is queried once), and
+// after a move the last distance less the bodies' largest motion, and the gap along the last
+// closest-point direction, are certified lower bounds that skip most pairs between nearby poses.
 // Queries are const but update that cache: one world per thread.
 //
 // Usage:
@@ -59,6 +63,9 @@ struct CollisionStatistics {
   long uncertified = 0;
   /// Shape pairs FCL threw on (a degenerate contact), answered by their bounding spheres.
   long fcl_failures = 0;
+  /// Shape pairs found apart by FCL's BVH distance with one wholly inside the other (a mesh is
+  /// a surface to FCL), answered as a contact.
+  long enclosed = 0;
 };
 
 /// How a world represents mesh shapes: exactly (a BVH of their triangles, for the verification)
@@ -111,6 +118,11 @@ class CollisionWorld {
   /// Smallest signed distance over the checked pairs, with the two body names (s left 0).
   /// Distance +infinity and empty names when no pair is checked.
   ClearanceRecord MinimumClearance() const;
+  /// A lower bound of MinimumClearance() for the price of a convex query per close pair: a mesh
+  /// that is not its own convex hull is measured as that hull. *exact (when given) says whether
+  /// the value is MinimumClearance() itself (always, in a world without such meshes). The
+  /// verification asks this at each sample and the exact value only where it matters.
+  ClearanceRecord MinimumClearanceBound(bool* exact = nullptr) const;
   /// Every checked pair closer than `threshold` (m), nearest first.
   std::vector<ClearanceRecord> ClearancesBelow(double threshold) const;
   /// Signed distance (m) between two named bodies at the current poses, whether or not the pair

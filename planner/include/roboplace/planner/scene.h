@@ -72,7 +72,8 @@ struct Weights {
   double k1 = 0.1;
   double k2 = 0.6;
   double k3 = 0.3;
-  double k_clearance = 0.0;        ///< Weight of the optional clearance penalty (0 = off).
+  /// Weight of the full-link clearance penalty; 0 is the paper's formulation (J5 distance only).
+  double k_clearance = 100.0;
   double clearance_margin = 0.02;  ///< m; clearances below this are penalised when k_clearance > 0.
 };
 
