@@ -179,8 +179,8 @@ void BM_PlanAndVerify(benchmark::State& state) {
       return;
     }
     setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
-    scene = LoadScene(std::string(ROBOPLACE_SOURCE_DIR) +
-                      "/tests/planner/data/vendor_dual_kr6.yaml");
+    scene =
+        LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/tests/planner/data/vendor_dual_kr6.yaml");
   }
   double search = 0.0, rate = 0.0;
   for (auto _ : state) {
@@ -193,7 +193,12 @@ void BM_PlanAndVerify(benchmark::State& state) {
   state.counters["execution_rate"] = rate;
   state.SetLabel(state.range(0) == 0 ? "primitives" : "vendor meshes");
 }
-BENCHMARK(BM_PlanAndVerify)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_PlanAndVerify)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // How a plan of the default scene grows with the trajectories: range(0) of them on the phantom,
 // generated (entries on the head's upper half, 25-100 mm deep, towards its centre), one thread.

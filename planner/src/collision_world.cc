@@ -15,9 +15,9 @@
 #include <functional>
 #include <limits>
 #include <map>
-#include <optional>
-#include <numbers>
 #include <mutex>
+#include <numbers>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <type_traits>
@@ -197,8 +197,8 @@ double DistanceToConvex(const TriangleMesh& hull, const Vector3& p) {
       if (u >= 0.0 && v >= 0.0 && w >= 0.0) d = (p - q).norm();
     }
     if (!std::isfinite(d)) {
-      d = std::min({SegmentDistance(p, p, a, b), SegmentDistance(p, p, b, c),
-                    SegmentDistance(p, p, c, a)});
+      d = std::min(
+          {SegmentDistance(p, p, a, b), SegmentDistance(p, p, b, c), SegmentDistance(p, p, c, a)});
     }
     best = std::min(best, d);
   }
@@ -245,7 +245,8 @@ std::optional<CoarseHull> MakeCoarseHull(const TriangleMesh& hull) {
   for (const Vector3& v : coarse.vertices) {
     int index = chosen[0];
     for (const int i : chosen) {
-      if ((hull.vertices[i] - v).squaredNorm() < (hull.vertices[index] - v).squaredNorm()) index = i;
+      if ((hull.vertices[i] - v).squaredNorm() < (hull.vertices[index] - v).squaredNorm())
+        index = i;
     }
     result.hull_index.push_back(index);
   }
@@ -479,7 +480,8 @@ double SupportBound(const ShapeEntry& shape, const Vector3& u) {
   if (shape.coarse == nullptr) return ExactSupportAlong(shape, u);
   const Vector3 u_S = shape.R_WS.transpose() * u;
   double most = -kInfinity;
-  for (const fcl::Vector3d& v : shape.coarse->convex->getVertices()) most = std::max(most, u_S.dot(v));
+  for (const fcl::Vector3d& v : shape.coarse->convex->getVertices())
+    most = std::max(most, u_S.dot(v));
   return u.dot(shape.p_WS) + most + shape.coarse->margin;
 }
 
@@ -780,7 +782,8 @@ struct CollisionWorld::Impl {
       const bool hull = mesh_geometry == MeshGeometry::kConvexHull || cached.convex;
       entry.adjacency = cached.adjacency;
       entry.coarse = cached.coarse;
-      if (entry.coarse) entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
+      if (entry.coarse)
+        entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
       if (hull) {
         geometry = cached.hull;
         entry.hull_vertices = &cached.hull->getVertices();
@@ -1101,9 +1104,10 @@ struct CollisionWorld::Impl {
   const Matrix3& Rotation(int index) const {
     const Body& body = bodies[index];
     if (body.rotation_version != body.version) {
-      body.R_WL = body.robot >= 0 ? Matrix3(robots[body.robot].X_WB.linear() *
-                                            body.X_BA.linear() * body.X_AL.linear())
-                                  : Matrix3(body.X_WL.linear());
+      body.R_WL =
+          body.robot >= 0
+              ? Matrix3(robots[body.robot].X_WB.linear() * body.X_BA.linear() * body.X_AL.linear())
+              : Matrix3(body.X_WL.linear());
       body.rotation_version = body.version;
     }
     return body.R_WL;
@@ -1534,9 +1538,7 @@ void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_W
   impl_->PlaceBody(&impl_->bodies[index], X_WS);
 }
 
-ClearanceRecord CollisionWorld::MinimumClearance() const {
-  return impl_->Record(impl_->Nearest());
-}
+ClearanceRecord CollisionWorld::MinimumClearance() const { return impl_->Record(impl_->Nearest()); }
 
 ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact) const {
   const NearestPair nearest = impl_->Nearest(/*bound=*/true);

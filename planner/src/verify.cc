@@ -410,10 +410,9 @@ class TrajectoryChecker {
   // measured exactly, smallest bound first, while their bound is below the least exact clearance
   // found (the rest cannot be smaller). Mostly one sample, often none.
   void RefineMinimumClearance() {
-    std::sort(bounded_.begin(), bounded_.end(),
-              [](const BoundedSample& a, const BoundedSample& b) {
-                return a.bound < b.bound || (a.bound == b.bound && a.profile_index < b.profile_index);
-              });
+    std::sort(bounded_.begin(), bounded_.end(), [](const BoundedSample& a, const BoundedSample& b) {
+      return a.bound < b.bound || (a.bound == b.bound && a.profile_index < b.profile_index);
+    });
     for (const BoundedSample& sample : bounded_) {
       if (sample.bound >= check_.min_clearance.distance) break;
       for (int r = 0; r < static_cast<int>(robots_.size()); ++r) {

@@ -91,7 +91,8 @@ TEST(PlanCli, AFailedCollisionCheckSaysWhenTheSceneDoesNotWeightClearance) {
   EXPECT_EQ(json.at("status"), "infeasible");
   const std::string reason = json.at("reason");
   EXPECT_THAT(reason, HasSubstr("verification failed: trajectory "));
-  EXPECT_THAT(reason, HasSubstr("the scene turns the clearance term off (weights.k_clearance is 0"));
+  EXPECT_THAT(reason,
+              HasSubstr("the scene turns the clearance term off (weights.k_clearance is 0"));
 
   // With the term on, the same scene plans clear and says nothing of it.
   const auto clear = RunRoboplace("plan '" + SourcePath("data/scenes/clearance_demo.yaml") + "'");

@@ -503,8 +503,7 @@ TEST(CollisionWorld, AnswersAsAFreshWorldAfterManySmallMovesOfTwoRobots) {
     CollisionWorld fresh(scene);
     fresh.SetConfiguration(0, Isometry3::Identity(), q0);
     fresh.SetConfiguration(1, X_WB1, q1);
-    ASSERT_NEAR(world.MinimumClearance().distance, fresh.MinimumClearance().distance, 1e-12)
-        << k;
+    ASSERT_NEAR(world.MinimumClearance().distance, fresh.MinimumClearance().distance, 1e-12) << k;
     ASSERT_NEAR(ClearancePenalty(world, 0.05), ClearancePenalty(fresh, 0.05), 1e-12) << k;
     bool exact = false;
     ASSERT_LE(world.MinimumClearanceBound(&exact).distance,
