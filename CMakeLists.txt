@@ -54,8 +54,8 @@ pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 
 set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # The libraries of the planner's inner loop (kinematics, IK, the cost model, the clearance
-# queries) build with -O3 in Release: 13 % fewer instructions in a plan than with -O2, and the
-# same plans to the bit (no option that changes floating-point results; docs/benchmarks.md).
+# queries) build with -O3 in Release: fewer instructions in a plan than with -O2, and the same
+# plans to the bit (no option that changes floating-point results).
 set(ROBOPLACE_HOT_PATH_OPTIONS $<$<CONFIG:Release>:-O3>)
 
 add_subdirectory(core)

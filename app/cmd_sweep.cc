@@ -93,7 +93,8 @@ class ProgressBar {
   bool drawn_ = false;
 };
 
-// Ctrl-C during a long run: stop handing out work, keep what is finished, exit 1.
+// Ctrl-C during a long run, or SIGTERM (Slurm's scancel, time limit or pre-emption, `kill`):
+// stop handing out work, keep what is finished (the output is written), exit 1.
 std::atomic<bool>* g_sweep_cancel = nullptr;
 extern "C" void OnSweepSigint(int) {
   if (std::atomic<bool>* flag = g_sweep_cancel) flag->store(true);
@@ -106,8 +107,10 @@ class ScopedSweepSigint {
     action.sa_handler = OnSweepSigint;
     sigemptyset(&action.sa_mask);
     sigaction(SIGINT, &action, &previous_);
+    sigaction(SIGTERM, &action, &previous_term_);
   }
   ~ScopedSweepSigint() {
+    sigaction(SIGTERM, &previous_term_, nullptr);
     sigaction(SIGINT, &previous_, nullptr);
     g_sweep_cancel = nullptr;
   }
@@ -116,6 +119,7 @@ class ScopedSweepSigint {
 
  private:
   struct sigaction previous_ {};
+  struct sigaction previous_term_ {};
 };
 
 // Writes the output at most every `period` seconds while a run goes on (so that an interrupted

@@ -1,4 +1,4 @@
-// The interactive planner: a session for the engineers at the operating table (issue 6).
+// The interactive planner: a session for the engineers at the operating table.
 //
 // `roboplace` with no arguments, or `roboplace repl [SCENE]`, starts it. Each line is one command
 // (load, save, show, set, traj, plan, evaluate, check, report, undo, redo, help, quit), split into

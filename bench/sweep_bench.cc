@@ -1,5 +1,5 @@
 // Sweeps and studies of the default scene (data/scenes/phantom_dual_kr6.yaml): the 66-point
-// weight sweep on 2 jobs (issue target <= 30 s on 2 cores) and the 200-pose Monte Carlo study
+// weight sweep on 2 jobs (target <= 30 s on 2 cores) and the 200-pose Monte Carlo study
 // (target <= 2 min), each run once per repetition since one run takes seconds to minutes; plus
 // the cheap parts (grid, CSV round trip, merge) that must stay negligible beside them.
 //

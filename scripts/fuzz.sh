@@ -30,11 +30,12 @@ echo "fuzz: built in $(($(date +%s) - start)) s"
 
 if ((${#test_targets[@]})); then
   # The unit tests of those modules, every sanitizer report fatal, leaks included. ctest lists
-  # the unbuilt binaries as <target>_NOT_BUILT; those are left out.
+  # the unbuilt binaries as <target>_NOT_BUILT; those are left out, and so are the Slurm tests
+  # (they run the roboplace executable, which this build does not make).
   tests_start=$(date +%s)
   ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1" \
     UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '_NOT_BUILT$'
+    ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -E '_NOT_BUILT$' -LE slurm
   echo "fuzz: ${test_modules[*]} tests under ASan + UBSan in $(($(date +%s) - tests_start)) s"
 fi
 

@@ -17,25 +17,25 @@ built=$(date +%s)
 # Leaks count as failures too; a report stops the process with a stack trace.
 export ASAN_OPTIONS="detect_leaks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The slowest tests (about 350 s of the 1250 s of CPU under ASan) run in the normal Release suite
-# only: they repeat the code paths of faster tests many times over (every pose of four scenes
-# recomputed, 500 random REPL lines, plans at 1-8 threads, a plan interrupted in a tmux terminal
-# on a timer, the REPL planning transcript's six plans, a sweep run three times over in shards,
-# an exhaustive grid search of a cost the other tests evaluate too, a brute force over the 13 824
-# roll combinations of three robots that the two-robot brute forces check on 64).
+# The slowest tests run in the normal Release suite only: they repeat the code paths of faster
+# tests many times over (every pose of four scenes recomputed, 500 random REPL lines, plans at
+# 1-8 threads, a plan interrupted in a tmux terminal on a timer, the REPL planning transcript's
+# six plans, a sweep run three times over in shards, an exhaustive grid search of a cost the
+# other tests evaluate too, a brute force over the 13 824 roll combinations of three robots that
+# the two-robot brute forces check on 64).
 slow='CostModel.EqualsAnIndependentRecomputationFromItsPoses|ReplWithScene.SurvivesRandomLines'
 slow+='|Plan.IsDeterministicForASeedWhateverTheThreads|ReplTerminal.CtrlCCancelsARunningPlan'
 slow+='|Repl/GoldenSession.MatchesItsTranscript/planning'
 slow+='|SweepCli.ThreeShardsMergeToTheUnshardedSweepAndJobsDoNotMatter'
 slow+='|Plan.RecoversTheOptimumOfAGridSearch|SelectGridRolls.SearchesEveryCombinationOfThreeRobotsOnTheirFinerGrid'
 # Whole plans repeated for their figures (starts, solvers, sweeps): the code they run is the
-# code the other plan tests run once, and under ASan they took 10-23 s each.
+# code the other plan tests run once.
 slow+='|Plan.RunsEverySolver|Plan.WithOneRollPerRobotEightStartsMatchFourTimesAsMany'
 slow+='|Plan.WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene'
 slow+='|NonFiniteOutputs.WeightsAtTheSimplexCornersAreFinite'
-# Two whole plans each (300 s and 225 s under ASan on CI's machine): with and without the hops
-# on the KR6 + UR5 scene (Plan.HopsNeverEndWorseThanTheStartsWithoutThem runs both ways on a
-# smaller scene), with and without the default scene's planning joint margin.
+# Two whole plans each, minutes under ASan: with and without the hops on the KR6 + UR5 scene
+# (Plan.HopsNeverEndWorseThanTheStartsWithoutThem runs both ways on a smaller scene), with and
+# without the default scene's planning joint margin.
 slow+='|Plan.HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls'
 slow+='|Plan.KeepsThePlannersJointMarginWhereTheSceneSetsOne'
 slow+='|SweepCli.MonteCarloRunsShardsAndReports|SweepCli.ResumeSkipsRowsAlreadyInTheOutput'

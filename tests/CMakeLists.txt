@@ -32,3 +32,23 @@ foreach(module core planner report app)
   gtest_discover_tests(roboplace_${module}_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The documentation's links: every file and #heading that README.md and docs/*.md link to exists.
+add_test(NAME DocLinks.EveryLinkOfTheDocsNamesAFileOrHeadingThatExists
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-doc-links.sh ${PROJECT_SOURCE_DIR})
+
+# The Slurm job scripts of docs/sweeps.md (scripts/slurm/) under a private one-node Slurm that the
+# test starts and stops itself (root only: exit 77, shown as skipped, where it cannot start one).
+# PROCESSORS 2: its node has 2 CPUs, and the two tests do not run at once.
+add_test(NAME Slurm.SweepArrayMergesToTheOneMachineSweepAndACancelledTaskResumes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh sweep $<TARGET_FILE:roboplace>
+    ${PROJECT_SOURCE_DIR})
+add_test(NAME Slurm.MonteCarloArrayMergesToTheOneMachineStudy
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh montecarlo
+    $<TARGET_FILE:roboplace> ${PROJECT_SOURCE_DIR})
+add_test(NAME Slurm.DocsShowTheJobScriptsAsTheyAre
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh doc ${PROJECT_SOURCE_DIR})
+set_tests_properties(Slurm.SweepArrayMergesToTheOneMachineSweepAndACancelledTaskResumes
+  Slurm.MonteCarloArrayMergesToTheOneMachineStudy
+  PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 PROCESSORS 2 LABELS slurm)
+set_tests_properties(Slurm.DocsShowTheJobScriptsAsTheyAre PROPERTIES TIMEOUT 60 LABELS slurm)

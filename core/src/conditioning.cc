@@ -95,14 +95,14 @@ void TridiagonalExtremes(const double* d, const double* e, double* lambda_min, d
 
 // Extreme eigenvalues of the symmetric 6x6 Gram matrix G = J_N^T J_N, exactly (to rounding):
 // Householder reduction to tridiagonal form (Golub & Van Loan, algorithm 8.3.1), then only the
-// two extreme eigenvalues, by Laguerre's method (TridiagonalExtremes). About 0.49 us, against
-// 1.0 us for implicit symmetric QR steps on the tridiagonal (all six eigenvalues), 1.5 us for
-// Eigen's general solver and 5 us for a JacobiSVD of J_N (BM_ConditionNumber).
+// two extreme eigenvalues, by Laguerre's method (TridiagonalExtremes): cheaper than symmetric QR
+// steps on the tridiagonal (all six eigenvalues), Eigen's general solver or a JacobiSVD of J_N
+// (BM_ConditionNumber, docs/benchmarks.md).
 void GramExtremes(const Jacobian& J_N, double* lambda_min, double* lambda_max) {
   constexpr int n = 6;
   Jacobian A = J_N.transpose() * J_N;
   // Unrolled (each step's loops then have constant bounds): the same operations in the same
-  // order, about a quarter fewer instructions for GramExtremes.
+  // order, fewer instructions.
 #pragma GCC unroll 4
   for (int k = 0; k < n - 2; ++k) {
     double tail = 0.0;  // |A(k+2:n, k)|^2

@@ -254,11 +254,20 @@ std::optional<CoarseHull> MakeCoarseHull(const TriangleMesh& hull) {
   return result;
 }
 
+// Hulls of more vertices than this are bounded by a polytope of a few hundred (GJK's supports, and
+// FCL's per-query scratch, grow with the vertices), within about 1 mm where 120 planes do it
+// (the KR6 R900's hulls of 338 to 9556 vertices: 64 to 236 vertices, 0.45 to 3.2 mm).
+constexpr std::size_t kBoundingPolytopeAbove = 256;
+constexpr double kBoundingPolytopeTolerance = 1e-3;
+constexpr int kBoundingPolytopeDirections = 120;
+
 struct MeshGeometryCache {
   std::weak_ptr<const TriangleMesh> mesh;
   std::shared_ptr<fcl::Convexd> hull;
   std::shared_ptr<const HullAdjacency> adjacency;
   std::shared_ptr<const CoarseHull> coarse;  // Null for a hull of few vertices.
+  // A polytope of few vertices containing a hull of many (MakeBoundingPolytope), null otherwise.
+  std::shared_ptr<fcl::Convexd> outer;
   bool convex = false;
   std::shared_ptr<fcl::CollisionGeometryd> bvh;
 };
@@ -288,6 +297,14 @@ MeshGeometryCache& CachedMesh(const std::shared_ptr<const TriangleMesh>& mesh) {
       entry.coarse = std::make_shared<const CoarseHull>(std::move(*coarse));
     }
     entry.convex = IsOwnConvexHull(*mesh, hull);
+    if (hull.vertices.size() > kBoundingPolytopeAbove) {
+      const BoundingPolytope outer =
+          MakeBoundingPolytope(hull, kBoundingPolytopeTolerance, kBoundingPolytopeDirections);
+      if (!outer.polytope.triangles.empty() &&
+          outer.polytope.vertices.size() < hull.vertices.size()) {
+        entry.outer = MakeConvexHull(outer.polytope);
+      }
+    }
   }
   return entry;
 }
@@ -396,14 +413,22 @@ struct ShapeEntry {
   // The coarse hull of convex_vertices() (CoarseHull), when it has many; placed with the shape.
   std::shared_ptr<const CoarseHull> coarse;
   std::unique_ptr<fcl::CollisionObjectd> coarse_object;
+  // The bound tier's object of a mesh whose hull has many vertices: a polytope of few that
+  // contains the hull (distances to it are lower bounds), with its vertices. Null otherwise.
+  std::shared_ptr<fcl::Convexd> outer_geometry;
+  std::unique_ptr<fcl::CollisionObjectd> outer_object;
 
   // The object FCL measures in the bound tier: the hull of a BVH mesh, else the shape itself.
   fcl::CollisionObjectd* convex_object() const {
     return bound_object ? bound_object.get() : object.get();
   }
-  // The vertices behind ExactSupportAlong in the bound tier.
+  // The vertices behind ExactSupportAlong: the hull's (a BVH mesh's hull, or the shape's own).
   const std::vector<fcl::Vector3d>* convex_vertices() const {
     return bound_vertices != nullptr ? bound_vertices : hull_vertices;
+  }
+  // The object the bound tier measures: the bounding polytope, else convex_object().
+  fcl::CollisionObjectd* bound_tier_object() const {
+    return outer_object ? outer_object.get() : convex_object();
   }
 };
 
@@ -442,11 +467,17 @@ double GapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
 // A hull's vertices are searched by hill climbing over its edges, from the extreme vertex of its
 // coarse hull (CoarseHull) when it has one: a vertex no neighbour of which is further along u is
 // the furthest of a convex polytope, and the coarse one lies close to it.
-double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u) {
-  const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices();
-  if (vertices == nullptr) return SupportAlong(shape, u);
+// With `bound`, in the bound tier: a shape with a bounding polytope by its vertices.
+double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u, bool bound = false) {
   const Vector3 u_S = shape.R_WS.transpose() * u;
   double most = -kInfinity;
+  if (bound && shape.outer_geometry) {
+    for (const fcl::Vector3d& v : shape.outer_geometry->getVertices())
+      most = std::max(most, u_S.dot(v));
+    return u.dot(shape.p_WS) + most;
+  }
+  const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices();
+  if (vertices == nullptr) return SupportAlong(shape, u);
   if (shape.coarse == nullptr || shape.adjacency == nullptr) {
     for (const fcl::Vector3d& v : *vertices) most = std::max(most, u_S.dot(v));
     return u.dot(shape.p_WS) + most;
@@ -491,8 +522,9 @@ double GapBoundAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u)
 }
 
 // GapAlong with exact supports (convex hulls by their vertices).
-double ExactGapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u) {
-  return -ExactSupportAlong(b, -u) - ExactSupportAlong(a, u);
+double ExactGapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& u,
+                     bool bound = false) {
+  return -ExactSupportAlong(b, -u, bound) - ExactSupportAlong(a, u, bound);
 }
 
 // FCL's DistanceResult leaves its witness points uninitialised and fills them only on some
@@ -505,11 +537,12 @@ void ClearWitnesses(fcl::DistanceResultd* result) {
 
 // Lower bound of two convex shapes' distance from a distance query's witness points: the gap
 // along the line through them, which is the distance itself when they are the closest points.
-double WitnessGap(const ShapeEntry& a, const ShapeEntry& b, const fcl::DistanceResultd& result) {
+double WitnessGap(const ShapeEntry& a, const ShapeEntry& b, const fcl::DistanceResultd& result,
+                  bool bound) {
   const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
   const double norm = d.norm();
   if (!(norm > 0.0)) return -kInfinity;
-  return ExactGapAlong(a, b, d / norm);
+  return ExactGapAlong(a, b, d / norm, bound);
 }
 
 // An upper bound of the penetration depth of two convex shapes in contact: the least overlap of
@@ -603,7 +636,8 @@ struct Body {
   // Names the body's placement, keys the pair cache: new at every move, unique across worlds
   // (NewPlacementVersion), so a placement copied from another world keeps its cached pairs.
   uint64_t version = 0;
-  // Whether a shape is a BVH mesh: its distances in the bound tier are its hull's.
+  // Whether a shape is a BVH mesh or has a bounding polytope: the bound tier's distances of the
+  // body are then lower bounds (its hull's, its polytope's), not exact.
   bool has_bvh = false;
   // R_WL at placement `rotation_version` (Impl::Rotation), for the motion since a measurement.
   mutable Matrix3 R_WL = Matrix3::Identity();
@@ -763,7 +797,9 @@ struct CollisionWorld::Impl {
     for (const ShapeEntry& shape : body.shapes) {
       body.radius = std::max(body.radius, (shape.p_LC - body.p_LC).norm() + shape.radius);
     }
-    for (const ShapeEntry& shape : body.shapes) body.has_bvh = body.has_bvh || shape.is_mesh;
+    for (const ShapeEntry& shape : body.shapes) {
+      body.has_bvh = body.has_bvh || shape.is_mesh || shape.outer_object != nullptr;
+    }
     body_index[body.name] = static_cast<int>(bodies.size());
     bodies.push_back(std::move(body));
   }
@@ -779,12 +815,14 @@ struct CollisionWorld::Impl {
       MeshGeometryCache& cached = CachedMesh(placed.shape.mesh);
       // A hull is convex: FCL's signed distance handles it. A mesh that is its own hull is
       // measured as that hull, exactly (and as a solid); any other mesh exactly only as a BVH.
+      // A hull of many vertices comes with its bounding polytope: the cost's world measures that
+      // in its place (within about 1 mm), the verification's world in its bound tier.
+      const bool polytope = mesh_geometry == MeshGeometry::kConvexHull && cached.outer;
       const bool hull = mesh_geometry == MeshGeometry::kConvexHull || cached.convex;
-      entry.adjacency = cached.adjacency;
-      entry.coarse = cached.coarse;
-      if (entry.coarse)
-        entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
-      if (hull) {
+      if (polytope) {
+        geometry = cached.outer;
+        entry.hull_vertices = &cached.outer->getVertices();
+      } else if (hull) {
         geometry = cached.hull;
         entry.hull_vertices = &cached.hull->getVertices();
       } else {
@@ -795,6 +833,16 @@ struct CollisionWorld::Impl {
         entry.bound_geometry = cached.hull;
         entry.bound_object = std::make_unique<fcl::CollisionObjectd>(entry.bound_geometry);
         entry.bound_vertices = &cached.hull->getVertices();
+      }
+      if (!polytope) {  // The hull's search helpers, and its polytope for the bound tier.
+        entry.adjacency = cached.adjacency;
+        entry.coarse = cached.coarse;
+        if (entry.coarse)
+          entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
+        if (cached.outer) {
+          entry.outer_geometry = cached.outer;
+          entry.outer_object = std::make_unique<fcl::CollisionObjectd>(entry.outer_geometry);
+        }
       }
     } else {
       geometry = MakePrimitive(placed.shape);
@@ -835,6 +883,7 @@ struct CollisionWorld::Impl {
       const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
       shape.object->setTransform(X_WS);
       if (shape.bound_object) shape.bound_object->setTransform(X_WS);
+      if (shape.outer_object) shape.outer_object->setTransform(X_WS);
       if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
       shape.R_WS = X_WS.linear();
       shape.p_WS = X_WS.translation();
@@ -863,15 +912,17 @@ struct CollisionWorld::Impl {
   // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
   // returns 0 (the depth is not computed). Where FCL fails, by an exception or a failed assertion
   // (made an exception by the __assert_fail at the end of this file), FallbackDistance answers,
-  // counted in statistics().fcl_failures. (FCL's EPA did both: two equal cylinders on one axis
-  // threw "Cannot compute face normal for a degenerate (zero-area) triangle", a cylinder standing
-  // on a box face asserted; it is no longer called, and this guards the queries that remain.)
+  // counted in statistics().fcl_failures. (FCL's EPA, the signed distance of convex shapes in
+  // contact, does both on degenerate polytopes, such as two equal cylinders on one axis or a
+  // cylinder standing on a box face; ContactDepth does not call it, and this guards the rest.)
   // With `bound`, BVH meshes are measured as their hulls: a lower bound of the distance (and of
   // minus the penetration depth: a translation that separates the hulls separates the meshes).
+  // With a finite `cap`, a BVH mesh's distance is measured only below it (the traversal skips
+  // what cannot come closer): a distance of at least `cap` returns `cap`.
   double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true,
-                       bool bound = false) const {
+                       bool bound = false, double cap = kInfinity) const {
     try {
-      return FclShapeDistance(a, b, with_depth, bound);
+      return FclShapeDistance(a, b, with_depth, bound, cap);
     } catch (const std::exception&) {
       ++statistics.fcl_failures;
       return FallbackDistance(a, b, with_depth, bound);
@@ -901,8 +952,8 @@ struct CollisionWorld::Impl {
     return a.radius + b.radius - (a.p_WC - b.p_WC).norm();
   }
 
-  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
-                          bool bound) const {
+  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, bool bound,
+                          double cap) const {
     ++statistics.fcl_queries;
     // The unsigned distance (analytic for many primitive pairs); the depth only for contacts.
     fcl::DistanceRequestd request;
@@ -910,8 +961,11 @@ struct CollisionWorld::Impl {
     ClearWitnesses(&result);
     const bool convex = bound || (!a.is_mesh && !b.is_mesh);
     request.enable_nearest_points = convex;
+    // FCL's BVH traversal starts from the result's distance and prunes every node not closer.
+    if (!convex && cap < kInfinity) result.min_distance = cap;
     fcl::distance(Object(a, bound), Object(b, bound), request, result);
     double distance = result.min_distance;
+    if (!convex && distance >= cap) return cap;
     // (The other solver may find the shapes touching: FCL answers -1 then.)
     if (convex && distance > kContactDistance)
       distance = CertifiedDistance(a, b, &request, &result, bound);
@@ -953,16 +1007,18 @@ struct CollisionWorld::Impl {
   }
 
   static fcl::CollisionObjectd* Object(const ShapeEntry& shape, bool bound) {
-    return bound ? shape.convex_object() : shape.object.get();
+    return bound ? shape.bound_tier_object() : shape.object.get();
   }
 
   // The exact distance of a shape pair with a BVH mesh, given its bound tier's `hull` distance:
   // FCL's BVH distance, which sees surfaces only, so where it finds them apart while the hulls
   // overlap, one shape may lie wholly inside a mesh: tested with a point of it, and a contact
   // (of at least the gap between the surfaces) when it does.
-  double MeshShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
-                           double hull) const {
-    const double distance = ShapeDistance(a, b, with_depth);
+  double MeshShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, double hull,
+                           double cap) const {
+    // (Hulls apart, nothing is inside the other: the BVH's distance, measured below the cap.)
+    const double distance =
+        ShapeDistance(a, b, with_depth, /*bound=*/false, hull > kContactDistance ? cap : kInfinity);
     if (distance <= kContactDistance || hull > kContactDistance) return distance;
     if (!Inside(a, b) && !Inside(b, a)) return distance;
     ++statistics.enclosed;
@@ -1009,7 +1065,7 @@ struct CollisionWorld::Impl {
 
   // The distance of two separated convex shapes from FCL's first answer in `result`, certified.
   // FCL 0.7's GJK distance, with either solver, sometimes stops short of the closest points and
-  // answers centimetres too much (two cylinders 61.8 mm apart for 19.8 mm; docs/benchmarks.md).
+  // answers centimetres too much (two cylinders 19.8 mm apart reported at 61.8 mm).
   // Its answer is the distance of two points of the shapes, so an upper bound; the gap along the
   // line through them is a lower bound, equal to it at the closest points. An answer whose gap
   // falls short is asked of the other solver, and the smaller kept; an answer neither certifies
@@ -1017,7 +1073,7 @@ struct CollisionWorld::Impl {
   double CertifiedDistance(const ShapeEntry& a, const ShapeEntry& b, fcl::DistanceRequestd* request,
                            fcl::DistanceResultd* result, bool bound) const {
     double upper = result->min_distance;
-    double lower = WitnessGap(a, b, *result);
+    double lower = WitnessGap(a, b, *result, bound);
     if (upper - lower <= kCertificateTolerance) return upper;
     ++statistics.second_solver;
     request->gjk_solver_type = fcl::GST_INDEP;
@@ -1026,7 +1082,7 @@ struct CollisionWorld::Impl {
     fcl::distance(Object(a, bound), Object(b, bound), *request, *result);
     request->gjk_solver_type = fcl::GST_LIBCCD;
     upper = std::min(upper, result->min_distance);
-    lower = std::max(lower, WitnessGap(a, b, *result));
+    lower = std::max(lower, WitnessGap(a, b, *result, bound));
     if (upper - lower > kCertificateTolerance) ++statistics.uncertified;
     return upper;
   }
@@ -1052,9 +1108,9 @@ struct CollisionWorld::Impl {
         double d = 0.0;
         if (sa.is_mesh || sb.is_mesh) {
           const double hull = ShapeDistance(sa, sb, depth, /*bound=*/true);
-          d = bound || hull >= best ? hull : MeshShapeDistance(sa, sb, depth, hull);
+          d = bound || hull >= best ? hull : MeshShapeDistance(sa, sb, depth, hull, best);
         } else {
-          d = ShapeDistance(sa, sb, depth);
+          d = ShapeDistance(sa, sb, depth, bound);
         }
         if (d < best) {
           best = d;
@@ -1074,10 +1130,8 @@ struct CollisionWorld::Impl {
   }
   bool CachedExactly(const CheckedPair& pair) const { return Cached(pair) && !pair.at_least; }
 
-  // Cheap lower bound of an uncached pair's distance: the bounding spheres. (The last distance
-  // less how far the bodies moved since is tighter; it pruned pairs inside the margin while FCL's
-  // distances were not certified, and with them certified it saves 0.6 % of a plan's
-  // instructions: left out; docs/benchmarks.md, "A problem found in session 8".)
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres, or the last distance
+  // less how far the bodies moved since, when that is larger.
   double LowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
@@ -1163,9 +1217,11 @@ struct CollisionWorld::Impl {
   // The nearest checked pair and its distance; (-1, inf) when there is none. With `bound`, in the
   // bound tier: the distance is a lower bound of the exact smallest clearance (exact unless a BVH
   // mesh's hull gave it), for a caller that only needs the exact value below some threshold.
-  NearestPair Nearest(bool bound = false) const {
+  // With a `cap`, only a pair closer than it is sought: (-1, cap) when there is none.
+  NearestPair Nearest(bool bound = false, double cap = kInfinity) const {
     statistics.pair_queries += static_cast<long>(pairs.size());
     NearestPair best;
+    best.distance = cap;
     candidates.clear();
     for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
       const CheckedPair& pair = pairs[p];
@@ -1196,8 +1252,9 @@ struct CollisionWorld::Impl {
         continue;
       }
       const bool inexact = bound && (bodies[pair.a].has_bvh || bodies[pair.b].has_bvh);
-      const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, kInfinity, inexact);
-      CachePair(pair, d, false, inexact);
+      // Measured only below the best so far: beyond it, a lower bound is all the search needs.
+      const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
+      CachePair(pair, d, d >= best.distance, inexact);
       if (d < best.distance) best = {p, d, !inexact};
     }
     return best;
@@ -1404,6 +1461,11 @@ CollisionWorld CollisionWorld::Clone() const {
         shape_twin.bound_object = std::make_unique<fcl::CollisionObjectd>(
             shape.bound_geometry, shape.object->getTransform());
       }
+      shape_twin.outer_geometry = shape.outer_geometry;
+      if (shape.outer_geometry) {
+        shape_twin.outer_object = std::make_unique<fcl::CollisionObjectd>(
+            shape.outer_geometry, shape.object->getTransform());
+      }
       shape_twin.X_LS = shape.X_LS;
       shape_twin.p_LC = shape.p_LC;
       shape_twin.radius = shape.radius;
@@ -1539,6 +1601,10 @@ void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_W
 }
 
 ClearanceRecord CollisionWorld::MinimumClearance() const { return impl_->Record(impl_->Nearest()); }
+
+ClearanceRecord CollisionWorld::MinimumClearanceBelow(double cap) const {
+  return impl_->Record(impl_->Nearest(/*bound=*/false, cap));
+}
 
 ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact) const {
   const NearestPair nearest = impl_->Nearest(/*bound=*/true);
@@ -1783,7 +1849,7 @@ std::shared_ptr<const ClearanceTerm> MakeClearanceTerm(const Scene& scene) {
 // FCL 0.7 as Debian builds it keeps its assert()s, and its EPA (the signed distance of two convex
 // shapes in contact) asserts on degenerate polytopes: a UR5's base cylinder standing exactly on
 // the table top ("isOutsidePolytopeFace(&polytope, &f, &query_point)" in gjk_libccd-inl.h), a
-// known FCL problem (flexible-collision-library/fcl#322, #578). An assert aborts the process, so
+// known FCL problem. An assert aborts the process, so
 // a plan of such a scene died with SIGABRT. This definition of glibc's __assert_fail takes the
 // place of libc's for the whole process (the executable's symbols come first) and turns a failed
 // assertion in FCL's code into an exception, which ShapeDistance answers by its fallback; any

@@ -22,9 +22,8 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// auto, per-trajectory rolls: draws per start, each scored with its best grid rolls. The best
 /// draw of each start is its result: the hops search the floor from the best start on, and a
-/// local search of each start first (a projected search of 20 evaluations, then the rolls
-/// refined, until session 15) took 35 % of a plan's work for plans no better on average
-/// (docs/method.md, "The starts as draws").
+/// local search of each start would cost a third of a plan's work for plans no better on average
+/// (docs/method.md, "The parameters and why").
 constexpr int kProjectedDrawsPerStart = 3;
 /// auto, per-trajectory rolls, before the polish (HopRobotsProjected): each robot's base over
 /// the cell centres of a kProjectedHopGrid x kProjectedHopGrid grid of its floor box; the
@@ -74,10 +73,8 @@ uint64_t StartSeed(unsigned seed, int index) {
 }
 
 // Q at x measured on a fresh workspace, for a search's result before it is compared with
-// another's. A workspace gives the same Q whatever it evaluated before; until a pruning bound of
-// the collision worlds was removed, one did not (a polish recorded Q 6.88 for a point whose Q is
-// 8.18; docs/benchmarks.md, "A problem found in session 8"), and this keeps such a fault from
-// choosing the plan.
+// another's. A workspace gives the same Q whatever it evaluated before (its caches only skip work
+// whose inputs did not change); this guard keeps a fault in those caches from choosing the plan.
 double ExactQ(const CostModel& model, const std::vector<double>& x) {
   CostModel::WorkspacePtr fresh = model.MakeWorkspace();
   return model.Evaluate(x.data(), fresh.get());
@@ -250,7 +247,8 @@ void ScreenStart(SearchState* state, const std::vector<double>& x0) {
 // Per-trajectory rolls, the polish: Nelder-Mead over every base (the rolls are not its
 // variables), each point scored at rolls refined locally (SearchRolls) from those of the best
 // point so far, so that the rolls follow the bases. Moving the bases at fixed rolls, or all the
-// variables at once, leaves plans worse for more evaluations (docs/method.md, "The polish").
+// variables at once, leaves plans worse for more evaluations (docs/method.md, "The parameters
+// and why").
 // The objective depends on the search's history through that start, which is the same for the
 // same inputs: the search stays deterministic.
 void RunBaseSearch(SearchState* state, int max_calls) {
@@ -412,8 +410,8 @@ void HopRobots(const CostModel& model, std::vector<double>* x, double* Q, int* e
 // box, the others kept where the plan has them, every point scored with its best grid rolls; F
 // there ranks the basins poorly (a point ranked second has ended best), so the
 // kProjectedHopCandidates best points each get a projected search over the hopping robot's base
-// alone (the other robots' table rows are computed once; searched over every base, about twice
-// the time for plans no better on average, session 12) and the rolls refined, and the best
+// alone (the other robots' table rows are computed once; a search over every base takes about
+// twice the time for plans no better on average) and the rolls refined, and the best
 // result replaces the plan when better. A robot hops again once another's
 // hop has moved the plan, at most kProjectedHopRounds times. The candidates' searches run on up
 // to `threads` threads; each starts from its own cell and they are taken in rank order, so the

@@ -19,10 +19,10 @@ namespace roboplace::planner {
 /// feasible window is the intersection of theirs, so narrower): 10 degree steps. One roll per
 /// trajectory: 30 degree steps for one or two robots, 15 for three, whose tools crowd round each
 /// entry. At 30 degrees nearly every combination of three makes two tools clash, so the grid's
-/// best rolls scored far above the rolls refined from them (three_robots.yaml at the bases of its
-/// 12-roll plan: 12.35 against 8.31; at 15 degrees 10.99) and ranked the bases wrongly. 24^3
-/// combinations are within CostModel::kMaxRollCombinations; with four robots or more even 12^N are
-/// not (coordinate sweeps), and 12 is kept.
+/// best rolls scored far above the rolls refined from them and ranked the bases wrongly
+/// (docs/method.md, "The parameters and why"). 24^3 combinations are within
+/// CostModel::kMaxRollCombinations; with four robots or more even 12^N are not (coordinate
+/// sweeps), and 12 is kept.
 inline int RollGrid(const Scene& scene) {
   if (scene.options.roll == RollMode::kPerRobot) return 36;
   return scene.robots.size() == 3 ? 24 : 12;

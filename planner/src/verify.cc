@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -141,11 +142,20 @@ struct RobotRun {
 class TrajectoryChecker {
  public:
   // With `stop_at_failure`, the check ends at its first failure (a perturbed patient pose only
-  // needs to know whether it passes); otherwise it runs to the target for the report.
+  // needs to know whether it passes); otherwise it runs to the target for the report. Without
+  // `exact_minimum`, the smallest clearance it reports may be a lower bound (the least bound of
+  // the samples that cleared the margin by their bound), for a caller that makes exact only the
+  // smallest of many; with `exact_below`, exact only where it is below that clearance (a caller
+  // that has found one already: the minimum it reports otherwise may be a bound above it).
   TrajectoryChecker(const Scene& scene, const PlanResult& plan, int trajectory,
                     const std::vector<double>& characteristic_lengths, CollisionWorld* world,
-                    bool stop_at_failure = false)
-      : options_(scene.verification), world_(world), stop_at_failure_(stop_at_failure) {
+                    bool stop_at_failure = false, bool exact_minimum = true,
+                    double exact_below = kInfinity)
+      : options_(scene.verification),
+        world_(world),
+        stop_at_failure_(stop_at_failure),
+        exact_minimum_(exact_minimum),
+        exact_below_(exact_below) {
     const Trajectory& trajectory_in_p = scene.trajectories[trajectory];
     check_.name = trajectory_in_p.name;
     p_WE_ = scene.X_WP * trajectory_in_p.p_PE;
@@ -200,7 +210,14 @@ class TrajectoryChecker {
       Measure(s);
       if (stop_at_failure_ && !check_.failure.empty()) break;
     }
-    RefineMinimumClearance();
+    if (exact_minimum_) {
+      RefineMinimumClearance();
+    } else {
+      for (const BoundedSample& sample : bounded_) {
+        if (sample.bound < check_.min_clearance.distance) check_.min_clearance = sample.record;
+      }
+      bounded_.clear();
+    }
     check_.ok = check_.failure.empty();
     return std::move(check_);
   }
@@ -365,6 +382,7 @@ class TrajectoryChecker {
     if (!exact) {
       BoundedSample& sample = bounded_.emplace_back();
       sample.bound = clearance.distance;
+      sample.record = clearance;
       sample.profile_index = static_cast<int>(check_.clearance_profile.size()) - 1;
       for (const RobotRun& run : robots_) sample.q.push_back(run.q);
     } else if (clearance.distance < check_.min_clearance.distance) {
@@ -414,16 +432,20 @@ class TrajectoryChecker {
       return a.bound < b.bound || (a.bound == b.bound && a.profile_index < b.profile_index);
     });
     for (const BoundedSample& sample : bounded_) {
-      if (sample.bound >= check_.min_clearance.distance) break;
+      if (sample.bound >= std::min(check_.min_clearance.distance, exact_below_)) break;
       for (int r = 0; r < static_cast<int>(robots_.size()); ++r) {
         robots_[r].q = sample.q[r];
         world_->SetConfiguration(r, robots_[r].X_WB, sample.q[r]);
       }
-      ClearanceRecord clearance = world_->MinimumClearance();
+      // Only a clearance below the least found matters: a sample with none keeps its bound in
+      // the profile.
+      ClearanceRecord clearance =
+          world_->MinimumClearanceBelow(std::min(check_.min_clearance.distance, exact_below_));
+      if (clearance.body_a.empty()) continue;
       auto& [s, distance] = check_.clearance_profile[sample.profile_index];
       clearance.s = s;
       distance = clearance.distance;
-      if (clearance.distance < check_.min_clearance.distance) RecordMinimum(clearance);
+      RecordMinimum(clearance);
     }
     bounded_.clear();
   }
@@ -431,6 +453,7 @@ class TrajectoryChecker {
   // A sample whose clearance is known only by a lower bound (MinimumClearanceBound).
   struct BoundedSample {
     double bound = 0.0;
+    ClearanceRecord record;  // The bound's pair.
     int profile_index = 0;
     std::vector<JointVector> q;  // [robot]
   };
@@ -438,6 +461,8 @@ class TrajectoryChecker {
   const VerificationOptions& options_;
   CollisionWorld* world_;
   bool stop_at_failure_ = false;
+  bool exact_minimum_ = true;
+  double exact_below_ = kInfinity;
   std::vector<BoundedSample> bounded_;
   Vector3 p_WE_ = Vector3::Zero();
   Vector3 d_W_ = Vector3::UnitZ();
@@ -450,13 +475,15 @@ class TrajectoryChecker {
 
 VerificationResult VerifyTrajectories(const Scene& scene, const PlanResult& plan,
                                       const std::vector<double>& characteristic_lengths,
-                                      CollisionWorld* world, bool stop_at_failure = false) {
+                                      CollisionWorld* world, bool stop_at_failure = false,
+                                      bool exact_minimum = true) {
   VerificationResult result;
   result.min_clearance.distance = kInfinity;
   int passed = 0;
   for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
-    TrajectoryCheck check =
-        TrajectoryChecker(scene, plan, i, characteristic_lengths, world, stop_at_failure).Run();
+    TrajectoryCheck check = TrajectoryChecker(scene, plan, i, characteristic_lengths, world,
+                                              stop_at_failure, exact_minimum)
+                                .Run();
     if (check.ok) ++passed;
     if (check.min_clearance.distance < result.min_clearance.distance) {
       result.min_clearance = check.min_clearance;
@@ -496,22 +523,58 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   std::vector<CollisionWorld> clones;
   for (int w = 1; w < workers; ++w) clones.push_back(world->Clone());
   std::vector<VerificationResult> checked(samples);
-  RunInParallel(samples, workers, [&](int k, int worker) {
-    Scene& moved = perturbed[worker];
-    CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
+  // Perturbation k applied to a worker's scene copy and world.
+  auto perturb = [&](int k, Scene* moved, CollisionWorld* moved_world) {
     const auto& [p_PP, rpy] = perturbations[k];
-    moved.X_WP = scene.X_WP * MakePose(p_PP, rpy);
+    moved->X_WP = scene.X_WP * MakePose(p_PP, rpy);
     // A carried object keeps its pose in P: X_WS' = X_WP' X_WP^-1 X_WS.
-    const Isometry3 X_WWnew = moved.X_WP * scene.X_WP.inverse();
+    const Isometry3 X_WWnew = moved->X_WP * scene.X_WP.inverse();
     for (size_t i = 0; i < scene.environment.size(); ++i) {
       const EnvironmentObject& object = scene.environment[i];
       if (std::find(carried.begin(), carried.end(), object.name) == carried.end()) continue;
-      moved.environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
-      moved_world->SetObjectPose(object.name, moved.environment[i].shape.X_LS);
+      moved->environment[i].shape.X_LS = X_WWnew * object.shape.X_LS;
+      moved_world->SetObjectPose(object.name, moved->environment[i].shape.X_LS);
     }
-    checked[k] = VerifyTrajectories(moved, plan, characteristic_lengths, moved_world,
-                                    /*stop_at_failure=*/true);
+  };
+  // Pass or fail from the bounds (each perturbation's smallest clearance maybe a lower bound)...
+  RunInParallel(samples, workers, [&](int k, int worker) {
+    CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
+    perturb(k, &perturbed[worker], moved_world);
+    checked[k] = VerifyTrajectories(perturbed[worker], plan, characteristic_lengths, moved_world,
+                                    /*stop_at_failure=*/true, /*exact_minimum=*/false);
   });
+  // ... then the smallest clearance over all of them made exact: the trajectories measured again
+  // with exact minima below the least exact clearance found so far, smallest bound first, while
+  // a bound is below it (the rest cannot be smaller); as many at once as there are workers.
+  std::vector<std::tuple<double, int, int>> bounds;  // (bound, perturbation, trajectory)
+  for (int k = 0; k < samples; ++k) {
+    for (int i = 0; i < static_cast<int>(checked[k].trajectories.size()); ++i) {
+      bounds.emplace_back(checked[k].trajectories[i].min_clearance.distance, k, i);
+    }
+  }
+  std::sort(bounds.begin(), bounds.end());
+  double worst_exact = kInfinity;
+  for (std::size_t next = 0; next < bounds.size() && std::get<0>(bounds[next]) < worst_exact;) {
+    std::size_t end = next;
+    while (end < bounds.size() && end - next < static_cast<std::size_t>(workers) &&
+           std::get<0>(bounds[end]) < worst_exact) {
+      ++end;
+    }
+    std::vector<double> exact(end - next, kInfinity);
+    const double cap = worst_exact;
+    RunInParallel(static_cast<int>(end - next), workers, [&](int j, int worker) {
+      const auto& [bound, k, i] = bounds[next + j];
+      CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
+      perturb(k, &perturbed[worker], moved_world);
+      exact[j] = TrajectoryChecker(perturbed[worker], plan, i, characteristic_lengths, moved_world,
+                                   /*stop_at_failure=*/true, /*exact_minimum=*/true, cap)
+                     .Run()
+                     .min_clearance.distance;
+    });
+    for (const double d : exact) worst_exact = std::min(worst_exact, d);
+    next = end;
+  }
+  result.worst_min_clearance = worst_exact;
   for (const EnvironmentObject& object : scene.environment) {
     if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
       world->SetObjectPose(object.name, object.shape.X_LS);  // Back where the scene has it.
@@ -522,7 +585,6 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   double worst_rate = kInfinity, worst_rate_clearance = kInfinity;
   for (int k = 0; k < samples; ++k) {
     const VerificationResult& v = checked[k];
-    result.worst_min_clearance = std::min(result.worst_min_clearance, v.min_clearance.distance);
     if (v.all_pass()) {
       ++executable;
       continue;

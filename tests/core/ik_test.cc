@@ -383,7 +383,7 @@ std::string CaseName(const ::testing::TestParamInfo<RobotCase>& info) {
 INSTANTIATE_TEST_SUITE_P(AllOpwAndUrRobots, ClosedFormRobot,
                          ::testing::ValuesIn(ClosedFormRobots()), CaseName);
 
-// Published parameters (DESIGN.md, vendor-urdf/README.md). Our offsets follow
+// Published parameters (the OPW tables of the robots' kinematic data). Our offsets follow
 // theta = sign * q + offset; the published ones theta = sign * q - offset.
 void ExpectOpw(const IkModel& m, const OpwParameters& published,
                const std::array<double, 6>& published_offsets_deg,

@@ -5,9 +5,11 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -140,9 +142,9 @@ TEST(CollisionWorld, OverlappingPrimitivesGiveTheirPenetrationDepth) {
 }
 
 // Two UR5 shoulders (cylinders r 60 mm, 114 mm long) on the same axis, turned differently about
-// it: FCL's EPA (its signed distance) threw on the degenerate polytope (found planning two UR5s
-// whose bases met). The answer is a contact at least as deep as the true one (114 mm: out along
-// the axis), from FCL's collision query, with no failure to fall back from.
+// it: FCL's EPA (its signed distance) throws on the degenerate polytope. The answer is a contact at
+// least as deep as the true one (114 mm: out along the axis), from FCL's collision query, with no
+// failure to fall back from.
 TEST(CollisionWorld, CoaxialEqualCylindersAreAContactNotAnFclError) {
   // The poses FCL printed with its exception, digit for digit.
   auto turned = [](double c, double s) {
@@ -418,6 +420,78 @@ TEST(ConvexHull, TellsAMeshThatIsItsOwnHullFromOneThatIsNot) {
   TriangleMesh doubled = box;
   doubled.triangles.push_back(box.triangles.front());
   EXPECT_FALSE(IsOwnConvexHull(doubled, ConvexHull(doubled)));
+}
+
+// Every vertex of `inner` inside every face plane of the convex triangle mesh `outer`.
+::testing::AssertionResult Contains(const TriangleMesh& outer, const TriangleMesh& inner) {
+  for (const auto& t : outer.triangles) {
+    const Vector3& a = outer.vertices[t[0]];
+    const Vector3 n = (outer.vertices[t[1]] - a).cross(outer.vertices[t[2]] - a).normalized();
+    for (const Vector3& v : inner.vertices) {
+      if (n.dot(v - a) > 1e-7) {
+        return ::testing::AssertionFailure()
+               << "vertex " << v.transpose() << " is " << n.dot(v - a) << " m outside a face";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(BoundingPolytope, OfABoxIsTheBoxAndOfASphereContainsItWithinTheTolerance) {
+  const TriangleMesh box = ConvexHull(*MeshBox(Vector3(0.2, 0.3, 0.1)).mesh);
+  const BoundingPolytope of_box = MakeBoundingPolytope(box, 1e-3, 100);
+  ASSERT_FALSE(of_box.polytope.triangles.empty());
+  EXPECT_TRUE(Contains(of_box.polytope, box));
+  EXPECT_EQ(of_box.polytope.vertices.size(), 8u);  // The face directions are among the 26.
+  EXPECT_LT(of_box.looseness, 1e-9);
+
+  // A sphere of radius 0.1 tessellated finely: no few planes fit it, so the rounds add
+  // directions until the tolerance is met, and the vertices stay few.
+  TriangleMesh points;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+    const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
+    points.vertices.push_back(0.1 * Vector3(r * std::cos(phi), r * std::sin(phi), z));
+  }
+  const TriangleMesh sphere = ConvexHull(points);
+  const BoundingPolytope of_sphere = MakeBoundingPolytope(sphere, 2e-3, 400);
+  ASSERT_FALSE(of_sphere.polytope.triangles.empty());
+  EXPECT_TRUE(Contains(of_sphere.polytope, sphere));
+  EXPECT_LE(of_sphere.looseness, 2e-3);
+  EXPECT_LT(of_sphere.polytope.vertices.size(), sphere.vertices.size() / 2);
+  // With too few directions allowed, it still contains the hull, and says how loosely.
+  const BoundingPolytope coarse = MakeBoundingPolytope(sphere, 1e-6, 26);
+  EXPECT_TRUE(Contains(coarse.polytope, sphere));
+  EXPECT_GT(coarse.looseness, 2e-3);
+  EXPECT_LT(coarse.looseness, 0.1 * (std::sqrt(3.0) - 1.0) + 1e-9);  // At most the cube's corner.
+}
+
+TEST(BoundingPolytope, ContainsEveryVendorCollisionMeshHullWithFewVertices) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  int meshes = 0;
+  for (const char* urdf :
+       {"/kuka_kr6_support/urdf/kr6r900sixx.urdf", "/kuka_kr6_support/urdf/kr6r700sixx.urdf",
+        "/ur_description/urdf/ur5.urdf"}) {
+    const Robot robot = LoadRobotFromUrdf(vendor + urdf, options);
+    for (const ChainLink& link : robot.links()) {
+      for (const PlacedShape& placed : link.collision) {
+        if (placed.shape.kind != ShapeKind::kMesh) continue;
+        const TriangleMesh hull = ConvexHull(*placed.shape.mesh);
+        const BoundingPolytope outer = MakeBoundingPolytope(hull, 1e-3, 120);
+        ASSERT_FALSE(outer.polytope.triangles.empty()) << placed.shape.mesh->source;
+        EXPECT_TRUE(Contains(outer.polytope, hull)) << placed.shape.mesh->source;
+        std::printf("%s: hull %zu vertices, polytope %zu, looseness %.2f mm\n",
+                    placed.shape.mesh->source.c_str(), hull.vertices.size(),
+                    outer.polytope.vertices.size(), 1e3 * outer.looseness);
+        ++meshes;
+      }
+    }
+  }
+  EXPECT_GT(meshes, 10);
 }
 
 TEST(CollisionWorld, MeasuresAConvexMeshAsASolidAndFindsABodyWhollyInsideAConcaveOne) {
@@ -739,8 +813,7 @@ void ExpectSameRecords(const std::vector<ClearanceRecord>& actual,
 
 // A world keeps the distances it measured and prunes pairs by bounds: after any sequence of small
 // moves it must list the pairs within the margin, with their distances, exactly as a world that
-// never saw the earlier placements. (A motion-based pruning bound 5 times too tight failed it at
-// step 137.)
+// never saw the earlier placements.
 TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves) {
   const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld walker(scene);

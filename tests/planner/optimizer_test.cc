@@ -115,7 +115,7 @@ TEST(Plan, ReproducesThePapersFigure2Trends) {
   // condition number alone and the two balanced keep them much nearer. Wide bounds so that they
   // do not decide. The paper also has the balanced plan between the two in reach; with the tools
   // mounted across the flange (the wrist 0.18 m beside the trajectory) the best-conditioned
-  // placement is no longer the nearest one (k1 only: 0.71 m, balanced: 0.67 m on this scene), so
+  // placement is not the nearest one (k1 only: 0.71 m, balanced: 0.67 m on this scene), so
   // the balance is checked on the two criteria themselves: each weight gets the plan that is best
   // in its own criterion, and the balanced plan lies between them in both.
   Scene scene = SingleKr6PaperObjective();
@@ -255,7 +255,7 @@ std::pair<PlanResult, PlanResult> PlanWithEightAndThirtyTwoStarts(const std::str
 
 TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
   // The projected search (rolls eliminated): the default starts reach the basin that many starts
-  // find. Before it, 8 starts stopped 7 % above the best of 200 on this scene.
+  // find.
   const auto [plan, many] =
       PlanWithEightAndThirtyTwoStarts("scenes/single_kr6.yaml", RollMode::kPerTrajectory);
   EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
@@ -263,8 +263,7 @@ TEST(Plan, WithEightStartsMatchesFourTimesAsManyOnTheSingleRobotScene) {
 
 TEST(Plan, WithOneRollPerRobotEightStartsMatchFourTimesAsMany) {
   // One roll per robot: the successive halving of the starts and the hops after the polish reach
-  // the basin that many starts find (the guide at the corner of its floor box). Before them, 8
-  // starts stopped 2 % above the best of 200 on this scene (Q 2.4735 against 2.4241).
+  // the basin that many starts find (the guide at the corner of its floor box).
   const auto [plan, many] =
       PlanWithEightAndThirtyTwoStarts("scenes/clearance_demo.yaml", RollMode::kPerRobot);
   EXPECT_LE(plan.cost.Q, 1.005 * many.cost.Q);
@@ -286,9 +285,7 @@ std::pair<PlanResult, PlanResult> PlanWithAndWithoutHops(const Scene& scene) {
 
 TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
   // KR6 + UR5: without the hops the best of the 8 starts polishes to a basin well above the
-  // one the hops reach, moving the guide to another cell of its floor box and searching there
-  // (session 8, with screened starts: 2.766 without hops, 32 starts 2.587, with hops 2.542;
-  // session 17, whose polish moves the bases with their rolls: 2.581 without hops, 2.478 with).
+  // one the hops reach, moving the guide to another cell of its floor box and searching there.
   const Scene scene = LoadScene(testing::DataPath("scenes/phantom_kr6_ur5.yaml"));
   ASSERT_EQ(scene.options.starts, 8);
   const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
@@ -303,10 +300,9 @@ TEST(Plan, HopsOutOfTheBasinItsStartsEndInWhenEachTrajectoryHasItsOwnRolls) {
 }
 
 TEST(Plan, HopsEndWithinHalfAPercentOfTheStartsWithoutThemWhereTheyMissTheBetterBasin) {
-  // Here the hops find a basin better after the short searches that polishes worse (Q 2.832)
-  // than the starts' own (2.822). Until session 12 both points were polished and the better
-  // kept; the second polish never won on the shipped scenes (seeds 1-6) and cost a sixth of the
-  // default plan's time, so only the hops' point is polished, and this scene shows the price.
+  // Here the hops find a basin better after the short searches that polishes worse than the
+  // starts' own. Only the hops' point is polished (polishing both rarely pays on the shipped
+  // scenes), and this scene shows the price: at most half a per cent.
   const Scene scene = LoadScene(testing::SourcePath("tests/planner/data/irb120_kr6r700.yaml"));
   const auto [hopped, unhopped] = PlanWithAndWithoutHops(scene);
   EXPECT_LE(hopped.cost.Q, 1.005 * unhopped.cost.Q);
@@ -328,9 +324,8 @@ double SmallestJointMargin(const Scene& scene, const PlanResult& plan) {
 }
 
 TEST(Plan, KeepsThePlannersJointMarginWhereTheSceneSetsOne) {
-  // The default scene plans 3 degrees inside the limits, the check asks 2 (until session 12 its
-  // plan without the planner's margin had the instrument's joint 2 2.1 degrees from its limit on
-  // T4; the plan's basin has changed since, so a margin above the plan's own is asked as well).
+  // The default scene plans 3 degrees inside the limits, the check asks 2. The margin the scene
+  // sets is kept, the check's when it sets none, and one wider than that plan's own too.
   Scene scene = DefaultScene();
   ASSERT_TRUE(scene.options.planning_joint_margin.has_value());
   ASSERT_NEAR(*scene.options.planning_joint_margin, DegToRad(3), 1e-15);

@@ -25,7 +25,7 @@ const Scene& DefaultScene() {
   return scene;
 }
 
-// Bases where the default scene is feasible (a plan of an earlier version), rolls 0.
+// Bases where the default scene is feasible (a feasible placement, not its plan), rolls 0.
 std::vector<double> DefaultBases(const Scene& scene) {
   std::vector<double> x(NumVariables(scene), 0.0);
   x[0] = -0.446, x[1] = -0.647, x[2] = 0.020, x[3] = 0.750;

@@ -234,7 +234,7 @@ TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
 
   // Where the wrist centre leaves the sphere the upper arm and forearm can span around the
   // shoulder (A2 axis: 0.4 m up, 0.025 m towards the wrist): |p_C - p_S| = c2 + sqrt(c3^2 + a2^2)
-  // (DESIGN.md's OPW parameters). The wrist centre is fixed in the TCP frame (p_TJ5: with the
+  // (the KR6 R900's OPW parameters). The wrist centre is fixed in the TCP frame (p_TJ5: with the
   // drill mounted across the flange, 0.30 m behind the bit tip and 0.18 m beside the axis), and
   // the TCP frame along the line is ToolPose's at the placement's roll.
   const Vector3 p_TC = CostModel(c.scene).p_TJ5(0);

@@ -93,7 +93,7 @@ Tool Drill() {
   return tool;
 }
 
-// KR6 R900 sixx chain as in the vendor URDF (DESIGN.md facts), with primitive collision shapes.
+// KR6 R900 sixx chain as in the vendor URDF (its published kinematics), with primitive shapes.
 std::shared_ptr<const Robot> MakeKr6(const std::string& name, Tool tool) {
   const double d = kPi / 180.0;
   const Vector3 offsets[6] = {{0, 0, 0.400}, {0.025, 0, 0}, {0.455, 0, 0},

@@ -1,12 +1,19 @@
 #include "mesh_hull.h"
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Convex_hull_3/dual/halfspace_intersection_3.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polyhedron_3.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <tuple>
 #include <vector>
@@ -17,6 +24,14 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
+using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using ExactPoint = ExactKernel::Point_3;
+using ExactPlane = ExactKernel::Plane_3;
+using ExactPolyhedron = CGAL::Polyhedron_3<ExactKernel>;
+using Triangle3 = Kernel::Triangle_3;
+using TriangleIterator = std::vector<Triangle3>::const_iterator;
+using TreePrimitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, TreePrimitive>>;
 
 double SurfaceArea(const TriangleMesh& mesh) {
   double area = 0.0;
@@ -46,9 +61,16 @@ TriangleMesh ConvexHull(const TriangleMesh& mesh) {
   if (mesh.vertices.empty()) {
     throw std::invalid_argument(mesh.source + ": convex hull of a mesh without vertices");
   }
+  // Distinct points only: an STL file repeats each vertex once per triangle around it, and the
+  // hull's time grows with the points it is given.
+  std::vector<std::array<double, 3>> distinct;
+  distinct.reserve(mesh.vertices.size());
+  for (const Vector3& v : mesh.vertices) distinct.push_back({v.x(), v.y(), v.z()});
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   std::vector<Point3> points;
-  points.reserve(mesh.vertices.size());
-  for (const Vector3& v : mesh.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  points.reserve(distinct.size());
+  for (const auto& [x, y, z] : distinct) points.emplace_back(x, y, z);
   if (points.size() < 4) return mesh;
 
   Mesh hull;
@@ -73,6 +95,144 @@ TriangleMesh ConvexHull(const TriangleMesh& mesh) {
   // Coplanar or collinear points: one polygon, no solid.
   if (out.triangles.size() < 4) return mesh;
   return out;
+}
+
+namespace {
+
+Vector3 Centroid(const TriangleMesh& mesh) {
+  Vector3 centre = Vector3::Zero();
+  for (const Vector3& v : mesh.vertices) centre += v;
+  return centre / static_cast<double>(mesh.vertices.size());
+}
+
+// max over the hull's vertices of u . v.
+double Support(const TriangleMesh& hull, const Vector3& u) {
+  double most = -std::numeric_limits<double>::infinity();
+  for (const Vector3& v : hull.vertices) most = std::max(most, u.dot(v));
+  return most;
+}
+
+// SupportPolytope before its final scaling: the intersection of the support half-spaces, in
+// exact arithmetic (a corner where more than three planes meet is one vertex, not a cluster of
+// rounded ones), its vertices rounded to doubles.
+TriangleMesh IntersectSupports(const TriangleMesh& hull, const std::vector<Vector3>& directions,
+                               const Vector3& centre) {
+  std::vector<ExactPlane> planes;
+  planes.reserve(directions.size());
+  for (const Vector3& u : directions) planes.emplace_back(u.x(), u.y(), u.z(), -Support(hull, u));
+  ExactPolyhedron polytope;
+  try {
+    CGAL::halfspace_intersection_3(planes.begin(), planes.end(), polytope,
+                                   ExactPoint(centre.x(), centre.y(), centre.z()));
+  } catch (const std::exception&) {
+    return {};
+  }
+  TriangleMesh points;
+  points.source = hull.source;
+  for (auto v = polytope.vertices_begin(); v != polytope.vertices_end(); ++v) {
+    const ExactPoint& p = v->point();
+    const Vector3 x(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    if (!x.allFinite()) return {};
+    // Vertices a hair apart (planes meeting at a shallow angle) would make sliver faces whose
+    // normals rounding decides: one kept (the scaling below restores the containment).
+    bool near = false;
+    for (const Vector3& kept : points.vertices) near = near || (kept - x).squaredNorm() < 1e-12;
+    if (!near) points.vertices.push_back(x);
+  }
+  if (points.vertices.size() < 4) return {};
+  TriangleMesh outer = ConvexHull(points);
+  if (outer.triangles.size() < 4) return {};
+  return outer;
+}
+
+// Scales `outer` about `centre` (inside it) just enough that the hull is inside: along each of
+// its face normals n, the hull's support h(n) at most its own, both measured from the centre.
+// (Its own support over all its vertices, not the face's offset: a sliver face's normal is
+// decided by rounding, and along it both supports move alike.) The vertices are rounded from
+// exact ones; this makes the containment hold for the rounded polytope. False when degenerate.
+bool ScaleToContain(const TriangleMesh& hull, const Vector3& centre, TriangleMesh* outer) {
+  double scale = 1.0;
+  for (const auto& t : outer->triangles) {
+    const Vector3& a = outer->vertices[t[0]];
+    const Vector3 n = (outer->vertices[t[1]] - a).cross(outer->vertices[t[2]] - a);
+    if (!(n.squaredNorm() > 0.0)) continue;
+    const double own = Support(*outer, n) - n.dot(centre);
+    if (!(own > 0.0)) return false;
+    scale = std::max(scale, (Support(hull, n) - n.dot(centre)) / own);
+  }
+  scale *= 1.0 + 1e-12;
+  for (Vector3& v : outer->vertices) v = centre + scale * (v - centre);
+  return true;
+}
+
+}  // namespace
+
+TriangleMesh SupportPolytope(const TriangleMesh& hull, const std::vector<Vector3>& directions) {
+  if (hull.triangles.size() < 4 || directions.size() < 4) return {};
+  const Vector3 centre = Centroid(hull);
+  TriangleMesh outer = IntersectSupports(hull, directions, centre);
+  if (outer.triangles.size() < 4 || !ScaleToContain(hull, centre, &outer)) return {};
+  return outer;
+}
+
+BoundingPolytope MakeBoundingPolytope(const TriangleMesh& hull, double tolerance,
+                                      int max_directions) {
+  BoundingPolytope result;
+  if (hull.triangles.size() < 4) return result;
+  const Vector3 centre = Centroid(hull);
+  std::vector<Vector3> directions;
+  for (int x = -1; x <= 1; ++x) {
+    for (int y = -1; y <= 1; ++y) {
+      for (int z = -1; z <= 1; ++z) {
+        if (x != 0 || y != 0 || z != 0) directions.push_back(Vector3(x, y, z).normalized());
+      }
+    }
+  }
+  std::vector<Triangle3> triangles;
+  triangles.reserve(hull.triangles.size());
+  auto point = [&](int i) {
+    const Vector3& v = hull.vertices[i];
+    return Point3(v.x(), v.y(), v.z());
+  };
+  for (const auto& t : hull.triangles)
+    triangles.emplace_back(point(t[0]), point(t[1]), point(t[2]));
+  Tree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+  TriangleMesh outer = IntersectSupports(hull, directions, centre);
+  while (true) {
+    if (outer.triangles.size() < 4) return result;
+    // Each vertex's distance from the hull and the direction from the hull towards it.
+    std::vector<std::pair<double, Vector3>> far;
+    result.looseness = 0.0;
+    for (const Vector3& w : outer.vertices) {
+      const Point3 p = tree.closest_point(Point3(w.x(), w.y(), w.z()));
+      const Vector3 d = w - Vector3(p.x(), p.y(), p.z());
+      const double distance = d.norm();
+      result.looseness = std::max(result.looseness, distance);
+      if (distance > tolerance) far.emplace_back(distance, d / distance);
+    }
+    if (far.empty() || static_cast<int>(directions.size()) >= max_directions) break;
+    std::sort(far.begin(), far.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
+    const std::size_t before = directions.size();
+    for (const auto& [distance, u] : far) {
+      if (static_cast<int>(directions.size()) >= max_directions) break;
+      // Not along a direction already cut (a vertex of the next round may need it less).
+      bool known = false;
+      for (const Vector3& v : directions) known = known || u.dot(v) > std::cos(0.02);
+      if (!known) directions.push_back(u);
+    }
+    if (directions.size() == before) break;
+    outer = IntersectSupports(hull, directions, centre);
+  }
+  if (!ScaleToContain(hull, centre, &outer)) return {};
+  result.looseness = 0.0;
+  for (const Vector3& w : outer.vertices) {
+    const Point3 p = tree.closest_point(Point3(w.x(), w.y(), w.z()));
+    result.looseness = std::max(result.looseness, (w - Vector3(p.x(), p.y(), p.z())).norm());
+  }
+  result.polytope = std::move(outer);
+  return result;
 }
 
 }  // namespace roboplace::planner

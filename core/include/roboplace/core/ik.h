@@ -5,9 +5,9 @@
 // q_k +- 2 pi copies that also fit wide joint ranges. Solutions never contain NaN; at a wrist
 // singularity a valid solution is returned (q4, or q6 for UR arms, chosen as in the seed or 0),
 // at a shoulder singularity q1 likewise, and `singular` is set. An unreachable pose gives no
-// solutions. Closed-form cost: about 1 us for all 8 branches, no heap allocation once
+// solutions. The closed forms allocate nothing on the heap once
 // `result->solutions` has grown to its largest size (it is cleared, not freed); the numeric
-// fallback costs milliseconds.
+// fallback is orders of magnitude slower (BM_InverseKinematics, docs/benchmarks.md).
 //
 // Usage:
 //   IkResult result;                              // reuse: no heap allocation after warm-up

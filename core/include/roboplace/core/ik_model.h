@@ -3,8 +3,9 @@
 // The loader detects the arm's geometry and fills one of these; ik.h solves with it. Solver
 // angles relate to URDF joint angles by theta_k = sign_k * q_k + offset_k, and the solver works
 // between its canonical base frame C and its canonical flange frame E, placed in the robot's
-// frames by X_BC and X_FE. Note the sign of the offsets: opw_kinematics and DESIGN.md write
-// theta = sign * q - offset, so their KR6 offset (0, -90 deg, 0, ...) is our (0, +90 deg, 0, ...).
+// frames by X_BC and X_FE. Note the sign of the offsets: opw_kinematics and the published OPW
+// tables write theta = sign * q - offset, so their KR6 offset (0, -90 deg, 0, ...) is our
+// (0, +90 deg, 0, ...).
 // The model is verified against forward kinematics on random configurations before use;
 // `verification_error` is the worst pose error found (metres or radians).
 #pragma once

@@ -69,8 +69,9 @@ struct CollisionStatistics {
 };
 
 /// How a world represents mesh shapes: exactly (a BVH of their triangles, for the verification)
-/// or by their convex hulls (fcl::Convex, GJK on the hull: many times faster, and a hull contains
-/// its mesh, so every distance is at most the exact one; for the cost's clearance term).
+/// or by their convex hulls (fcl::Convex, GJK on the hull instead of a triangle traversal, and a
+/// hull contains its mesh, so every distance is at most the exact one; for the cost's clearance
+/// term).
 enum class MeshGeometry { kExact, kConvexHull };
 
 class CollisionWorld {
@@ -118,10 +119,15 @@ class CollisionWorld {
   /// Smallest signed distance over the checked pairs, with the two body names (s left 0).
   /// Distance +infinity and empty names when no pair is checked.
   ClearanceRecord MinimumClearance() const;
+  /// MinimumClearance() where it is below `cap`; otherwise distance `cap` and empty names (no
+  /// pair comes closer). Pairs and BVH traversals that cannot come below `cap` are skipped: for
+  /// a caller that only needs to know whether a pose beats a clearance it has.
+  ClearanceRecord MinimumClearanceBelow(double cap) const;
   /// A lower bound of MinimumClearance() for the price of a convex query per close pair: a mesh
-  /// that is not its own convex hull is measured as that hull. *exact (when given) says whether
-  /// the value is MinimumClearance() itself (always, in a world without such meshes). The
-  /// verification asks this at each sample and the exact value only where it matters.
+  /// that is not its own convex hull is measured as that hull, a hull of many vertices as a
+  /// polytope of few that contains it. *exact (when given) says whether the value is
+  /// MinimumClearance() itself (always, in a world of primitives). The verification asks this at
+  /// each sample and the exact value only where it matters.
   ClearanceRecord MinimumClearanceBound(bool* exact = nullptr) const;
   /// Every checked pair closer than `threshold` (m), nearest first.
   std::vector<ClearanceRecord> ClearancesBelow(double threshold) const;

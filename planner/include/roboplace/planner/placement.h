@@ -1,10 +1,10 @@
 // The optimization variables: where each robot's base stands and how each tool is rolled.
 //
-// Tool-roll convention (DESIGN.md): at a point p of trajectory i with axis d_i (entry to target,
-// into the patient), robot r's TCP frame T has origin p and z_T = d_i; at roll 0, x_T is the unit
-// vector orthogonal to d_i pointing from the axis towards robot r's base origin; roll alpha turns
-// T about z_T by alpha (right hand). If d_i is vertical above the base (no defined direction),
-// the world x axis is used in place of the base direction.
+// Tool-roll convention (docs/method.md, "Tool pose and roll"): at a point p of trajectory i with
+// axis d_i (entry to target, into the patient), robot r's TCP frame T has origin p and z_T = d_i;
+// at roll 0, x_T is the unit vector orthogonal to d_i pointing from the axis towards robot r's
+// base origin; roll alpha turns T about z_T by alpha (right hand). If d_i is vertical above the
+// base (no defined direction), the world x axis is used in place of the base direction.
 #pragma once
 
 #include <vector>
@@ -14,8 +14,8 @@
 namespace roboplace::planner {
 
 struct Placement {
-  std::vector<Vector2> base_xy;            ///< [robot], m in W.
-  std::vector<std::vector<double>> roll;   ///< [robot][0] (per robot) or [robot][trajectory], rad.
+  std::vector<Vector2> base_xy;           ///< [robot], m in W.
+  std::vector<std::vector<double>> roll;  ///< [robot][0] (per robot) or [robot][trajectory], rad.
 
   /// Roll of robot r at trajectory i under either roll mode.
   double RollAt(int r, int i) const { return roll[r].size() == 1 ? roll[r][0] : roll[r][i]; }

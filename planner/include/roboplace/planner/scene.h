@@ -93,7 +93,7 @@ struct PlanOptions {
   int insertion_samples = 0;   ///< Extra poses between entry and target in the criteria.
   int max_evaluations = 4000;  ///< Per local search.
   /// How the clearance term of Q sees mesh links (key clearance_meshes): by their convex hulls
-  /// (`hull`, the default: GJK, tens of times faster, never more clearance than the meshes) or
+  /// (`hull`, the default: GJK on the hull, much faster, never more clearance than the meshes) or
   /// exactly (`exact`: a BVH of every triangle). The verification always measures the meshes.
   bool clearance_exact_meshes = false;
   /// rad, the distance from every joint limit a pose must keep to count as reachable in the

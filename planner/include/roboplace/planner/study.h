@@ -17,9 +17,9 @@
 // each trajectory where both plans are feasible and each robot, the trajectory's condition
 // number is the mean normalized condition number c over that robot's poses on it. The paper
 // scales it to [0, 1] with lower values better; we use the scaling s = 1 - 1/c (0 = isotropic,
-// 1 = singular; 1/c is the inverse condition number of the DESIGN), and report the mean
-// deterioration (mean s with separation - mean s without) / mean s without, per robot and over
-// both robots, beside the same ratio on raw c. The paper: about 35 %.
+// 1 = singular; 1/c is InverseConditionNumber), and report the mean deterioration (mean s with
+// separation - mean s without) / mean s without, per robot and over both robots, beside the same
+// ratio on raw c. The paper: about 35 %.
 //
 // Fig. 2: three plans of the scene's pose, a) k1 only (1, 0, 0), b) k2 only (0, 1, 0), c) the
 // scene's k1 and k2 with k3 = 0; for each the mean distance from each robot's base origin to
