@@ -422,16 +422,33 @@ TEST(ConvexHull, TellsAMeshThatIsItsOwnHullFromOneThatIsNot) {
   EXPECT_FALSE(IsOwnConvexHull(doubled, ConvexHull(doubled)));
 }
 
-// Every vertex of `inner` inside every face plane of the convex triangle mesh `outer`.
+// Whether conv(outer's vertices) contains `inner`: along every face normal of either mesh and
+// along 2000 random directions, inner's support is at most outer's (to 1e-9 m). (Supports, not
+// face planes: a sliver face's computed normal is rounding's, its plane no test of anything.)
 ::testing::AssertionResult Contains(const TriangleMesh& outer, const TriangleMesh& inner) {
-  for (const auto& t : outer.triangles) {
-    const Vector3& a = outer.vertices[t[0]];
-    const Vector3 n = (outer.vertices[t[1]] - a).cross(outer.vertices[t[2]] - a).normalized();
-    for (const Vector3& v : inner.vertices) {
-      if (n.dot(v - a) > 1e-7) {
-        return ::testing::AssertionFailure()
-               << "vertex " << v.transpose() << " is " << n.dot(v - a) << " m outside a face";
-      }
+  auto support = [](const TriangleMesh& mesh, const Vector3& u) {
+    double most = -std::numeric_limits<double>::infinity();
+    for (const Vector3& v : mesh.vertices) most = std::max(most, u.dot(v));
+    return most;
+  };
+  std::vector<Vector3> directions;
+  for (const TriangleMesh* mesh : {&outer, &inner}) {
+    for (const auto& t : mesh->triangles) {
+      const Vector3& a = mesh->vertices[t[0]];
+      const Vector3 n = (mesh->vertices[t[1]] - a).cross(mesh->vertices[t[2]] - a);
+      if (n.norm() > 0.0) directions.push_back(n.normalized());
+    }
+  }
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss;
+  for (int k = 0; k < 2000; ++k) {
+    directions.push_back(Vector3(gauss(rng), gauss(rng), gauss(rng)).normalized());
+  }
+  for (const Vector3& u : directions) {
+    const double excess = support(inner, u) - support(outer, u);
+    if (excess > 1e-9) {
+      return ::testing::AssertionFailure()
+             << "along " << u.transpose() << " the inner mesh reaches " << excess << " m further";
     }
   }
   return ::testing::AssertionSuccess();
@@ -484,9 +501,13 @@ TEST(BoundingPolytope, ContainsEveryVendorCollisionMeshHullWithFewVertices) {
         const BoundingPolytope outer = MakeBoundingPolytope(hull, 1e-3, 120);
         ASSERT_FALSE(outer.polytope.triangles.empty()) << placed.shape.mesh->source;
         EXPECT_TRUE(Contains(outer.polytope, hull)) << placed.shape.mesh->source;
-        std::printf("%s: hull %zu vertices, polytope %zu, looseness %.2f mm\n",
-                    placed.shape.mesh->source.c_str(), hull.vertices.size(),
-                    outer.polytope.vertices.size(), 1e3 * outer.looseness);
+        // Within a few millimetres with at most 120 planes, and far fewer vertices than a big hull.
+        EXPECT_LT(outer.looseness, 5e-3) << placed.shape.mesh->source;
+        EXPECT_LE(outer.polytope.vertices.size(), 240u) << placed.shape.mesh->source;
+        if (hull.vertices.size() > 1000) {
+          EXPECT_LT(outer.polytope.vertices.size(), hull.vertices.size() / 4)
+              << placed.shape.mesh->source;
+        }
         ++meshes;
       }
     }
