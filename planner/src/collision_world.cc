@@ -397,8 +397,9 @@ struct ShapeEntry {
   mutable Vector3 p_WB = Vector3::Zero();
   mutable Matrix3 R_WS = Matrix3::Identity();
   mutable Vector3 p_WS = Vector3::Zero();
-  // kMesh as a convex hull: its vertices in the shape frame (owned by `geometry`), for the exact
-  // support; null for a primitive or an exact (BVH) mesh.
+  // kMesh as a convex shape (its hull, or in the cost's world its bounding polytope): its vertices
+  // in the shape frame (owned by `geometry`), for the exact support; null for a primitive or an
+  // exact (BVH) mesh.
   const std::vector<fcl::Vector3d>* hull_vertices = nullptr;
   // An exact (BVH) mesh, which is not convex: its triangles (for the point-inside test) and its
   // hull as a convex bound (distances to the hull are lower bounds of those to the mesh), with
@@ -638,7 +639,7 @@ struct Body {
   uint64_t version = 0;
   // Whether a shape is a BVH mesh or has a bounding polytope: the bound tier's distances of the
   // body are then lower bounds (its hull's, its polytope's), not exact.
-  bool has_bvh = false;
+  bool bound_is_lower = false;
   // R_WL at placement `rotation_version` (Impl::Rotation), for the motion since a measurement.
   mutable Matrix3 R_WL = Matrix3::Identity();
   mutable uint64_t rotation_version = 0;
@@ -798,7 +799,7 @@ struct CollisionWorld::Impl {
       body.radius = std::max(body.radius, (shape.p_LC - body.p_LC).norm() + shape.radius);
     }
     for (const ShapeEntry& shape : body.shapes) {
-      body.has_bvh = body.has_bvh || shape.is_mesh || shape.outer_object != nullptr;
+      body.bound_is_lower = body.bound_is_lower || shape.is_mesh || shape.outer_object != nullptr;
     }
     body_index[body.name] = static_cast<int>(bodies.size());
     bodies.push_back(std::move(body));
@@ -1251,7 +1252,8 @@ struct CollisionWorld::Impl {
         ++statistics.pruned;
         continue;
       }
-      const bool inexact = bound && (bodies[pair.a].has_bvh || bodies[pair.b].has_bvh);
+      const bool inexact =
+          bound && (bodies[pair.a].bound_is_lower || bodies[pair.b].bound_is_lower);
       // Measured only below the best so far: beyond it, a lower bound is all the search needs.
       const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
       CachePair(pair, d, d >= best.distance, inexact);
@@ -1438,7 +1440,7 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.X_WL = body.X_WL;
     twin.shapes_placed = body.shapes_placed;
     twin.version = body.version;
-    twin.has_bvh = body.has_bvh;
+    twin.bound_is_lower = body.bound_is_lower;
     twin.R_WL = body.R_WL;
     twin.rotation_version = body.rotation_version;
     for (const ShapeEntry& shape : body.shapes) {

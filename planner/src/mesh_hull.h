@@ -19,16 +19,9 @@ TriangleMesh ConvexHull(const TriangleMesh& mesh);
 /// flat face, or an open or doubled surface, is reported not convex.
 bool IsOwnConvexHull(const TriangleMesh& mesh, const TriangleMesh& hull);
 
-/// The intersection of the support half-spaces of `hull` (a closed convex triangle mesh, as from
-/// ConvexHull) along `directions` (unit vectors, spanning every direction: their positive hull is
-/// all of R^3), as a triangle mesh of its vertices: a convex polytope that contains `hull` (each
-/// half-space does), with about twice as many vertices as directions. Rounding in the
-/// intersection is covered by a final scaling about the centroid that makes the containment
-/// exact. Returns an empty mesh when the half-spaces do not bound a solid.
-TriangleMesh SupportPolytope(const TriangleMesh& hull, const std::vector<Vector3>& directions);
-
 /// A convex polytope of few vertices that contains `hull` and lies within `tolerance` of it where
-/// it can: SupportPolytope along the 26 directions of a cube's faces, edges and corners, then,
+/// it can: the intersection of the hull's support half-spaces (each contains the hull) along the
+/// 26 directions of a cube's faces, edges and corners, then,
 /// round by round, along the directions that cut off its vertices farthest from the hull (from
 /// the hull's closest point to the vertex), until every vertex is within `tolerance` of the hull
 /// or `max_directions` are used. `looseness` is the farthest any vertex of it lies from the hull

@@ -112,9 +112,9 @@ double Support(const TriangleMesh& hull, const Vector3& u) {
   return most;
 }
 
-// SupportPolytope before its final scaling: the intersection of the support half-spaces, in
-// exact arithmetic (a corner where more than three planes meet is one vertex, not a cluster of
-// rounded ones), its vertices rounded to doubles.
+// The polytope before its final scaling (ScaleToContain): the intersection of the support
+// half-spaces, in exact arithmetic (a corner where more than three planes meet is one vertex, not a
+// cluster of rounded ones), its vertices rounded to doubles.
 TriangleMesh IntersectSupports(const TriangleMesh& hull, const std::vector<Vector3>& directions,
                                const Vector3& centre) {
   std::vector<ExactPlane> planes;
@@ -166,14 +166,6 @@ bool ScaleToContain(const TriangleMesh& hull, const Vector3& centre, TriangleMes
 }
 
 }  // namespace
-
-TriangleMesh SupportPolytope(const TriangleMesh& hull, const std::vector<Vector3>& directions) {
-  if (hull.triangles.size() < 4 || directions.size() < 4) return {};
-  const Vector3 centre = Centroid(hull);
-  TriangleMesh outer = IntersectSupports(hull, directions, centre);
-  if (outer.triangles.size() < 4 || !ScaleToContain(hull, centre, &outer)) return {};
-  return outer;
-}
 
 BoundingPolytope MakeBoundingPolytope(const TriangleMesh& hull, double tolerance,
                                       int max_directions) {
