@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "mesh_hull.h"
+#include "roboplace/planner/parallel.h"
 
 namespace roboplace::planner {
 namespace {
@@ -282,31 +283,74 @@ std::map<const TriangleMesh*, MeshGeometryCache>& MeshCache() {
   return cache;
 }
 
-// The cache entry of `mesh`, its hull made if new (under the lock: two threads building one
-// world's meshes would otherwise hull the same mesh twice).
-MeshGeometryCache& CachedMesh(const std::shared_ptr<const TriangleMesh>& mesh) {
-  auto& cache = MeshCache();
-  MeshGeometryCache& entry = cache[mesh.get()];
-  if (entry.hull == nullptr || entry.mesh.lock() != mesh) {
-    const TriangleMesh hull = ConvexHull(*mesh);
-    entry = MeshGeometryCache{};
-    entry.mesh = mesh;
-    entry.hull = MakeConvexHull(hull);
-    entry.adjacency = std::make_shared<const HullAdjacency>(MakeAdjacency(hull));
-    if (std::optional<CoarseHull> coarse = MakeCoarseHull(hull)) {
-      entry.coarse = std::make_shared<const CoarseHull>(std::move(*coarse));
-    }
-    entry.convex = IsOwnConvexHull(*mesh, hull);
-    if (hull.vertices.size() > kBoundingPolytopeAbove) {
-      const BoundingPolytope outer =
-          MakeBoundingPolytope(hull, kBoundingPolytopeTolerance, kBoundingPolytopeDirections);
-      if (!outer.polytope.triangles.empty() &&
-          outer.polytope.vertices.size() < hull.vertices.size()) {
-        entry.outer = MakeConvexHull(outer.polytope);
-      }
+// The hull of `mesh` and everything derived from it (no BVH: an exact world builds that when it
+// needs it).
+MeshGeometryCache MakeMeshGeometry(const std::shared_ptr<const TriangleMesh>& mesh) {
+  const TriangleMesh hull = ConvexHull(*mesh);
+  MeshGeometryCache entry;
+  entry.mesh = mesh;
+  entry.hull = MakeConvexHull(hull);
+  entry.adjacency = std::make_shared<const HullAdjacency>(MakeAdjacency(hull));
+  if (std::optional<CoarseHull> coarse = MakeCoarseHull(hull)) {
+    entry.coarse = std::make_shared<const CoarseHull>(std::move(*coarse));
+  }
+  entry.convex = IsOwnConvexHull(*mesh, hull);
+  if (hull.vertices.size() > kBoundingPolytopeAbove) {
+    const BoundingPolytope outer =
+        MakeBoundingPolytope(hull, kBoundingPolytopeTolerance, kBoundingPolytopeDirections);
+    if (!outer.polytope.triangles.empty() &&
+        outer.polytope.vertices.size() < hull.vertices.size()) {
+      entry.outer = MakeConvexHull(outer.polytope);
     }
   }
   return entry;
+}
+
+bool IsCached(const MeshGeometryCache& entry, const std::shared_ptr<const TriangleMesh>& mesh) {
+  return entry.hull != nullptr && entry.mesh.lock() == mesh;
+}
+
+// The cache entry of `mesh`, its hull made if new (under the lock: two threads building one
+// world's meshes would otherwise hull the same mesh twice).
+MeshGeometryCache& CachedMesh(const std::shared_ptr<const TriangleMesh>& mesh) {
+  MeshGeometryCache& entry = MeshCache()[mesh.get()];
+  if (!IsCached(entry, mesh)) entry = MakeMeshGeometry(mesh);
+  return entry;
+}
+
+// Every mesh of the scene not cached yet, hulled in parallel (CGAL's hulls and bounding polytopes
+// of a vendor robot take most of a world's construction) and then cached.
+void PrepareMeshes(const Scene& scene) {
+  std::vector<std::shared_ptr<const TriangleMesh>> meshes;
+  auto add = [&meshes](const Shape& shape) {
+    if (shape.kind != ShapeKind::kMesh || !shape.mesh || shape.mesh->triangles.empty()) return;
+    if (std::find(meshes.begin(), meshes.end(), shape.mesh) == meshes.end())
+      meshes.push_back(shape.mesh);
+  };
+  for (const SceneRobot& scene_robot : scene.robots) {
+    if (!scene_robot.robot) continue;
+    for (const ChainLink& link : scene_robot.robot->links()) {
+      for (const PlacedShape& placed : link.collision) add(placed.shape);
+    }
+    for (const PlacedShape& placed : scene_robot.robot->tool().geometry) add(placed.shape);
+  }
+  for (const EnvironmentObject& object : scene.environment) add(object.shape.shape);
+  {
+    std::lock_guard<std::mutex> lock(MeshCacheMutex());
+    std::erase_if(meshes, [](const std::shared_ptr<const TriangleMesh>& mesh) {
+      const auto it = MeshCache().find(mesh.get());
+      return it != MeshCache().end() && IsCached(it->second, mesh);
+    });
+  }
+  if (meshes.size() < 2) return;  // One is made as fast where it is needed.
+  std::vector<MeshGeometryCache> made(meshes.size());
+  RunInParallel(static_cast<int>(meshes.size()), WorkerThreads(scene.options),
+                [&](int i, int) { made[i] = MakeMeshGeometry(meshes[i]); });
+  std::lock_guard<std::mutex> lock(MeshCacheMutex());
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    MeshGeometryCache& entry = MeshCache()[meshes[i].get()];
+    if (!IsCached(entry, meshes[i])) entry = std::move(made[i]);
+  }
 }
 
 // Distance between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision Detection 5.1.9).
@@ -1265,12 +1309,17 @@ struct CollisionWorld::Impl {
   // Calls visit(pair index, distance) for every checked pair closer than threshold, until it
   // returns false. Without `depth`, pairs in contact are visited with distance 0 (not cached).
   template <typename Visit>
-  void ForEachBelow(double threshold, Visit&& visit, bool depth = true,
-                    const ClearancePairs& selection = {}) const {
+  // With `within_reach`, a pair of one robot's own bodies is visited only below its structural
+  // reach when that is less than `threshold` (the clearance penalty counts it only there).
+  void ForEachBelow(double threshold_all, Visit&& visit, bool depth = true,
+                    const ClearancePairs& selection = {}, bool within_reach = false) const {
     const std::vector<int>& selected = SelectedPairs(selection);
     statistics.pair_queries += static_cast<long>(selected.size());
     for (const int p : selected) {
       const CheckedPair& pair = pairs[p];
+      // (Just above the reach: a pair touching at a reach of 0 is still visited, for its depth.)
+      const double threshold =
+          within_reach ? std::min(threshold_all, pair.reach + 1e-6) : threshold_all;
       double d;
       if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
         ++statistics.cache_hits;
@@ -1338,6 +1387,7 @@ struct CollisionWorld::Impl {
 CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
     : impl_(std::make_unique<Impl>()) {
   ValidateAllowedContacts(scene);
+  PrepareMeshes(scene);
   Impl& w = *impl_;
   w.mesh_geometry = mesh_geometry;
   w.robots.resize(scene.robots.size());
@@ -1709,7 +1759,7 @@ double ClearancePenalty(const CollisionWorld& world, double margin, double limit
         contact = contact || d <= 0.0;
         return exact || penalty <= limit;
       },
-      exact, pairs);
+      exact, pairs, /*within_reach=*/true);
   // A contact counted as touching leaves the sum short of its depth: exact again if it matters.
   if (!exact && contact && penalty <= limit)
     return ClearancePenalty(world, margin, kInfinity, pairs);
@@ -1727,7 +1777,7 @@ double TouchingClearancePenalty(const CollisionWorld& world, double margin,
         penalty += PairPenalty(margin, checked[p], d);
         if (d <= 0.0) *contact = true;
       },
-      false, pairs);
+      false, pairs, /*within_reach=*/true);
   return penalty;
 }
 

@@ -536,45 +536,22 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
       moved_world->SetObjectPose(object.name, moved->environment[i].shape.X_LS);
     }
   };
-  // Pass or fail from the bounds (each perturbation's smallest clearance maybe a lower bound)...
+  // Pass or fail from the bounds (each perturbation's smallest clearance may be a lower bound).
   RunInParallel(samples, workers, [&](int k, int worker) {
     CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
     perturb(k, &perturbed[worker], moved_world);
     checked[k] = VerifyTrajectories(perturbed[worker], plan, characteristic_lengths, moved_world,
                                     /*stop_at_failure=*/true, /*exact_minimum=*/false);
   });
-  // ... then the smallest clearance over all of them made exact: the trajectories measured again
-  // with exact minima below the least exact clearance found so far, smallest bound first, while
-  // a bound is below it (the rest cannot be smaller); as many at once as there are workers.
-  std::vector<std::tuple<double, int, int>> bounds;  // (bound, perturbation, trajectory)
-  for (int k = 0; k < samples; ++k) {
-    for (int i = 0; i < static_cast<int>(checked[k].trajectories.size()); ++i) {
-      bounds.emplace_back(checked[k].trajectories[i].min_clearance.distance, k, i);
+  // The smallest clearance over all of them, as the bounds give it: exact on primitives and
+  // convex meshes, a lower bound where a concave mesh was measured by its hull (exact, it would
+  // re-measure every perturbed trajectory on the triangles: most of a vendor-mesh plan's time).
+  for (const VerificationResult& v : checked) {
+    for (const TrajectoryCheck& trajectory : v.trajectories) {
+      result.worst_min_clearance =
+          std::min(result.worst_min_clearance, trajectory.min_clearance.distance);
     }
   }
-  std::sort(bounds.begin(), bounds.end());
-  double worst_exact = kInfinity;
-  for (std::size_t next = 0; next < bounds.size() && std::get<0>(bounds[next]) < worst_exact;) {
-    std::size_t end = next;
-    while (end < bounds.size() && end - next < static_cast<std::size_t>(workers) &&
-           std::get<0>(bounds[end]) < worst_exact) {
-      ++end;
-    }
-    std::vector<double> exact(end - next, kInfinity);
-    const double cap = worst_exact;
-    RunInParallel(static_cast<int>(end - next), workers, [&](int j, int worker) {
-      const auto& [bound, k, i] = bounds[next + j];
-      CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
-      perturb(k, &perturbed[worker], moved_world);
-      exact[j] = TrajectoryChecker(perturbed[worker], plan, i, characteristic_lengths, moved_world,
-                                   /*stop_at_failure=*/true, /*exact_minimum=*/true, cap)
-                     .Run()
-                     .min_clearance.distance;
-    });
-    for (const double d : exact) worst_exact = std::min(worst_exact, d);
-    next = end;
-  }
-  result.worst_min_clearance = worst_exact;
   for (const EnvironmentObject& object : scene.environment) {
     if (std::find(carried.begin(), carried.end(), object.name) != carried.end()) {
       world->SetObjectPose(object.name, object.shape.X_LS);  // Back where the scene has it.

@@ -48,7 +48,9 @@ struct TrajectoryCheck {
 struct RobustnessResult {
   int samples = 0;
   double executable_fraction = 0.0;  ///< Perturbed patient poses whose every trajectory passes.
-  double worst_min_clearance = 0.0;  ///< m, over all samples.
+  /// m, over all samples: exact on primitives and convex meshes, a lower bound where a concave
+  /// mesh was measured by its hull.
+  double worst_min_clearance = 0.0;
   double translation = 0.0;          ///< m, the +- range used.
   double rotation = 0.0;             ///< rad, the +- range used.
   std::string worst_failure;         ///< "" when all pass.
