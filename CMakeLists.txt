@@ -77,10 +77,15 @@ endif()
 # Installable package: find_package(roboplace) from other C++ code.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS roboplace_core roboplace_planner roboplace_report EXPORT roboplaceTargets
+# The static libraries carry their private dependencies to the consumer's link: the package
+# config finds each of them (cmake/roboplaceConfig.cmake.in). The shipped scenes, robots and
+# tools go to share/roboplace, where the installed binary looks first.
+install(TARGETS roboplace_core roboplace_planner_cgal roboplace_planner roboplace_report
+        EXPORT roboplaceTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY core/include/ planner/include/ report/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS roboplace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/roboplace)
 install(EXPORT roboplaceTargets NAMESPACE roboplace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)
 configure_package_config_file(cmake/roboplaceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/roboplaceConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)

@@ -214,6 +214,15 @@ void SplitForCompletion(const std::string& text, std::vector<std::string>* words
 }  // namespace
 
 std::string DefaultScenePath() {
+  // Installed: the data beside the binary (PREFIX/bin/roboplace, PREFIX/share/roboplace); built
+  // in a tree: the source tree's data/.
+  std::error_code error;
+  const std::filesystem::path executable = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    const std::filesystem::path installed = executable.parent_path().parent_path() / "share" /
+                                            "roboplace" / "scenes" / "phantom_dual_kr6.yaml";
+    if (std::filesystem::exists(installed, error)) return installed.string();
+  }
   return std::string(ROBOPLACE_DATA_DIR) + "/scenes/phantom_dual_kr6.yaml";
 }
 

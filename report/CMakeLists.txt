@@ -1,6 +1,6 @@
 # roboplace::report: pure functions from plan, sweep and study results to self-contained HTML/SVG.
 file(GLOB ROBOPLACE_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-add_library(roboplace_report ${ROBOPLACE_REPORT_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/empty.cc)
+add_library(roboplace_report ${ROBOPLACE_REPORT_SOURCES})
 add_library(roboplace::report ALIAS roboplace_report)
 set_target_properties(roboplace_report PROPERTIES EXPORT_NAME report)
 target_include_directories(roboplace_report PUBLIC

@@ -6,12 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
@@ -955,11 +951,11 @@ struct CollisionWorld::Impl {
   }
 
   // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
-  // returns 0 (the depth is not computed). Where FCL fails, by an exception or a failed assertion
-  // (made an exception by the __assert_fail at the end of this file), FallbackDistance answers,
-  // counted in statistics().fcl_failures. (FCL's EPA, the signed distance of convex shapes in
-  // contact, does both on degenerate polytopes, such as two equal cylinders on one axis or a
-  // cylinder standing on a box face; ContactDepth does not call it, and this guards the rest.)
+  // returns 0 (the depth is not computed). Where FCL throws, FallbackDistance answers, counted in
+  // statistics().fcl_failures. FCL's EPA (the signed distance of convex shapes in contact) throws
+  // or fails an assertion, which aborts the process, on degenerate polytopes such as two equal
+  // cylinders on one axis or a cylinder standing on a box face: nothing here asks FCL for a
+  // signed distance (ContactDepth takes the depth from its collision query instead).
   // With `bound`, BVH meshes are measured as their hulls: a lower bound of the distance (and of
   // minus the penetration depth: a translation that separates the hulls separates the meshes).
   // With a finite `cap`, a BVH mesh's distance is measured only below it (the traversal skips
@@ -1897,27 +1893,3 @@ std::shared_ptr<const ClearanceTerm> MakeClearanceTerm(const Scene& scene) {
 }
 
 }  // namespace roboplace::planner
-
-// FCL 0.7 as Debian builds it keeps its assert()s, and its EPA (the signed distance of two convex
-// shapes in contact) asserts on degenerate polytopes: a UR5's base cylinder standing exactly on
-// the table top ("isOutsidePolytopeFace(&polytope, &f, &query_point)" in gjk_libccd-inl.h), a
-// known FCL problem. An assert aborts the process, so
-// a plan of such a scene died with SIGABRT. This definition of glibc's __assert_fail takes the
-// place of libc's for the whole process (the executable's symbols come first) and turns a failed
-// assertion in FCL's code into an exception, which ShapeDistance answers by its fallback; any
-// other failed assertion prints glibc's message and aborts as before. FCL is C++ built with
-// unwind tables, so the exception unwinds through it; the EPA's scratch polytope of that one
-// query is not freed. (Declared under another name: <assert.h> declares __assert_fail noexcept.)
-extern "C" [[noreturn]] void RoboplaceAssertFail(const char* assertion, const char* file,
-                                                 unsigned int line,
-                                                 const char* function) __asm__("__assert_fail");
-extern "C" void RoboplaceAssertFail(const char* assertion, const char* file, unsigned int line,
-                                    const char* function) {
-  if (file != nullptr && std::strstr(file, "/fcl/") != nullptr) {
-    throw std::logic_error(
-        fmt::format("FCL assertion failed: {} ({}:{})", assertion ? assertion : "", file, line));
-  }
-  std::fprintf(stderr, "%s: %s:%u: %s: Assertion `%s' failed.\n", program_invocation_short_name,
-               file ? file : "?", line, function ? function : "?", assertion ? assertion : "?");
-  std::abort();
-}

@@ -189,17 +189,6 @@ TEST(CollisionWorld, ACylinderStandingOnABoxIsAContactNotAnFclAssertion) {
   EXPECT_EQ(lifted.statistics().fcl_failures, 0);
 }
 
-// The __assert_fail that makes FCL's failed assertions exceptions leaves everyone else's alone:
-// they print glibc's message and abort. (Declared as <assert.h> does without NDEBUG.)
-extern "C" [[noreturn]] void __assert_fail(const char* assertion, const char* file,
-                                           unsigned int line, const char* function) noexcept;
-
-TEST(CollisionWorldDeathTest, AFailedAssertionOutsideFclStillAborts) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  EXPECT_DEATH(__assert_fail("x > 0", "/src/other/thing.cc", 12, "void Thing()"),
-               "/src/other/thing.cc:12: void Thing\\(\\): Assertion `x > 0' failed");
-}
-
 // Two long parallel cylinders of radius r with axes s apart overlap by 2 r - s. Deep (an arm
 // through another), the depth comes to 0.1 mm, in few EPA steps (FCL's default tolerance takes
 // milliseconds per pair there); shallow, to FCL's default tolerance.
