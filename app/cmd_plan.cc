@@ -300,6 +300,10 @@ void PrintVerification(const Scene& scene, const planner::VerificationResult& v,
     if (!t.ok) {
       out << fmt::format("{:<10}{} at s = {:.3f}: {}\n", "", t.failure, t.failure_s, t.detail);
     }
+    if (!t.fallback.empty()) {
+      out << fmt::format("{:<10}executed with {} (the plan's choice fails: {})\n", "", t.fallback,
+                         t.planned_failure);
+    }
   }
   int passed = 0;
   for (const auto& t : v.trajectories) passed += t.ok ? 1 : 0;

@@ -75,6 +75,10 @@ json VerificationToJsonImpl(const VerificationResult& v, Writer* w) {
     item["failure_value"] = w->Number(t.failure_value, path + ".failure_value");
     item["failure_bodies"] = t.failure_bodies;
     item["samples"] = t.samples;
+    if (!t.fallback.empty()) {
+      item["fallback"] = t.fallback;
+      item["planned_failure"] = t.planned_failure;
+    }
     item["min_clearance"] = ClearanceToJson(t.min_clearance, path + ".min_clearance", w);
     json configurations = json::array();
     for (size_t k = 0; k < t.min_clearance_q.size(); ++k) {
@@ -223,6 +227,9 @@ VerificationResult VerificationFromJsonImpl(const json& v, const Reader& in,
       }
     }
     if (in.Has(item, "samples")) t.samples = in.Integer(item, "samples", path);
+    if (in.Has(item, "fallback")) t.fallback = in.String(item, "fallback", path);
+    if (in.Has(item, "planned_failure"))
+      t.planned_failure = in.String(item, "planned_failure", path);
     t.min_clearance = in.Clearance(in.Get(item, "min_clearance", path), path + ".min_clearance");
     const json& configurations = in.Array(item, "min_clearance_q", path);
     for (size_t k = 0; k < configurations.size(); ++k) {

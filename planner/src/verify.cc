@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -139,6 +140,14 @@ struct RobotRun {
   Vector3 p_WJ5 = Vector3::Zero();
 };
 
+// Another IK branch, and roll, of one robot than the plan's, for a trajectory the plan's choice
+// fails.
+struct Alternative {
+  int robot = -1;
+  IkBranch branch;
+  double roll = 0.0;
+};
+
 class TrajectoryChecker {
  public:
   // With `stop_at_failure`, the check ends at its first failure (a perturbed patient pose only
@@ -150,7 +159,7 @@ class TrajectoryChecker {
   TrajectoryChecker(const Scene& scene, const PlanResult& plan, int trajectory,
                     const std::vector<double>& characteristic_lengths, CollisionWorld* world,
                     bool stop_at_failure = false, bool exact_minimum = true,
-                    double exact_below = kInfinity)
+                    double exact_below = kInfinity, const Alternative* alternative = nullptr)
       : options_(scene.verification),
         world_(world),
         stop_at_failure_(stop_at_failure),
@@ -186,6 +195,13 @@ class TrajectoryChecker {
       }
       if (!run.guide) has_insertion_ = true;
     }
+    if (alternative != nullptr) {
+      RobotRun& run = robots_.at(alternative->robot);
+      run.branch_known = true;
+      run.branch = alternative->branch;
+      run.has_seed = false;
+      run.roll = alternative->roll;
+    }
     check_.min_clearance.distance = kInfinity;
     check_.j5_distance = robots_.size() < 2 ? 0.0 : kInfinity;
     check_.worst_condition_number = 0.0;
@@ -220,6 +236,28 @@ class TrajectoryChecker {
     }
     check_.ok = check_.failure.empty();
     return std::move(check_);
+  }
+
+  // Robot r's branch (after Run: the one it took) and roll.
+  const IkBranch& branch(int r) const { return robots_[r].branch; }
+  double roll(int r) const { return robots_[r].roll; }
+
+  // The distinct IK branches of robot r at the entry with tool roll `roll` whose configuration
+  // keeps every joint the check's margin inside its limits.
+  std::vector<IkBranch> EntryBranches(int r, double roll) {
+    const RobotRun& run = robots_[r];
+    const Isometry3 X_BT = run.X_BW * ToolPose(p_WE_, d_W_, run.X_WB.translation(), roll);
+    IkOptions ik_options;
+    ik_options.all_turns = true;
+    ik_options.limit_tolerance = kIkLimitTolerance;
+    InverseKinematics(*run.robot, X_BT, ik_options, &ik_);
+    std::vector<IkBranch> branches;
+    for (const IkSolution& solution : ik_.solutions) {
+      if (JointMargin(*run.robot, solution.q).first < options_.joint_margin) continue;
+      if (std::find(branches.begin(), branches.end(), solution.branch) == branches.end())
+        branches.push_back(solution.branch);
+    }
+    return branches;
   }
 
  private:
@@ -473,31 +511,106 @@ class TrajectoryChecker {
   TrajectoryCheck check_;
 };
 
+// Grid rolls tried for a fallback: the planned roll plus k times 30 degrees, nearest first.
+constexpr int kFallbackRolls = 12;
+
+// Trajectory i when the plan's own branches and rolls fail it (`planned`): each other branch of
+// one robot at its planned roll, and with a roll per trajectory then each other grid roll (nearest
+// the planned first) with each branch there. Of the alternatives that pass at the planned rolls,
+// the one with the most clearance; else those of the first roll at which any passes. Returns the
+// full check of the one taken, or `planned` when none executes the trajectory.
+TrajectoryCheck Fallback(const Scene& scene, const PlanResult& plan, int i,
+                         const std::vector<double>& characteristic_lengths, CollisionWorld* world,
+                         bool stop_at_failure, bool exact_minimum, TrajectoryCheck planned,
+                         const TrajectoryChecker& planned_checker,
+                         std::optional<Alternative>* taken) {
+  const int robots = static_cast<int>(scene.robots.size());
+  std::optional<Alternative> best;
+  double best_clearance = -kInfinity;
+  auto attempt = [&](const Alternative& alternative) {
+    const TrajectoryCheck check =
+        TrajectoryChecker(scene, plan, i, characteristic_lengths, world, /*stop_at_failure=*/true,
+                          /*exact_minimum=*/false, kInfinity, &alternative)
+            .Run();
+    if (check.ok && check.min_clearance.distance > best_clearance) {
+      best_clearance = check.min_clearance.distance;
+      best = alternative;
+    }
+  };
+  TrajectoryChecker probe(scene, plan, i, characteristic_lengths, world);
+  for (int r = 0; r < robots; ++r) {
+    const double roll = planned_checker.roll(r);
+    for (const IkBranch& branch : probe.EntryBranches(r, roll)) {
+      if (!(branch == planned_checker.branch(r))) attempt(Alternative{r, branch, roll});
+    }
+  }
+  const bool per_trajectory =
+      std::any_of(plan.placement.roll.begin(), plan.placement.roll.end(),
+                  [](const std::vector<double>& r) { return r.size() > 1; });
+  for (int k = 1; per_trajectory && !best && k <= kFallbackRolls / 2; ++k) {
+    for (const int sign : {1, -1}) {
+      if (sign < 0 && 2 * k == kFallbackRolls) continue;  // +180 and -180 are one roll.
+      for (int r = 0; r < robots; ++r) {
+        if (plan.placement.roll[r].size() <= 1) continue;
+        const double roll = planned_checker.roll(r) + sign * k * (2.0 * kPi / kFallbackRolls);
+        for (const IkBranch& branch : probe.EntryBranches(r, roll))
+          attempt(Alternative{r, branch, roll});
+      }
+    }
+  }
+  if (!best) return planned;
+  *taken = best;
+  TrajectoryCheck check = TrajectoryChecker(scene, plan, i, characteristic_lengths, world,
+                                            stop_at_failure, exact_minimum, kInfinity, &*best)
+                              .Run();
+  const double planned_roll = planned_checker.roll(best->robot);
+  check.fallback =
+      fmt::format("{}: branch {}{}", scene.robots[best->robot].name, ToString(best->branch),
+                  best->roll == planned_roll
+                      ? std::string()
+                      : fmt::format(", roll {:.1f} deg", RadToDeg(WrapToPi(best->roll))));
+  check.planned_failure = planned.failure + ": " + planned.detail;
+  return check;
+}
+
+// Every trajectory checked. With `fallbacks`, a trajectory the plan's choice fails is tried on
+// other branches and rolls (Fallback), and what was taken is stored there; otherwise each
+// trajectory is checked with the alternative `fallbacks` holds for it, if any.
 VerificationResult VerifyTrajectories(const Scene& scene, const PlanResult& plan,
                                       const std::vector<double>& characteristic_lengths,
                                       CollisionWorld* world, bool stop_at_failure = false,
-                                      bool exact_minimum = true) {
+                                      bool exact_minimum = true,
+                                      std::vector<std::optional<Alternative>>* fallbacks = nullptr,
+                                      bool find_fallbacks = false) {
   VerificationResult result;
   result.min_clearance.distance = kInfinity;
   int passed = 0;
-  for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
-    TrajectoryCheck check = TrajectoryChecker(scene, plan, i, characteristic_lengths, world,
-                                              stop_at_failure, exact_minimum)
-                                .Run();
+  const int count = static_cast<int>(scene.trajectories.size());
+  if (fallbacks != nullptr) fallbacks->resize(count);
+  for (int i = 0; i < count; ++i) {
+    const Alternative* alternative =
+        fallbacks != nullptr && !find_fallbacks && (*fallbacks)[i] ? &*(*fallbacks)[i] : nullptr;
+    TrajectoryChecker checker(scene, plan, i, characteristic_lengths, world, stop_at_failure,
+                              exact_minimum, kInfinity, alternative);
+    TrajectoryCheck check = checker.Run();
+    if (!check.ok && find_fallbacks) {
+      check = Fallback(scene, plan, i, characteristic_lengths, world, stop_at_failure,
+                       exact_minimum, std::move(check), checker, &(*fallbacks)[i]);
+    }
     if (check.ok) ++passed;
     if (check.min_clearance.distance < result.min_clearance.distance) {
       result.min_clearance = check.min_clearance;
     }
     result.trajectories.push_back(std::move(check));
   }
-  result.execution_rate =
-      scene.trajectories.empty() ? 0.0 : static_cast<double>(passed) / scene.trajectories.size();
+  result.execution_rate = count == 0 ? 0.0 : static_cast<double>(passed) / count;
   return result;
 }
 
 RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
                             const std::vector<double>& characteristic_lengths,
-                            CollisionWorld* world) {
+                            CollisionWorld* world,
+                            const std::vector<std::optional<Alternative>>& fallbacks = {}) {
   const VerificationOptions& options = scene.verification;
   RobustnessResult result;
   result.samples = options.robustness_samples;
@@ -540,8 +653,10 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   RunInParallel(samples, workers, [&](int k, int worker) {
     CollisionWorld* moved_world = worker == 0 ? world : &clones[worker - 1];
     perturb(k, &perturbed[worker], moved_world);
+    std::vector<std::optional<Alternative>> taken = fallbacks;  // The nominal check's.
     checked[k] = VerifyTrajectories(perturbed[worker], plan, characteristic_lengths, moved_world,
-                                    /*stop_at_failure=*/true, /*exact_minimum=*/false);
+                                    /*stop_at_failure=*/true, /*exact_minimum=*/false,
+                                    fallbacks.empty() ? nullptr : &taken);
   });
   // The smallest clearance over all of them, as the bounds give it: exact on primitives and
   // convex meshes, a lower bound where a concave mesh was measured by its hull (exact, it would
@@ -621,10 +736,14 @@ VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan, Collis
   ValidateVerificationOptions(scene.verification);
   CheckPlanMatchesScene(scene, plan);
   const std::vector<double> lengths = CharacteristicLengths(scene);
-  VerificationResult result = VerifyTrajectories(scene, plan, lengths, world);
-  // A plan that fails at the nominal patient pose is not re-checked under perturbed ones.
+  std::vector<std::optional<Alternative>> fallbacks;
+  VerificationResult result = VerifyTrajectories(scene, plan, lengths, world,
+                                                 /*stop_at_failure=*/false, /*exact_minimum=*/true,
+                                                 &fallbacks, /*find_fallbacks=*/true);
+  // A plan that fails at the nominal patient pose is not re-checked under perturbed ones; the
+  // perturbed checks keep the branches and rolls the nominal one took.
   if (scene.verification.robustness_samples > 0 && result.all_pass()) {
-    result.robustness = Robustness(scene, plan, lengths, world);
+    result.robustness = Robustness(scene, plan, lengths, world, fallbacks);
   }
   return result;
 }

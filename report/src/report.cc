@@ -462,6 +462,11 @@ std::string TrajectoriesSection(const PlanContext& ctx) {
     } else if (!check && record && !record->reachable) {
       h += "<p class=\"alert\"><b>unreachable</b>: " + E(record->failure) + "</p>";
     }
+    if (check && !check->fallback.empty()) {
+      h += "<p class=\"meta\"><b>executed with " + E(check->fallback) +
+           "</b> (the views show the plan's choice, which fails: " + E(check->planned_failure) +
+           ")</p>";
+    }
     h += "<div class=\"views\">" +
          Figure(TrajectoryViewSvg(ctx, i, View::kSide, side, 512, 380, false), 512,
                 ViewName(View::kSide)) +

@@ -270,6 +270,13 @@ TEST(VerifyPlan, ReportsAnUnreachableTargetWhereTheLineLeavesTheWorkspace) {
   EXPECT_EQ(v.execution_rate, 0.0);
 }
 
+// The first trajectory checked on the plan's own branches and rolls (VerifyPlan would try others
+// where they fail).
+TrajectoryCheck FirstOnPlannedBranches(const Scene& scene, const PlanResult& plan) {
+  CollisionWorld world(scene);
+  return CheckTrajectory(scene, plan, 0, &world);
+}
+
 TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
   SingleRobotCase c = InstrumentAlone();
   // A pose with A5 = 0 (flange axis along the forearm: the wrist singularity); a 60 mm line
@@ -290,7 +297,7 @@ TEST(VerifyPlan, FlagsAWristFlipHalfwayAsAJointJump) {
   SetTrajectory(&c, p_BM - 0.03 * d_B, p_BM + 0.03 * d_B);
   const PlanResult plan = EvaluateScenePlacement(c.scene, c.placement);
   std::cout << "  cost model: " << ToString(plan.status) << " " << plan.reason << "\n";
-  const TrajectoryCheck flip = VerifyPlan(c.scene, plan).trajectories[0];
+  const TrajectoryCheck flip = FirstOnPlannedBranches(c.scene, plan);
   EXPECT_FALSE(flip.ok);
   EXPECT_EQ(flip.failure, kFailureJointJump);
   EXPECT_NEAR(flip.failure_s, 0.5, 0.02);
@@ -323,27 +330,27 @@ TEST(VerifyPlan, EveryThresholdIsASceneOption) {
 
   Scene strict = scene;
   strict.verification.joint_margin = t2.min_joint_margin + DegToRad(1.0);
-  TrajectoryCheck check = VerifyPlan(strict, plan).trajectories[0];
+  TrajectoryCheck check = FirstOnPlannedBranches(strict, plan);
   EXPECT_EQ(check.failure, kFailureJointLimit);
   EXPECT_GE(check.failure_joint, 0);
   EXPECT_THAT(check.detail, HasSubstr("its limit"));
 
   strict = scene;
   strict.verification.max_condition_number = t2.worst_condition_number - 0.01;
-  check = VerifyPlan(strict, plan).trajectories[0];
+  check = FirstOnPlannedBranches(strict, plan);
   EXPECT_EQ(check.failure, kFailureSingularity);
   EXPECT_GT(check.failure_value, strict.verification.max_condition_number);
 
   strict = scene;
   strict.verification.clearance_margin = t2.min_clearance.distance + 0.001;
-  check = VerifyPlan(strict, plan).trajectories[0];
+  check = FirstOnPlannedBranches(strict, plan);
   EXPECT_EQ(check.failure, kFailureClearance);
   EXPECT_GE(check.failure_value, 0.0);
   EXPECT_EQ(check.failure_bodies.size(), 2u);
 
   strict = scene;
   strict.verification.step = 0.005;
-  check = VerifyPlan(strict, plan).trajectories[0];
+  check = FirstOnPlannedBranches(strict, plan);
   EXPECT_TRUE(check.ok);
   const double length = (scene.trajectories[0].p_PG - scene.trajectories[0].p_PE).norm();
   EXPECT_EQ(check.samples, static_cast<int>(std::ceil(length / 0.005 - 1e-9)) + 1);  // 5 mm steps.
@@ -588,6 +595,44 @@ TEST(ClearanceDemo, J5SeparationAloneLeavesALinkCollisionThatTheClearanceTermRem
   // With the clearance term every trajectory executes with room to spare.
   EXPECT_EQ(check.execution_rate, 1.0);
   EXPECT_GT(check.min_clearance.distance, 0.01);
+}
+
+// A trajectory the plan's branch fails is executed on another branch of the same robot, and the
+// check says which; with every alternative failing too, it stays a failure.
+TEST(VerifyPlan, ExecutesATrajectoryOnAnotherBranchWhenThePlansFails) {
+  Scene scene = DemoScene();
+  scene.verification.robustness_samples = 0;
+  const PlanResult good = EvaluateScenePlacement(scene, CleanPlacement());
+  const VerificationResult planned = VerifyPlan(scene, good);
+  ASSERT_TRUE(planned.all_pass());
+  for (const TrajectoryCheck& t : planned.trajectories) EXPECT_EQ(t.fallback, "");
+
+  // The instrument's entry record of the first trajectory moved to a branch that fails it.
+  PlanResult bad = good;
+  PoseRecord* record = nullptr;
+  for (PoseRecord& pose : bad.trajectories[0].poses) {
+    if (pose.robot == 1 && pose.at_entry) record = &pose;
+  }
+  ASSERT_NE(record, nullptr);
+  const IkBranch original = record->branch;
+  CollisionWorld world(scene);
+  bool found = false;
+  for (int b = 0; b < 8 && !found; ++b) {
+    if (IkBranch::FromIndex(b) == original) continue;
+    record->branch = IkBranch::FromIndex(b);
+    found = !CheckTrajectory(scene, bad, 0, &world).ok;
+  }
+  ASSERT_TRUE(found) << "every branch executes the first trajectory";
+  const TrajectoryCheck failing = CheckTrajectory(scene, bad, 0, &world);
+
+  const VerificationResult v = VerifyPlan(scene, bad);
+  ASSERT_FALSE(v.trajectories.empty());
+  const TrajectoryCheck& first = v.trajectories[0];
+  EXPECT_TRUE(first.ok) << first.failure << ": " << first.detail;
+  EXPECT_THAT(first.fallback, HasSubstr(scene.robots[1].name + ": branch "));
+  EXPECT_EQ(first.planned_failure, failing.failure + ": " + failing.detail);
+  for (std::size_t i = 1; i < v.trajectories.size(); ++i) EXPECT_EQ(v.trajectories[i].fallback, "");
+  EXPECT_TRUE(v.all_pass());
 }
 
 }  // namespace

@@ -43,6 +43,13 @@ struct TrajectoryCheck {
   double worst_condition_number = 0.0;
   double min_joint_margin = 0.0;  ///< rad, smallest distance to a joint limit.
   std::vector<std::pair<double, double>> clearance_profile;  ///< (s, clearance m) per sample.
+  /// When the plan's own branches and rolls fail the trajectory and another IK branch (or, with a
+  /// roll per trajectory, another roll on the 30 degree grid) of one robot executes it, the check
+  /// is that one's, and this says what was taken ("instrument: branch back/up/noflip, roll
+  /// 60.0 deg"); "" otherwise.
+  std::string fallback;
+  /// With a fallback: the first failure on the plan's own choice ("collision: ...").
+  std::string planned_failure;
 };
 
 struct RobustnessResult {
