@@ -104,6 +104,7 @@ struct CostModel::RobotModel {
   double L = 1.0;
   Matrix3 R_BW = Matrix3::Identity();
   double z = 0.0;
+  double footprint = 0.0;  ///< FootprintRadius: two bases nearer than the sum overlap.
   JointVector lower, upper, mid, half_range;
   /// The limits shrunk by the verification's joint margin: a pose is usable inside these only.
   JointVector usable_lower, usable_upper;
@@ -235,6 +236,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     m.L = sr.characteristic_length;
     m.R_BW = AxisAngleRotation(Vector3::UnitZ(), -sr.base_yaw);
     m.z = sr.base_z;
+    m.footprint = FootprintRadius(*sr.robot);
     m.lower = m.robot->lower_limits();
     m.upper = m.robot->upper_limits();
     m.mid = 0.5 * (m.lower + m.upper);
@@ -450,6 +452,22 @@ void CostModel::PlaceBases(const double* x, Workspace* ws) const {
   }
 }
 
+double CostModel::FootprintViolation(const Workspace* ws, int* failures) const {
+  double violation = 0.0;
+  for (size_t a = 0; a < robots_.size(); ++a) {
+    for (size_t b = a + 1; b < robots_.size(); ++b) {
+      const double need = robots_[a].footprint + robots_[b].footprint;
+      if (!(need > 0.0)) continue;
+      const double apart =
+          (ws->X_WB[a].translation().head<2>() - ws->X_WB[b].translation().head<2>()).norm();
+      if (apart >= need) continue;
+      ++*failures;
+      violation += (need - apart) / need;
+    }
+  }
+  return violation;
+}
+
 void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const {
   const Scene& scene = *scene_;
   const Weights& w = scene.weights;
@@ -630,6 +648,7 @@ void CostModel::EvaluateInto(const double* x, Workspace* ws, bool record, double
       violation += ws->slot_violation[slot_index];
     }
   }
+  violation += FootprintViolation(ws, &failures);
 
   out.c.assign(n, 0.0);
   out.phi.assign(n, 0.0);
@@ -700,6 +719,7 @@ double CostModel::EvaluateTrajectory(int trajectory, const double* x, Workspace*
       violation += ws->slot_violation[slot_index];
     }
   }
+  violation += FootprintViolation(ws, &failures);
   if (failures > 0) {
     const double Q = infeasible_offset_ + kPerFailure * failures + kPerViolation * violation;
     return std::isfinite(Q) ? Q : std::numeric_limits<double>::max();
@@ -794,6 +814,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
 
   // The table: each pair at each grid roll.
   PlaceBases(x, ws);
+  int base_failures = 0;
+  const double base_violation = FootprintViolation(ws, &base_failures);
   for (int slot_index = 0; slot_index < S; ++slot_index) {
     const SlotModel& slot = slots_[slot_index];
     const RobotModel& m = robots_[slot.robot];
@@ -892,8 +914,8 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   // Score of the combination ws->digits for trajectory i (-1: all, per-robot rolls), clearance
   // term excluded; *feasible tells whether it is feasible.
   auto partial_score = [&](int i, bool* feasible) {
-    int failures = 0;
-    double violation = 0.0;
+    int failures = base_failures;
+    double violation = base_violation;
     if (per_robot) {
       for (int r = 0; r < n; ++r) {
         failures += ws->robot_failures[r * grid + ws->digits[r]];
@@ -1204,6 +1226,8 @@ CostBreakdown CostModel::Evaluate(const Placement& placement,
   const int T = static_cast<int>(scene.trajectories.size());
 
   std::vector<std::string> reasons;
+  if (const std::string overlap = BasesOverlap(scene, placement); !overlap.empty())
+    reasons.push_back(overlap);
   std::vector<TrajectoryRecord> records(T);
   for (int i = 0; i < T; ++i) {
     TrajectoryRecord& record = records[i];

@@ -1,5 +1,7 @@
 #include "roboplace/planner/optimizer.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -8,6 +10,7 @@
 #include <mutex>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "ceres_cost.h"
 #include "nelder_mead.h"

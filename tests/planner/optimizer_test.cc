@@ -426,5 +426,19 @@ TEST(LocalSearch, ImprovesOnItsStart) {
   }
 }
 
+// Both robots confined to one small patch of floor: their carts would stand in each other, so the
+// plan is never feasible, and the reason says that (not a joint limit or a link collision).
+TEST(Plan, BasesForcedIntoOnePatchAreInfeasibleBecauseTheyOverlap) {
+  Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  for (SceneRobot& robot : scene.robots) {
+    robot.bounds = Bounds{-0.32, -0.28, -0.66, -0.62};
+  }
+  scene.options.starts = 2;
+  const PlanResult plan = Plan(scene);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_NE(plan.reason.find("the bases of guide and instrument overlap"), std::string::npos)
+      << plan.reason;
+}
+
 }  // namespace
 }  // namespace roboplace::planner

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "roboplace/planner/scene.h"
 #include "test_support.h"
@@ -84,6 +85,29 @@ TEST(Placement, BasePoseTakesHeightAndYawFromTheScene) {
   EXPECT_NEAR((X_WB.translation() - Vector3(0.1, -0.5, 0.7)).norm(), 0.0, 1e-15);
   EXPECT_NEAR((X_WB.linear().col(0) - Vector3(0, 1, 0)).norm(), 0.0, 1e-15);
   EXPECT_NEAR(BasePose(scene, placement, 1).translation().z(), 0.8, 1e-15);
+}
+
+// The shipped KR6 R900's base link is a box 0.26 x 0.24 m centred 20 mm behind the base axis: its
+// farthest corner is (-0.15, +-0.12) m from the axis.
+TEST(FootprintRadius, IsTheFarthestReachOfTheBaseGeometryFromTheBaseAxis) {
+  const Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  EXPECT_NEAR(FootprintRadius(*scene.robots[0].robot), std::hypot(0.15, 0.12), 1e-12);
+}
+
+// Two bases nearer than the sum of their footprint radii overlap, and the placement says so;
+// farther apart, not.
+TEST(BasesOverlap, NamesBothRobotsWhenTheirFootprintsOverlap) {
+  const Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  const double need = 2.0 * std::hypot(0.15, 0.12);
+  Placement placement;
+  placement.base_xy = {Vector2(-0.3, -0.6), Vector2(-0.3, -0.6 + 0.99 * need)};
+  placement.roll = {{0.0}, {0.0}};
+  const std::string overlap = BasesOverlap(scene, placement);
+  EXPECT_NE(overlap.find("the bases of guide and instrument overlap"), std::string::npos)
+      << overlap;
+  EXPECT_NE(overlap.find("need 384 mm"), std::string::npos) << overlap;
+  placement.base_xy[1] = Vector2(-0.3, -0.6 + 1.01 * need);
+  EXPECT_EQ(BasesOverlap(scene, placement), "");
 }
 
 }  // namespace

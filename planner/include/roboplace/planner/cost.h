@@ -164,6 +164,9 @@ class CostModel {
   double AddClearance(double Q0, int count, double scale, double bound, Workspace* ws,
                       double* penalty) const;
   void PlaceBases(const double* x, Workspace* ws) const;
+  /// Pairs of bases placed in *ws whose footprints overlap, added to *failures, and their
+  /// summed relative overlap (need - apart) / need.
+  double FootprintViolation(const Workspace* ws, int* failures) const;
   /// IK, branch choice and criteria of one robot-trajectory pair into the workspace.
   void EvaluateSlot(int slot_index, double roll, Workspace* ws, bool record) const;
   /// Clearance penalty of the combination `digits` (grid indices per robot) over the slots of

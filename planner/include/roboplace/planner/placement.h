@@ -7,6 +7,7 @@
 // base (no defined direction), the world x axis is used in place of the base direction.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "roboplace/planner/scene.h"
@@ -26,6 +27,17 @@ Isometry3 BasePose(const Scene& scene, const Placement& placement, int r);
 
 /// TCP pose X_WT of robot r at point p_WQ on trajectory i (axis d_W), per the roll convention.
 Isometry3 ToolPose(const Vector3& p_WQ, const Vector3& d_W, const Vector3& p_WB, double roll);
+
+/// The radius of a robot's footprint on the floor: the farthest its base-fixed collision
+/// geometry (the links before joint 1, which no joint angle moves) reaches from the base's
+/// vertical axis; primitives by their corners and rim points, meshes by their vertices, so never
+/// more than the geometry reaches. 0 for a robot without base geometry.
+double FootprintRadius(const Robot& robot);
+
+/// Why the placement cannot be built when two robots' footprints overlap (carts standing in each
+/// other: their base axes nearer than the sum of the radii), naming both and the distances; ""
+/// otherwise.
+std::string BasesOverlap(const Scene& scene, const Placement& placement);
 
 /// Number of variables and packing to/from a flat vector: x_0, y_0, x_1, y_1, ..., then rolls.
 int NumVariables(const Scene& scene);
