@@ -22,7 +22,7 @@
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verify.h"
-#include "roll_search.h"
+#include "search/roll_search.h"
 
 namespace roboplace::planner {
 namespace {

@@ -7,7 +7,8 @@ target_include_directories(roboplace_planner_cgal PRIVATE ${CMAKE_CURRENT_SOURCE
 target_link_libraries(roboplace_planner_cgal PUBLIC roboplace::core PRIVATE CGAL::CGAL)
 target_compile_options(roboplace_planner_cgal PRIVATE -frounding-math ${ROBOPLACE_WARNINGS})
 
-file(GLOB ROBOPLACE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+file(GLOB_RECURSE ROBOPLACE_PLANNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+list(FILTER ROBOPLACE_PLANNER_SOURCES EXCLUDE REGEX "/src/cgal/")
 add_library(roboplace_planner ${ROBOPLACE_PLANNER_SOURCES})
 add_library(roboplace::planner ALIAS roboplace_planner)
 set_target_properties(roboplace_planner PROPERTIES EXPORT_NAME planner)

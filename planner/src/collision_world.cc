@@ -19,7 +19,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "mesh_hull.h"
+#include "collision/mesh_hull.h"
 #include "roboplace/planner/parallel.h"
 
 namespace roboplace::planner {

@@ -12,12 +12,12 @@
 #include <stdexcept>
 #include <string>
 
-#include "ceres_cost.h"
-#include "nelder_mead.h"
+#include "search/ceres_cost.h"
+#include "search/nelder_mead.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
-#include "roll_search.h"
+#include "search/roll_search.h"
 
 namespace roboplace::planner {
 namespace {

@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "mesh_hull.h"
+#include "collision/mesh_hull.h"
 #include "roboplace/core/kinematics.h"
 #include "roboplace/core/urdf_loader.h"
 #include "test_support.h"

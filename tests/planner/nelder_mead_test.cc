@@ -1,7 +1,7 @@
 // The planner's Nelder-Mead against NLopt's LN_NELDERMEAD, whose rules it follows: the same
 // points evaluated in the same order, bit for bit, on smooth, flat, bounded and held variables;
 // and with a bounded objective (values above the bound replaced by the bound) the same search.
-#include "nelder_mead.h"
+#include "search/nelder_mead.h"
 
 #include <gtest/gtest.h>
 #include <nlopt.h>

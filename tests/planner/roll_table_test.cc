@@ -11,7 +11,7 @@
 
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
-#include "roll_search.h"
+#include "search/roll_search.h"
 #include "test_support.h"
 
 namespace roboplace::planner {

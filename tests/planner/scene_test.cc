@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-#include "sha256.h"
+#include "io/sha256.h"
 #include "test_support.h"
 
 namespace roboplace::planner {

@@ -1,5 +1,5 @@
 // SHA-256 against the FIPS 180-4 / NIST example vectors, and incremental updates in odd chunks.
-#include "sha256.h"
+#include "io/sha256.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "mesh_hull.h"
+#include "collision/mesh_hull.h"
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
