@@ -15,6 +15,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 
 namespace roboplace::app {
@@ -80,9 +81,7 @@ Reach SampleReach(const Robot& robot) {
   for (int i = 0; i < 20000; ++i) {
     JointVector q;
     for (int k = 0; k < 6; ++k) {
-      std::uniform_real_distribution<double> u(robot.joint(k).limits.lower,
-                                               robot.joint(k).limits.upper);
-      q[k] = u(rng);
+      q[k] = UniformReal(rng, robot.joint(k).limits.lower, robot.joint(k).limits.upper);
     }
     ForwardKinematics(robot, q, &state);
     const Vector3 p = state.X_BT.translation();
@@ -97,9 +96,10 @@ Reach SampleReach(const Robot& robot) {
 }
 
 json IkModelJson(const IkModel& m) {
-  json j = {{"kind", ToString(m.kind)}, {"verification_error", m.verification_error}, {"note", m.note}};
+  json j = {
+      {"kind", ToString(m.kind)}, {"verification_error", m.verification_error}, {"note", m.note}};
   if (m.kind == IkKind::kOpw) {
-    j["opw"] = {{"a1", m.opw.a1}, {"a2", m.opw.a2}, {"b", m.opw.b}, {"c1", m.opw.c1},
+    j["opw"] = {{"a1", m.opw.a1}, {"a2", m.opw.a2}, {"b", m.opw.b},  {"c1", m.opw.c1},
                 {"c2", m.opw.c2}, {"c3", m.opw.c3}, {"c4", m.opw.c4}};
   } else if (m.kind == IkKind::kUr) {
     j["ur"] = {{"d", m.ur.d}, {"a", m.ur.a}, {"alpha", m.ur.alpha}};
@@ -129,7 +129,8 @@ int RunInfo(const RobotOptions& o, const Io& io) {
     }
     json links = json::array();
     for (const ChainLink& link : robot.links()) {
-      links.push_back({{"name", link.name}, {"frame", link.frame}, {"shapes", link.collision.size()}});
+      links.push_back(
+          {{"name", link.name}, {"frame", link.frame}, {"shapes", link.collision.size()}});
     }
     const json out = {
         {"name", robot.name()},
@@ -200,8 +201,8 @@ JointVector ParseJointsJson(const json& value, const std::string& where) {
   JointVector q;
   for (int k = 0; k < 6; ++k) {
     if (!value[k].is_number() || !std::isfinite(value[k].get<double>())) {
-      throw std::runtime_error(where + ": q[" + std::to_string(k) + "]: not a finite number: " +
-                               value[k].dump());
+      throw std::runtime_error(where + ": q[" + std::to_string(k) +
+                               "]: not a finite number: " + value[k].dump());
     }
     q[k] = value[k].get<double>();
   }
@@ -233,8 +234,8 @@ Isometry3 ParsePoseMatrix(const json& value, const std::string& where) {
     for (int c = 0; c < 4; ++c) {
       const json& v = value[r][c];
       if (!v.is_number() || !std::isfinite(v.get<double>())) {
-        throw std::runtime_error(where + ": X_BT[" + std::to_string(r) + "][" +
-                                 std::to_string(c) + "]: not a finite number: " + v.dump());
+        throw std::runtime_error(where + ": X_BT[" + std::to_string(r) + "][" + std::to_string(c) +
+                                 "]: not a finite number: " + v.dump());
       }
       M(r, c) = v.get<double>();
     }
@@ -242,8 +243,9 @@ Isometry3 ParsePoseMatrix(const json& value, const std::string& where) {
   const Matrix3 R = M.topLeftCorner<3, 3>();
   if ((R.transpose() * R - Matrix3::Identity()).norm() > 1e-6 || R.determinant() < 0 ||
       (M.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-12) {
-    throw std::runtime_error(where + ": X_BT: not a rigid transform (rotation not orthonormal or "
-                                     "last row not 0 0 0 1)");
+    throw std::runtime_error(where +
+                             ": X_BT: not a rigid transform (rotation not orthonormal or "
+                             "last row not 0 0 0 1)");
   }
   Isometry3 X = Isometry3::Identity();
   // Re-orthonormalise so that rounding in the input does not reach the solver.
@@ -302,7 +304,8 @@ int RunFk(const RobotOptions& o, const Io& io) {
   }
   JointVector q;
   for (int k = 0; k < 6; ++k) {
-    if (!std::isfinite(o.q[k])) throw std::runtime_error(fmt::format("--q: value {} is not finite", k + 1));
+    if (!std::isfinite(o.q[k]))
+      throw std::runtime_error(fmt::format("--q: value {} is not finite", k + 1));
     q[k] = o.degrees ? DegToRad(o.q[k]) : o.q[k];
   }
   const json fk = FkJson(robot, q);
@@ -394,21 +397,26 @@ void SetupRobotCommand(CLI::App& app, CommandRunner* runner) {
 
   CLI::App* info = robot->add_subcommand("info", "Chain, limits, IK kind and parameters, L, reach");
   AddCommonOptions(info, options.get());
-  info->callback([runner, options] { *runner = [options](const Io& io) { return RunInfo(*options, io); }; });
+  info->callback(
+      [runner, options] { *runner = [options](const Io& io) { return RunInfo(*options, io); }; });
 
-  CLI::App* fk = robot->add_subcommand("fk", "Forward kinematics: TCP pose, Jacobian, joint origins");
+  CLI::App* fk =
+      robot->add_subcommand("fk", "Forward kinematics: TCP pose, Jacobian, joint origins");
   AddCommonOptions(fk, options.get());
-  fk->add_option("--q", options->q, "Six joint values (radians, or degrees with --deg)")->expected(6);
+  fk->add_option("--q", options->q, "Six joint values (radians, or degrees with --deg)")
+      ->expected(6);
   fk->add_flag("--deg", options->degrees, "--q is in degrees");
   fk->add_option("--batch", options->batch, "JSON lines {\"q\":[6]} from FILE or - (stdin)");
-  fk->callback([runner, options] { *runner = [options](const Io& io) { return RunFk(*options, io); }; });
+  fk->callback(
+      [runner, options] { *runner = [options](const Io& io) { return RunFk(*options, io); }; });
 
   CLI::App* ik = robot->add_subcommand("ik", "Inverse kinematics: every solution with its branch");
   AddCommonOptions(ik, options.get());
   ik->add_option("--pose", options->pose, "TCP pose X Y Z QW QX QY QZ (m, unit quaternion)")
       ->expected(7);
   ik->add_option("--batch", options->batch, "JSON lines {\"X_BT\":[[4x4]]} from FILE or - (stdin)");
-  ik->callback([runner, options] { *runner = [options](const Io& io) { return RunIk(*options, io); }; });
+  ik->callback(
+      [runner, options] { *runner = [options](const Io& io) { return RunIk(*options, io); }; });
 }
 
 }  // namespace roboplace::app

@@ -9,6 +9,7 @@
 
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 
 namespace roboplace {
@@ -36,9 +37,7 @@ std::vector<Isometry3> RandomPoses(const Robot& robot, int count) {
   for (Isometry3& X_BT : poses) {
     JointVector q;
     for (int k = 0; k < kNumJoints; ++k) {
-      std::uniform_real_distribution<double> u(robot.joint(k).limits.lower,
-                                               robot.joint(k).limits.upper);
-      q[k] = u(rng);
+      q[k] = UniformReal(rng, robot.joint(k).limits.lower, robot.joint(k).limits.upper);
     }
     X_BT = TcpPose(robot, q);
   }

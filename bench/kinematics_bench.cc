@@ -7,6 +7,7 @@
 
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 
 namespace roboplace {
@@ -30,9 +31,7 @@ std::vector<JointVector> RandomConfigurations(const Robot& robot, int count) {
   std::vector<JointVector> qs(count);
   for (JointVector& q : qs) {
     for (int k = 0; k < 6; ++k) {
-      std::uniform_real_distribution<double> u(robot.joint(k).limits.lower,
-                                               robot.joint(k).limits.upper);
-      q[k] = u(rng);
+      q[k] = UniformReal(rng, robot.joint(k).limits.lower, robot.joint(k).limits.upper);
     }
   }
   return qs;

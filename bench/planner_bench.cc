@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
@@ -205,13 +206,9 @@ BENCHMARK(BM_PlanAndVerify)
 void BM_PlanScale(benchmark::State& state) {
   Scene scene = ShippedScene("phantom_dual_kr6");
   const int count = static_cast<int>(state.range(0));
+  // splitmix64: the same trajectories on every platform.
   uint64_t bits = 0x243f6a8885a308d3ULL;
-  auto uniform = [&bits] {  // splitmix64: the same trajectories on every platform.
-    uint64_t z = (bits += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  };
+  auto uniform = [&bits] { return SplitMix64Canonical(&bits); };
   scene.trajectories.clear();
   for (int i = 0; i < count; ++i) {
     const double azimuth = 2.0 * 3.14159265358979 * uniform(), polar = 0.9 * uniform();

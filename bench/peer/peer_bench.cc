@@ -34,6 +34,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 
 namespace roboplace {
@@ -125,19 +126,17 @@ PeerInputs MakeInputs() {
   auto random_joints = [&] {
     JointVector q;
     for (int k = 0; k < kNumJoints; ++k) {
-      q[k] = std::uniform_real_distribution<double>(in.robot.joint(k).limits.lower,
-                                                    in.robot.joint(k).limits.upper)(rng);
+      q[k] = UniformReal(rng, in.robot.joint(k).limits.lower, in.robot.joint(k).limits.upper);
     }
     return q;
   };
-  std::uniform_real_distribution<double> offset(-kNearSeedRadius, kNearSeedRadius);
   KinematicState state;
   for (int i = 0; i < kInputs; ++i) {
     const JointVector q = random_joints();
     JointVector near = q;
     for (int k = 0; k < kNumJoints; ++k) {
-      near[k] = std::clamp(q[k] + offset(rng), in.robot.joint(k).limits.lower,
-                           in.robot.joint(k).limits.upper);
+      near[k] = std::clamp(q[k] + UniformReal(rng, -kNearSeedRadius, kNearSeedRadius),
+                           in.robot.joint(k).limits.lower, in.robot.joint(k).limits.upper);
     }
     ForwardKinematics(in.robot, q, &state);
     in.q.push_back(q);

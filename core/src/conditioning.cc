@@ -8,6 +8,7 @@
 #include <random>
 
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 
 namespace roboplace {
 
@@ -199,10 +200,7 @@ CharacteristicLength ComputeCharacteristicLength(const Robot& robot,
   double best_value = std::numeric_limits<double>::infinity();
   for (int start = 0; start < options.starts; ++start) {
     std::vector<double> x(6);
-    for (int i = 0; i < 6; ++i) {
-      std::uniform_real_distribution<double> u(lower[i], upper[i]);
-      x[i] = u(rng);
-    }
+    for (int i = 0; i < 6; ++i) x[i] = UniformReal(rng, lower[i], upper[i]);
     if (start == 0) x[5] = std::log(0.3);
     nlopt_opt opt = nlopt_create(NLOPT_LN_SBPLX, 6);
     nlopt_set_lower_bounds(opt, lower.data());

@@ -10,6 +10,7 @@
 
 #include "ik_internal.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 
 namespace roboplace {
 
@@ -255,7 +256,7 @@ Verification Verify(const Robot& robot, const IkModel& model, int configurations
     JointVector q_true;
     for (int k = 0; k < kNumJoints; ++k) {
       const JointLimits& limits = robot.joint(k).limits;
-      q_true[k] = std::uniform_real_distribution<double>(limits.lower, limits.upper)(rng);
+      q_true[k] = UniformReal(rng, limits.lower, limits.upper);
     }
     ForwardKinematics(robot, q_true, &state);
     const Isometry3 X_BT = state.X_BT;

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ik_internal.h"
+#include "roboplace/core/random.h"
 
 namespace roboplace::internal {
 namespace {
@@ -15,21 +16,8 @@ constexpr int kMaxIterations = 100;
 constexpr double kConverged = 1e-13;  // |6D error|, m and rad
 constexpr double kDistinct = 1e-6;    // rad, largest joint difference of distinct solutions
 
-// Deterministic generator (splitmix64): the fallback returns the same answer on every call.
-class SeedSequence {
- public:
-  double Uniform(double lo, double hi) {
-    state_ += 0x9E3779B97F4A7C15ull;
-    uint64_t z = state_;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return lo + (hi - lo) * (static_cast<double>(z >> 11) * 0x1.0p-53);
-  }
-
- private:
-  uint64_t state_ = 0x5EED5EEDull;
-};
+// Seed of the random starts (splitmix64): the fallback returns the same answer on every call.
+constexpr uint64_t kRandomSeedState = 0x5EED5EEDull;
 
 // Levenberg-Marquardt from q; true when the pose error fell below kConverged.
 bool Converge(const Robot& robot, const Isometry3& X_BT, JointVector* q) {
@@ -126,7 +114,7 @@ int NumericSolve(const Robot& robot, const Isometry3& X_BT, const JointVector* s
 
   KinematicState zero_state, state;
   ForwardKinematics(robot, JointVector::Zero(), &zero_state);
-  SeedSequence random;
+  uint64_t random_state = kRandomSeedState;
   int found = 0;
   const int seeds = (seed != nullptr ? 1 : 0) + kNumBranches + kRandomSeeds;
   for (int i = 0; i < seeds && found < capacity; ++i) {
@@ -141,7 +129,9 @@ int NumericSolve(const Robot& robot, const Isometry3& X_BT, const JointVector* s
       q[2] += (index & 2 ? -1.0 : 1.0) * spread[2];
       q[4] += (index & 1 ? -1.0 : 1.0) * spread[4];
     } else {
-      for (int k = 0; k < kNumJoints; ++k) q[k] = random.Uniform(lower[k], upper[k]);
+      for (int k = 0; k < kNumJoints; ++k) {
+        q[k] = SplitMix64Uniform(&random_state, lower[k], upper[k]);
+      }
     }
     if (!Converge(robot, X_BT, &q) || !IntoLimits(robot, &q)) continue;
     bool duplicate = false;

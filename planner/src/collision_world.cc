@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "collision/mesh_hull.h"
+#include "roboplace/core/random.h"
 #include "roboplace/planner/parallel.h"
 
 namespace roboplace::planner {
@@ -1686,18 +1687,12 @@ std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, int c
     std::vector<double> most(mine.size(), -kInfinity);
     // A fixed sequence (splitmix64), the same on every platform.
     uint64_t state = 0x5eed0000ULL + static_cast<uint64_t>(r);
-    auto uniform = [&state] {
-      uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-      return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-    };
     // A pair once found at least the margin apart is not limited: it is measured no more (and
     // only up to the margin), and the sampling ends when no pair is left.
     std::size_t open = mine.size();
     for (int k = 0; k < configurations && open > 0; ++k) {
       JointVector q;
-      for (int i = 0; i < kNumJoints; ++i) q[i] = lower[i] + uniform() * (upper[i] - lower[i]);
+      for (int i = 0; i < kNumJoints; ++i) q[i] = SplitMix64Uniform(&state, lower[i], upper[i]);
       SetConfiguration(r, Isometry3::Identity(), q);
       for (size_t j = 0; j < mine.size(); ++j) {
         if (most[j] >= margin) continue;

@@ -12,6 +12,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/criteria.h"
 
@@ -272,7 +273,7 @@ CostModel::CostModel(const Scene& scene, std::shared_ptr<const ClearanceTerm> cl
     for (int k = 0; k < 4000; ++k) {
       JointVector q;
       for (int j = 0; j < kNumJoints; ++j) {
-        q[j] = std::uniform_real_distribution<double>(m.lower[j], m.upper[j])(rng);
+        q[j] = UniformReal(rng, m.lower[j], m.upper[j]);
       }
       ForwardKinematics(*m.robot, q, &state);
       const double d = (state.p_BJ[4] - state.p_BJ[1]).norm();

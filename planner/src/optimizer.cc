@@ -14,6 +14,7 @@
 
 #include "search/ceres_cost.h"
 #include "search/nelder_mead.h"
+#include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
@@ -65,15 +66,6 @@ constexpr int kPolishCeresIterations = 5;
 /// auto: relative tolerances of the screening and polishing searches.
 constexpr double kScreenTolerance = 1e-4;
 constexpr double kPolishTolerance = 1e-8;
-
-// splitmix64: a seed per start from (seed, index), independent of threads and order.
-uint64_t StartSeed(unsigned seed, int index) {
-  uint64_t z =
-      (static_cast<uint64_t>(seed) << 32) + static_cast<uint64_t>(index) + 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 // Q at x measured on a fresh workspace, for a search's result before it is compared with
 // another's. A workspace gives the same Q whatever it evaluated before (its caches only skip work
@@ -582,11 +574,11 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
         xy = regions[r].Sample(rng);
       } else {
         const Bounds& b = scene.RobotBounds(r);
-        xy.x() = std::uniform_real_distribution<double>(b.x_min, b.x_max)(rng);
-        xy.y() = std::uniform_real_distribution<double>(b.y_min, b.y_max)(rng);
+        xy.x() = UniformReal(rng, b.x_min, b.x_max);
+        xy.y() = UniformReal(rng, b.y_min, b.y_max);
       }
       x[2 * r] = xy.x(), x[2 * r + 1] = xy.y();
-      const double roll = std::uniform_real_distribution<double>(-kPi, kPi)(rng);
+      const double roll = UniformReal(rng, -kPi, kPi);
       for (int k = 0; k < rolls_per_robot; ++k) x[2 * n_robots + r * rolls_per_robot + k] = roll;
     }
     return x;
@@ -601,7 +593,8 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
                                                    : 8;
   std::vector<StartResult> results(options.starts);
   auto run_start = [&](int k, CostModel::Workspace* workspace) {
-    std::mt19937_64 rng(StartSeed(options.seed, k));
+    // A seed per start from (seed, k), independent of threads and order.
+    std::mt19937_64 rng(CombineSeeds(options.seed, static_cast<std::uint32_t>(k)));
     SearchState state;
     state.model = &model;
     state.workspace = workspace;

@@ -18,6 +18,7 @@
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 #include "roboplace/planner/parallel.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/study.h"
@@ -61,12 +62,6 @@ std::pair<double, int> JointMargin(const Robot& robot, const JointVector& q) {
 
 std::string JointLabel(const Robot& robot, int k) {
   return fmt::format("joint {} ({})", k + 1, robot.joint(k).name);
-}
-
-// Uniform in [-1, 1) from 32 bits of the generator: the same sequence on every platform, which
-// std::uniform_real_distribution does not promise.
-double UniformSymmetric(std::mt19937* rng) {
-  return 2.0 * ((static_cast<double>((*rng)()) + 0.5) / 4294967296.0) - 1.0;
 }
 
 // Characteristic length of each robot: the scene's cached value, computed when absent.
@@ -622,9 +617,9 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
   std::vector<std::pair<Vector3, Vector3>> perturbations(options.robustness_samples);
   for (auto& [p_PP, rpy] : perturbations) {
     for (int axis = 0; axis < 3; ++axis)
-      p_PP[axis] = options.robustness_translation * UniformSymmetric(&rng);
+      p_PP[axis] = options.robustness_translation * UniformSymmetric(rng);
     for (int axis = 0; axis < 3; ++axis)
-      rpy[axis] = options.robustness_rotation * UniformSymmetric(&rng);
+      rpy[axis] = options.robustness_rotation * UniformSymmetric(rng);
   }
   // The patient's own body (the environment objects around P's origin: the head) moves with it.
   const std::vector<std::string> carried = ObjectsAtPatientOrigin(scene);

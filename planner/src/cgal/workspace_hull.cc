@@ -15,6 +15,7 @@
 #include <limits>
 
 #include "roboplace/core/kinematics.h"
+#include "roboplace/core/random.h"
 
 namespace roboplace::planner {
 namespace {
@@ -62,7 +63,7 @@ WristHull ComputeWristHull(const Robot& robot, const WorkspaceHullOptions& optio
     JointVector q;
     for (int j = 0; j < kNumJoints; ++j) {
       const JointLimits& limits = robot.joint(j).limits;
-      q[j] = std::uniform_real_distribution<double>(limits.lower, limits.upper)(rng);
+      q[j] = UniformReal(rng, limits.lower, limits.upper);
     }
     ForwardKinematics(robot, q, &state);
     const Vector3& p = state.p_BJ[4];
@@ -153,9 +154,12 @@ Vector2 FloorRegion::Sample(std::mt19937_64& rng) const {
   if (empty()) return Centroid();
   Vector2 lo = polygon[0], hi = polygon[0];
   for (const Vector2& p : polygon) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const Vector2 p(ux(rng), uy(rng));
+    // y before x, as separate statements: the order of the arguments of one call is unspecified
+    // (GCC and clang differ), and the plans depend on it.
+    const double y = UniformReal(rng, lo.y(), hi.y());
+    const double x = UniformReal(rng, lo.x(), hi.x());
+    const Vector2 p(x, y);
     if (Contains(p)) return p;
   }
   return Centroid();

@@ -1,4 +1,4 @@
-#include "ceres_cost.h"
+#include "search/ceres_cost.h"
 
 #include <ceres/ceres.h>
 

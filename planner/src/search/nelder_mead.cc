@@ -1,4 +1,4 @@
-#include "nelder_mead.h"
+#include "search/nelder_mead.h"
 
 #include <algorithm>
 #include <cmath>

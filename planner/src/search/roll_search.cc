@@ -1,9 +1,9 @@
-#include "roll_search.h"
+#include "search/roll_search.h"
 
 #include <cmath>
 #include <functional>
 
-#include "nelder_mead.h"
+#include "search/nelder_mead.h"
 
 namespace roboplace::planner {
 namespace {

@@ -45,7 +45,8 @@ struct FloorRegion {
   double Area() const;
   Vector2 Centroid() const;
   bool Contains(const Vector2& p_W) const;
-  /// Uniform sample inside (rejection in the bounding box); the centroid after 1000 misses.
+  /// Uniform sample inside (rejection in the bounding box, two UniformReal draws per try: y,
+  /// then x); the centroid after 1000 misses.
   Vector2 Sample(std::mt19937_64& rng) const;
 };
 
