@@ -1,0 +1,589 @@
+// CollisionWorld::Impl (internal): the bodies, the checked pairs and their caches, and the
+// queries: bounds first, FCL where a bound does not decide, exact or certified distances.
+#pragma once
+
+#include "collision/shapes.h"
+#include "roboplace/planner/collision_world.h"
+
+namespace roboplace::planner {
+
+using namespace collision;  // NOLINT(google-build-using-namespace): the world's own parts.
+
+struct CollisionWorld::Impl {
+  std::vector<Body> bodies;
+  std::vector<RobotEntry> robots;
+  std::vector<CheckedPair> pairs;
+  /// Indices into `pairs`, ascending: all of them; [robot] those between its own bodies or with
+  /// the environment; those between bodies of two robots.
+  std::vector<int> all_pairs;
+  std::vector<std::vector<int>> own_pairs;
+  std::vector<int> between_pairs;
+  std::set<std::pair<int, int>> checked;  // (a < b) of `pairs`, for IsPairChecked.
+  std::map<std::string, int> body_index;
+  MeshGeometry mesh_geometry = MeshGeometry::kExact;
+  mutable CollisionStatistics statistics;
+  // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
+  mutable std::vector<std::pair<double, int>> candidates;
+  // The direction between the witness points of the last convex distance FCL measured, and of
+  // the shape pair nearest in the last BodyDistance (for CheckedPair::axis).
+  mutable Vector3 last_witness = Vector3::UnitX();
+  mutable bool has_witness = false;
+  mutable Vector3 body_witness = Vector3::UnitX();
+  mutable bool has_body_witness = false;
+
+  void AddBody(Body body) {
+    if (body.shapes.empty()) return;
+    Vector3 lo = Vector3::Constant(kInfinity), hi = Vector3::Constant(-kInfinity);
+    for (const ShapeEntry& shape : body.shapes) {
+      lo = lo.cwiseMin(shape.p_LC - Vector3::Constant(shape.radius));
+      hi = hi.cwiseMax(shape.p_LC + Vector3::Constant(shape.radius));
+    }
+    body.p_LC = body.shapes.size() == 1 ? body.shapes[0].p_LC : Vector3(0.5 * (lo + hi));
+    body.p_AC = body.X_AL * body.p_LC;
+    body.radius = 0.0;
+    for (const ShapeEntry& shape : body.shapes) {
+      body.radius = std::max(body.radius, (shape.p_LC - body.p_LC).norm() + shape.radius);
+    }
+    for (const ShapeEntry& shape : body.shapes) {
+      body.bound_is_lower = body.bound_is_lower || shape.is_mesh || shape.outer_object != nullptr;
+    }
+    body_index[body.name] = static_cast<int>(bodies.size());
+    bodies.push_back(std::move(body));
+  }
+
+  ShapeEntry MakeShape(const PlacedShape& placed, const std::string& owner) {
+    ShapeEntry entry;
+    std::shared_ptr<fcl::CollisionGeometryd> geometry;
+    if (placed.shape.kind == ShapeKind::kMesh) {
+      if (!placed.shape.mesh || placed.shape.mesh->triangles.empty()) {
+        throw std::runtime_error(owner + ": mesh shape without triangles");
+      }
+      std::lock_guard<std::mutex> lock(MeshCacheMutex());
+      MeshGeometryCache& cached = CachedMesh(placed.shape.mesh);
+      // A hull is convex: FCL's signed distance handles it. A mesh that is its own hull is
+      // measured as that hull, exactly (and as a solid); any other mesh exactly only as a BVH.
+      // A hull of many vertices comes with its bounding polytope: the cost's world measures that
+      // in its place (within about 1 mm), the verification's world in its bound tier.
+      const bool polytope = mesh_geometry == MeshGeometry::kConvexHull && cached.outer;
+      const bool hull = mesh_geometry == MeshGeometry::kConvexHull || cached.convex;
+      if (polytope) {
+        geometry = cached.outer;
+        entry.hull_vertices = &cached.outer->getVertices();
+      } else if (hull) {
+        geometry = cached.hull;
+        entry.hull_vertices = &cached.hull->getVertices();
+      } else {
+        if (!cached.bvh) cached.bvh = MakeMesh(*placed.shape.mesh);
+        geometry = cached.bvh;
+        entry.is_mesh = true;
+        entry.mesh = placed.shape.mesh;
+        entry.bound_geometry = cached.hull;
+        entry.bound_object = std::make_unique<fcl::CollisionObjectd>(entry.bound_geometry);
+        entry.bound_vertices = &cached.hull->getVertices();
+      }
+      if (!polytope) {  // The hull's search helpers, and its polytope for the bound tier.
+        entry.adjacency = cached.adjacency;
+        entry.coarse = cached.coarse;
+        if (entry.coarse)
+          entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
+        if (cached.outer) {
+          entry.outer_geometry = cached.outer;
+          entry.outer_object = std::make_unique<fcl::CollisionObjectd>(entry.outer_geometry);
+        }
+      }
+    } else {
+      geometry = MakePrimitive(placed.shape);
+    }
+    entry.geometry = geometry;
+    entry.object = std::make_unique<fcl::CollisionObjectd>(geometry);
+    entry.X_LS = placed.X_LS;
+    std::tie(entry.p_LC, entry.radius) = ShapeSphere(placed);
+    entry.capsule = ShapeCapsule(placed.shape);
+    entry.kind = placed.shape.kind;
+    if (entry.kind == ShapeKind::kBox) {
+      entry.half = 0.5 * placed.shape.size;
+    } else if (entry.kind != ShapeKind::kMesh) {
+      entry.half = Vector3(placed.shape.radius, 0.0, 0.5 * placed.shape.length);
+    }
+    entry.capsule.p_A = placed.X_LS * entry.capsule.p_A;
+    entry.capsule.p_B = placed.X_LS * entry.capsule.p_B;
+    return entry;
+  }
+
+  // Moves a body; its shapes follow when a query needs them (PlacedShapes).
+  void PlaceBody(Body* body, const Isometry3& X_WL) {
+    body->X_WL = X_WL;
+    body->p_WC = X_WL * body->p_LC;
+    body->shapes_placed = false;
+    body->version = NewPlacementVersion();
+  }
+
+  // The body, its shapes placed where it is.
+  const Body& PlacedShapes(int index) const {
+    const Body& body = bodies[index];
+    if (body.shapes_placed) return body;
+    if (body.robot >= 0) {
+      body.X_WL = Compose(Compose(robots[body.robot].X_WB, body.X_BA), body.X_AL);
+    }
+    const Isometry3& X_WL = body.X_WL;
+    for (const ShapeEntry& shape : body.shapes) {
+      const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
+      shape.object->setTransform(X_WS);
+      if (shape.bound_object) shape.bound_object->setTransform(X_WS);
+      if (shape.outer_object) shape.outer_object->setTransform(X_WS);
+      if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
+      shape.R_WS = X_WS.linear();
+      shape.p_WS = X_WS.translation();
+      shape.p_WC = X_WL * shape.p_LC;
+      shape.p_WA = X_WL * shape.capsule.p_A;
+      shape.p_WB = X_WL * shape.capsule.p_B;
+    }
+    body.shapes_placed = true;
+    return body;
+  }
+
+  void PlaceRobot(int r, const Isometry3& X_WB, const KinematicState& state) {
+    RobotEntry& entry = robots[r];
+    entry.placed = true;
+    entry.X_WB = X_WB;
+    entry.q = state.q;
+    for (int i = entry.first_body; i < entry.end_body; ++i) {
+      Body& body = bodies[i];
+      body.X_BA = state.X_BL[body.frame];
+      body.p_WC = X_WB * (body.X_BA * body.p_AC);
+      body.shapes_placed = false;
+      body.version = NewPlacementVersion();
+    }
+  }
+
+  // Signed distance between two shapes (negative: penetration depth). Without `depth`, a contact
+  // returns 0 (the depth is not computed). Where FCL throws, FallbackDistance answers, counted in
+  // statistics().fcl_failures. FCL's EPA (the signed distance of convex shapes in contact) throws
+  // or fails an assertion, which aborts the process, on degenerate polytopes such as two equal
+  // cylinders on one axis or a cylinder standing on a box face: nothing here asks FCL for a
+  // signed distance (ContactDepth takes the depth from its collision query instead).
+  // With `bound`, BVH meshes are measured as their hulls: a lower bound of the distance (and of
+  // minus the penetration depth: a translation that separates the hulls separates the meshes).
+  // With a finite `cap`, a BVH mesh's distance is measured only below it (the traversal skips
+  // what cannot come closer): a distance of at least `cap` returns `cap`.
+  double ShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth = true,
+                       bool bound = false, double cap = kInfinity) const {
+    try {
+      return FclShapeDistance(a, b, with_depth, bound, cap);
+    } catch (const std::exception&) {
+      ++statistics.fcl_failures;
+      return FallbackDistance(a, b, with_depth, bound);
+    }
+  }
+
+  // ShapeDistance where FCL's distance query failed, on the side of a collision: the bounding
+  // spheres' gap when they are apart (at most the distance); else touching (0) or, asked for the
+  // depth, ContactDepth (a pair FCL's collision query finds apart is taken as touching), and
+  // should that fail too, the spheres' overlap (at least the penetration depth).
+  double FallbackDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
+                          bool bound) const {
+    const double overlap = SphereOverlap(a, b);
+    if (overlap < -kContactDistance) return -overlap;
+    if (!with_depth) return 0.0;
+    try {
+      return ContactDepth(a, b, bound);
+    } catch (const std::exception&) {
+      return -std::max(overlap, kContactDistance);
+    }
+  }
+
+  // ra + rb - |ca - cb| of the shapes' bounding spheres: at least the penetration depth when
+  // positive (moving one sphere that far off the other separates them), minus a lower bound of
+  // the distance otherwise.
+  static double SphereOverlap(const ShapeEntry& a, const ShapeEntry& b) {
+    return a.radius + b.radius - (a.p_WC - b.p_WC).norm();
+  }
+
+  double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, bool bound,
+                          double cap) const {
+    ++statistics.fcl_queries;
+    // The unsigned distance (analytic for many primitive pairs); the depth only for contacts.
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    ClearWitnesses(&result);
+    const bool convex = bound || (!a.is_mesh && !b.is_mesh);
+    request.enable_nearest_points = convex;
+    // FCL's BVH traversal starts from the result's distance and prunes every node not closer.
+    if (!convex && cap < kInfinity) result.min_distance = cap;
+    fcl::distance(Object(a, bound), Object(b, bound), request, result);
+    double distance = result.min_distance;
+    if (!convex && distance >= cap) return cap;
+    // (The other solver may find the shapes touching: FCL answers -1 then.)
+    if (convex && distance > kContactDistance)
+      distance = CertifiedDistance(a, b, &request, &result, bound);
+    if (convex && distance > kContactDistance) {
+      const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
+      const double norm = d.norm();
+      if (norm > 0.0 && std::isfinite(norm)) {
+        last_witness = d / norm;
+        has_witness = true;
+      }
+    }
+    if (distance > kContactDistance) return distance;
+    if (!with_depth) return 0.0;
+    return ContactDepth(a, b, bound);
+  }
+
+  // A lower bound of the bound tier's distance of two shapes, from their coarse hulls (a shape
+  // without one as it is in the bound tier) less the coarse margins; -inf in contact.
+  double CoarseDistance(const ShapeEntry& a, const ShapeEntry& b) const {
+    ++statistics.fcl_queries;
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    ClearWitnesses(&result);
+    fcl::CollisionObjectd* object_a = a.coarse_object ? a.coarse_object.get() : a.convex_object();
+    fcl::CollisionObjectd* object_b = b.coarse_object ? b.coarse_object.get() : b.convex_object();
+    request.enable_nearest_points = true;
+    try {
+      fcl::distance(object_a, object_b, request, result);
+    } catch (const std::exception&) {
+      return -kInfinity;
+    }
+    if (!(result.min_distance > kContactDistance)) return -kInfinity;
+    // FCL's GJK may stop short (CertifiedDistance): its answer is an upper bound; the gap along
+    // the line through its witness points is the lower bound, and SupportBound adds the margins.
+    const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
+    const double norm = d.norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) return -kInfinity;
+    return GapBoundAlong(a, b, d / norm);
+  }
+
+  static fcl::CollisionObjectd* Object(const ShapeEntry& shape, bool bound) {
+    return bound ? shape.bound_tier_object() : shape.object.get();
+  }
+
+  // The exact distance of a shape pair with a BVH mesh, given its bound tier's `hull` distance:
+  // FCL's BVH distance, which sees surfaces only, so where it finds them apart while the hulls
+  // overlap, one shape may lie wholly inside a mesh: tested with a point of it, and a contact
+  // (of at least the gap between the surfaces) when it does.
+  double MeshShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, double hull,
+                           double cap) const {
+    // (Hulls apart, nothing is inside the other: the BVH's distance, measured below the cap.)
+    const double distance =
+        ShapeDistance(a, b, with_depth, /*bound=*/false, hull > kContactDistance ? cap : kInfinity);
+    if (distance <= kContactDistance || hull > kContactDistance) return distance;
+    if (!Inside(a, b) && !Inside(b, a)) return distance;
+    ++statistics.enclosed;
+    return with_depth ? -distance : 0.0;
+  }
+
+  // Whether a point of `shape` lies inside `other`, when `other` is a BVH mesh (a solid shape
+  // enclosing another is a contact to FCL already).
+  static bool Inside(const ShapeEntry& shape, const ShapeEntry& other) {
+    if (!other.is_mesh) return false;
+    Vector3 p_WQ = shape.p_WS;  // A primitive's centre.
+    if (const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices()) {
+      p_WQ = shape.R_WS * (*vertices)[0] + shape.p_WS;
+    }
+    return PointInsideMesh(*other.mesh, other.R_WS.transpose() * (p_WQ - other.p_WS));
+  }
+
+  // Minus the penetration depth of two shapes in contact (0 when FCL's collision query finds
+  // them apart: touching). The depth from FCL's collision query (MPR, or an analytic test for
+  // some primitive pairs), not from its signed distance: that runs libccd's EPA, which on
+  // degenerate polytopes throws, asserts, or never returns (two KR6 link cylinders in a
+  // four-robot scene: minutes in one query, no end). MPR's iterations are bounded; its depth is
+  // measured along one direction, so it is at least the penetration depth, and so are the
+  // bounding spheres' overlap and every projected overlap (LeastOverlap): the smallest of the
+  // three. (A contact fails the verification whatever its depth; the clearance term needs a depth
+  // that grows with the overlap and points out of it.) FCL 0.7's signed mesh distance asserts
+  // when its own collision query finds no contact, too.
+  double ContactDepth(const ShapeEntry& a, const ShapeEntry& b, bool bound = false) const {
+    fcl::CollisionRequestd collision_request(kMaxContacts, true);
+    fcl::CollisionResultd collision_result;
+    fcl::collide(Object(a, bound), Object(b, bound), collision_request, collision_result);
+    if (!collision_result.isCollision()) return 0.0;
+    double depth = 0.0;
+    std::array<Vector3, kMaxContacts> normals;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < collision_result.numContacts(); ++i) {
+      const fcl::Contactd& contact = collision_result.getContact(i);
+      if (std::isfinite(contact.penetration_depth))
+        depth = std::max(depth, contact.penetration_depth);
+      if (contact.normal.allFinite() && count < normals.size()) normals[count++] = contact.normal;
+    }
+    return -std::min({depth, SphereOverlap(a, b), LeastOverlap(a, b, normals.data(), count)});
+  }
+
+  // The distance of two separated convex shapes from FCL's first answer in `result`, certified.
+  // FCL 0.7's GJK distance, with either solver, sometimes stops short of the closest points and
+  // answers centimetres too much (two cylinders 19.8 mm apart reported at 61.8 mm).
+  // Its answer is the distance of two points of the shapes, so an upper bound; the gap along the
+  // line through them is a lower bound, equal to it at the closest points. An answer whose gap
+  // falls short is asked of the other solver, and the smaller kept; an answer neither certifies
+  // is counted (statistics().uncertified) and the smaller one returned.
+  double CertifiedDistance(const ShapeEntry& a, const ShapeEntry& b, fcl::DistanceRequestd* request,
+                           fcl::DistanceResultd* result, bool bound) const {
+    double upper = result->min_distance;
+    double lower = WitnessGap(a, b, *result, bound);
+    if (upper - lower <= kCertificateTolerance) return upper;
+    ++statistics.second_solver;
+    request->gjk_solver_type = fcl::GST_INDEP;
+    result->clear();
+    ClearWitnesses(result);
+    fcl::distance(Object(a, bound), Object(b, bound), *request, *result);
+    request->gjk_solver_type = fcl::GST_LIBCCD;
+    upper = std::min(upper, result->min_distance);
+    lower = std::max(lower, WitnessGap(a, b, *result, bound));
+    if (upper - lower > kCertificateTolerance) ++statistics.uncertified;
+    return upper;
+  }
+
+  // Exact signed distance between two bodies: the smallest over their shape pairs, skipping
+  // shape pairs whose bounds cannot beat the best so far. Measured up to `cap`: a distance of at
+  // least `cap` returns `cap` (shape pairs bounded beyond it are not measured), a smaller one is
+  // exact. Without `depth`, bodies in contact give 0 at the first shape pair found touching.
+  // With `bound`, the bound tier: BVH meshes as their hulls (a lower bound; exact for bodies
+  // without BVH meshes). Exactly, a pair with a BVH mesh is measured on the hulls first and on the
+  // triangles only when the hulls come within the best so far.
+  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity,
+                      bool bound = false) const {
+    const Body& a = PlacedShapes(ia);
+    const Body& b = PlacedShapes(ib);
+    double best = cap;
+    has_body_witness = false;
+    for (const ShapeEntry& sa : a.shapes) {
+      for (const ShapeEntry& sb : b.shapes) {
+        if (ShapeLowerBound(sa, sb, best) >= best) continue;
+        if ((sa.coarse || sb.coarse) && best > 0.0 && CoarseDistance(sa, sb) >= best) continue;
+        has_witness = false;
+        double d = 0.0;
+        if (sa.is_mesh || sb.is_mesh) {
+          const double hull = ShapeDistance(sa, sb, depth, /*bound=*/true);
+          d = bound || hull >= best ? hull : MeshShapeDistance(sa, sb, depth, hull, best);
+        } else {
+          d = ShapeDistance(sa, sb, depth, bound);
+        }
+        if (d < best) {
+          best = d;
+          has_body_witness = has_witness;
+          body_witness = last_witness;
+        }
+        if (!depth && best <= 0.0) return 0.0;
+      }
+    }
+    return best;
+  }
+
+  // The pair's cache holds for its bodies' placements (its distance, or a bound with at_least).
+  bool Cached(const CheckedPair& pair) const {
+    return pair.cached && pair.version_a == bodies[pair.a].version &&
+           pair.version_b == bodies[pair.b].version;
+  }
+  bool CachedExactly(const CheckedPair& pair) const { return Cached(pair) && !pair.at_least; }
+
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres, or the last distance
+  // less how far the bodies moved since, when that is larger.
+  double LowerBound(const CheckedPair& pair) const {
+    const Body& a = bodies[pair.a];
+    const Body& b = bodies[pair.b];
+    const double spheres = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
+    if (!pair.cached || !(pair.distance > 0.0)) return spheres;
+    // Only a clearance bounds the next one so: a depth is an estimate (ContactDepth), and the
+    // comparisons with other pairs' depths need bounds of those estimates, which spheres give.
+    const double moved = pair.distance - Motion(pair.a, pair.p_WCa, pair.R_WLa) -
+                         Motion(pair.b, pair.p_WCb, pair.R_WLb);
+    return moved > 0.0 ? std::max(spheres, moved) : spheres;
+  }
+
+  // The most any point of a body moved since it was at (sphere centre p_WC, rotation R_WL): the
+  // centre's displacement plus the radius times |R - R_then| (spectral norm, at most the
+  // Frobenius norm over sqrt(2), which is exact for a rotation), and a rounding allowance.
+  double Motion(int index, const Vector3& p_WC, const Matrix3& R_WL) const {
+    const Body& body = bodies[index];
+    if (body.version == 0) return 0.0;
+    const double turned = (Rotation(index) - R_WL).norm() * std::numbers::sqrt2 / 2.0;
+    return (body.p_WC - p_WC).norm() + body.radius * turned + 1e-12;
+  }
+
+  // The body's rotation in W at its current placement, computed once per placement.
+  const Matrix3& Rotation(int index) const {
+    const Body& body = bodies[index];
+    if (body.rotation_version != body.version) {
+      body.R_WL =
+          body.robot >= 0
+              ? Matrix3(robots[body.robot].X_WB.linear() * body.X_BA.linear() * body.X_AL.linear())
+              : Matrix3(body.X_WL.linear());
+      body.rotation_version = body.version;
+    }
+    return body.R_WL;
+  }
+
+  // Tighter and dearer: the smallest bound over the shape pairs (ShapeLowerBound); returns as soon
+  // as it is below `threshold`, when it cannot prune.
+  double ShapesLowerBound(const CheckedPair& pair, double threshold) const {
+    const Body& a = PlacedShapes(pair.a);
+    const Body& b = PlacedShapes(pair.b);
+    if (pair.has_axis) {
+      double gap = kInfinity;
+      for (const ShapeEntry& sa : a.shapes) {
+        for (const ShapeEntry& sb : b.shapes) {
+          gap = std::min(gap, GapBoundAlong(sa, sb, pair.axis));
+          if (gap < threshold) break;
+        }
+        if (gap < threshold) break;
+      }
+      if (gap >= threshold && gap > 0.0) return gap;  // (Depths are estimates: LowerBound.)
+    }
+    double bound = kInfinity;
+    for (const ShapeEntry& sa : a.shapes) {
+      for (const ShapeEntry& sb : b.shapes) {
+        bound = std::min(bound, ShapeLowerBound(sa, sb, threshold));
+        if (bound < threshold) return bound;  // Cannot prune: the rest does not matter.
+      }
+    }
+    return bound;
+  }
+
+  void CachePair(const CheckedPair& pair, double distance, bool at_least = false,
+                 bool bound_tier = false) const {
+    const Body& a = bodies[pair.a];
+    const Body& b = bodies[pair.b];
+    pair.distance = distance;
+    pair.cached = true;
+    pair.at_least = at_least || bound_tier;
+    pair.bound_tier = bound_tier;
+    pair.version_a = a.version;
+    pair.version_b = b.version;
+    pair.p_WCa = a.p_WC;
+    pair.p_WCb = b.p_WC;
+    pair.R_WLa = Rotation(pair.a);
+    pair.R_WLb = Rotation(pair.b);
+    if (has_body_witness) {
+      pair.axis = body_witness;
+      pair.has_axis = true;
+      has_body_witness = false;
+    }
+  }
+
+  // The nearest checked pair and its distance; (-1, inf) when there is none. With `bound`, in the
+  // bound tier: the distance is a lower bound of the exact smallest clearance (exact unless a BVH
+  // mesh's hull gave it), for a caller that only needs the exact value below some threshold.
+  // With a `cap`, only a pair closer than it is sought: (-1, cap) when there is none.
+  NearestPair Nearest(bool bound = false, double cap = kInfinity) const {
+    statistics.pair_queries += static_cast<long>(pairs.size());
+    NearestPair best;
+    best.distance = cap;
+    candidates.clear();
+    for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
+      const CheckedPair& pair = pairs[p];
+      const bool cached = Cached(pair);
+      if (cached && (!pair.at_least || (bound && pair.bound_tier))) {
+        ++statistics.cache_hits;
+        if (pair.distance < best.distance) best = {p, pair.distance, !pair.at_least};
+      } else {
+        candidates.emplace_back(LowerBound(pair), p);
+      }
+    }
+    // In increasing order of the bound (the pairs are distinct, so the order is the sorted one),
+    // from a min-heap: the search mostly ends after a few, and sorting them all cost more than
+    // the search.
+    const auto later = std::greater<std::pair<double, int>>();
+    std::make_heap(candidates.begin(), candidates.end(), later);
+    while (!candidates.empty()) {
+      std::pop_heap(candidates.begin(), candidates.end(), later);
+      const auto [lower, p] = candidates.back();
+      candidates.pop_back();
+      if (lower >= best.distance) {
+        statistics.pruned += static_cast<long>(candidates.size() + 1);
+        break;
+      }
+      const CheckedPair& pair = pairs[p];
+      if (ShapesLowerBound(pair, best.distance) >= best.distance) {
+        ++statistics.pruned;
+        continue;
+      }
+      const bool inexact =
+          bound && (bodies[pair.a].bound_is_lower || bodies[pair.b].bound_is_lower);
+      // Measured only below the best so far: beyond it, a lower bound is all the search needs.
+      const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
+      CachePair(pair, d, d >= best.distance, inexact);
+      if (d < best.distance) best = {p, d, !inexact};
+    }
+    return best;
+  }
+
+  // Calls visit(pair index, distance) for every checked pair closer than threshold, until it
+  // returns false. Without `depth`, pairs in contact are visited with distance 0 (not cached).
+  template <typename Visit>
+  // With `within_reach`, a pair of one robot's own bodies is visited only below its structural
+  // reach when that is less than `threshold` (the clearance penalty counts it only there).
+  void ForEachBelow(double threshold_all, Visit&& visit, bool depth = true,
+                    const ClearancePairs& selection = {}, bool within_reach = false) const {
+    const std::vector<int>& selected = SelectedPairs(selection);
+    statistics.pair_queries += static_cast<long>(selected.size());
+    for (const int p : selected) {
+      const CheckedPair& pair = pairs[p];
+      // (Just above the reach: a pair touching at a reach of 0 is still visited, for its depth.)
+      const double threshold =
+          within_reach ? std::min(threshold_all, pair.reach + 1e-6) : threshold_all;
+      double d;
+      if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
+        ++statistics.cache_hits;
+        d = pair.distance;
+      } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
+        ++statistics.pruned;
+        continue;
+      } else {
+        // Measured only up to the threshold: the visit needs no more.
+        d = BodyDistance(pair.a, pair.b, depth, threshold);
+        if (d >= threshold) {
+          CachePair(pair, threshold, true);
+        } else if (depth || d > 0.0) {
+          CachePair(pair, d);
+        }
+      }
+      if (d >= threshold) continue;
+      if constexpr (std::is_same_v<decltype(visit(p, d)), bool>) {
+        if (!visit(p, d)) return;
+      } else {
+        visit(p, d);
+      }
+    }
+  }
+
+  // The pairs of a selection, in index order.
+  const std::vector<int>& SelectedPairs(const ClearancePairs& selection) const {
+    switch (selection.kind) {
+      case ClearancePairs::Kind::kAll:
+        break;
+      case ClearancePairs::Kind::kOwn:
+        return own_pairs.at(selection.robot);
+      case ClearancePairs::Kind::kBetweenRobots:
+        return between_pairs;
+    }
+    return all_pairs;
+  }
+
+  int BodyOrThrow(const std::string& name) const {
+    const auto it = body_index.find(name);
+    if (it == body_index.end()) {
+      std::vector<std::string> names;
+      for (const Body& body : bodies) names.push_back(body.name);
+      throw std::invalid_argument(
+          fmt::format("collision world: unknown body '{}' (bodies: {})", name, JoinNames(names)));
+    }
+    return it->second;
+  }
+
+  ClearanceRecord Record(const NearestPair& nearest) const {
+    return Record(nearest.pair, nearest.distance);
+  }
+
+  ClearanceRecord Record(int p, double d) const {
+    ClearanceRecord record;
+    record.distance = d;
+    if (p >= 0) {
+      record.body_a = bodies[pairs[p].a].name;
+      record.body_b = bodies[pairs[p].b].name;
+    }
+    return record;
+  }
+};
+
+}  // namespace roboplace::planner
