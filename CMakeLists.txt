@@ -52,6 +52,34 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 
+# The Python module (python/, docs/python.md): on by default when Debian's python3-dev,
+# python3-numpy and pybind11-dev are installed, off under the sanitizers (an instrumented module
+# does not load into an uninstrumented python3). With another python3 first on the PATH (pyenv),
+# configure with -DPython3_EXECUTABLE=/usr/bin/python3.
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_FOUND)
+  # Only then: without Python3 found, pybind11's config looks for a Python of its own, and fails
+  # the configuration where that one is broken.
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND AND NOT ROBOPLACE_SANITIZE AND NOT ROBOPLACE_BUILD_FUZZERS)
+  set(ROBOPLACE_PYTHON_DEFAULT ON)
+else()
+  set(ROBOPLACE_PYTHON_DEFAULT OFF)
+endif()
+option(ROBOPLACE_BUILD_PYTHON "Build the Python module roboplace (pybind11)"
+       ${ROBOPLACE_PYTHON_DEFAULT})
+if(ROBOPLACE_BUILD_PYTHON AND NOT (Python3_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "ROBOPLACE_BUILD_PYTHON needs python3-dev, python3-numpy and pybind11-dev "
+                      "(scripts/install-deps.sh); Python3 found: ${Python3_FOUND} "
+                      "(${Python3_EXECUTABLE}), pybind11 found: ${pybind11_FOUND}")
+endif()
+if(NOT ROBOPLACE_BUILD_PYTHON)
+  message(STATUS "roboplace: the Python module is not built (ROBOPLACE_BUILD_PYTHON is OFF; "
+                 "Python3 with NumPy found: ${Python3_FOUND}, tried ${_Python3_EXECUTABLE}; "
+                 "pybind11 found: ${pybind11_FOUND}; see docs/python.md)")
+endif()
+
 set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
 # The libraries of the planner's inner loop (kinematics, IK, the cost model, the clearance
 # queries) build with -O3 in Release: fewer instructions in a plan than with -O2, and the same
@@ -72,6 +100,9 @@ if(ROBOPLACE_BUILD_BENCHMARKS)
 endif()
 if(ROBOPLACE_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+if(ROBOPLACE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # Installable package: find_package(roboplace) from other C++ code.

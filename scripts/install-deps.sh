@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libfmt-dev libedit-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   clang libclang-rt-14-dev tmux
+  pybind11-dev python3-dev python3-numpy python3-pytest  # python/: the module and its tests
   slurm-wlm munge  # tests/slurm: the job scripts of docs/sweeps.md under a private Slurm
 )
 # Optional extras: --with-browser adds Chromium for the report screenshot test.
