@@ -12,8 +12,6 @@ double PoseConditionNumber(const KinematicState& state, double characteristic_le
   return ConditionNumber(NormalizedJacobian(TcpJacobian(state), characteristic_length));
 }
 
-
-
 JointVector JointLimitCoefficients(const JointVector& q, const JointVector& mid,
                                    const JointVector& half_range) {
   return ((q - mid).array() / half_range.array()).square().matrix();
@@ -52,8 +50,7 @@ double SeparationCriterion(const Vector3& p_a, const Vector3& p_b) {
   return d > 0.0 ? 1.0 / d : std::numeric_limits<double>::infinity();
 }
 
-double Objective(const Weights& weights, const double* c, const double* phi, int robots,
-                 double e) {
+double Objective(const Weights& weights, const double* c, const double* phi, int robots, double e) {
   double sum_c = 0.0, sum_phi = 0.0;
   for (int r = 0; r < robots; ++r) {
     sum_c += c[r];

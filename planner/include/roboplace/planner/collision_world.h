@@ -40,7 +40,7 @@
 
 #include "roboplace/core/kinematics.h"
 #include "roboplace/core/pose.h"
-#include "roboplace/planner/cost.h"
+#include "roboplace/planner/clearance_term.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verification.h"
 
