@@ -87,6 +87,28 @@ std::vector<report::Heatmap> DexterityHeatmaps(const Scene& scene, const PlanRes
 
 }  // namespace
 
+void VerifyIntoPlan(const Scene& scene, PlanResult* plan) {
+  if (plan->status != planner::PlanStatus::kFeasible) return;
+  plan->verification = planner::VerifyPlan(scene, *plan);
+  if (plan->verification->all_pass()) return;
+  plan->status = planner::PlanStatus::kInfeasible;
+  for (const planner::TrajectoryCheck& t : plan->verification->trajectories) {
+    if (t.ok) continue;
+    plan->reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}", t.name,
+                               t.failure, t.failure_s, t.detail);
+    // Without the clearance term the objective sees the J5 distance only, not the links.
+    const bool links =
+        t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
+    if (links && !(scene.weights.k_clearance > 0.0)) {
+      plan->reason +=
+          "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
+          "formulation), so the planner kept only the J5 points apart, not the links: leave "
+          "k_clearance out (default 100) to plan clear of collisions";
+    }
+    break;
+  }
+}
+
 PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* cancel) {
   planner::PlannerSettings settings;
   settings.cancel = cancel;
@@ -95,28 +117,7 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
                                   [progress](const planner::PlanProgress& p) { (*progress)(p); });
   progress.reset();
   if (cancel != nullptr && cancel->load()) return plan;
-  if (plan.status == planner::PlanStatus::kFeasible) {
-    plan.verification = planner::VerifyPlan(scene, plan);
-    if (!plan.verification->all_pass()) {
-      plan.status = planner::PlanStatus::kInfeasible;
-      for (const planner::TrajectoryCheck& t : plan.verification->trajectories) {
-        if (!t.ok) {
-          plan.reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}",
-                                    t.name, t.failure, t.failure_s, t.detail);
-          // Without the clearance term the objective sees the J5 distance only, not the links.
-          const bool links =
-              t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
-          if (links && !(scene.weights.k_clearance > 0.0)) {
-            plan.reason +=
-                "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
-                "formulation), so the planner kept only the J5 points apart, not the links: leave "
-                "k_clearance out (default 100) to plan clear of collisions";
-          }
-          break;
-        }
-      }
-    }
-  }
+  VerifyIntoPlan(scene, &plan);
   return plan;
 }
 
@@ -252,8 +253,10 @@ planner::Placement ParsePlacement(const Scene& scene, const std::vector<double>&
   return placement;
 }
 
-PlanResult EvaluatePlacement(const Scene& scene, const planner::Placement& placement) {
-  return planner::EvaluateScenePlacement(scene, placement);
+PlanResult EvaluatePlacement(const Scene& scene, const planner::Placement& placement, bool verify) {
+  PlanResult evaluation = planner::EvaluateScenePlacement(scene, placement);
+  if (verify) VerifyIntoPlan(scene, &evaluation);
+  return evaluation;
 }
 
 void PrintEvaluation(const Scene& scene, const PlanResult& evaluation, std::ostream& out) {
@@ -280,6 +283,10 @@ void PrintEvaluation(const Scene& scene, const PlanResult& evaluation, std::ostr
     if (scene.robots.size() > 1 && t.reachable) {
       out << fmt::format("{:<10}J5 distance {:.3f} m\n", "", t.j5_distance);
     }
+  }
+  if (evaluation.verification) {
+    out << "\n";
+    PrintVerification(scene, *evaluation.verification, out);
   }
 }
 
@@ -407,18 +414,19 @@ struct EvaluateOptions {
   std::string scene;
   std::vector<double> placement;
   bool json = false;
+  bool no_verify = false;
 };
 
 int RunEvaluate(const EvaluateOptions& o, const Io& io) {
   const Scene scene = planner::LoadScene(o.scene);
   const planner::Placement placement = ParsePlacement(scene, o.placement, "--placement");
-  const PlanResult evaluation = EvaluatePlacement(scene, placement);
+  const PlanResult evaluation = EvaluatePlacement(scene, placement, !o.no_verify);
   if (o.json) {
     *io.out << PlanJsonText(scene, evaluation);
   } else {
     PrintEvaluation(scene, evaluation, *io.out);
   }
-  return evaluation.cost.feasible ? kExitOk : kExitNegative;
+  return evaluation.status == planner::PlanStatus::kFeasible ? kExitOk : kExitNegative;
 }
 
 // A plan file read back, and which of the scene's input files differ from those it was made from.
@@ -538,8 +546,8 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
   }
   {
     auto o = std::make_shared<EvaluateOptions>();
-    CLI::App* cmd =
-        app.add_subcommand("evaluate", "Q, its terms and every pose for given variables");
+    CLI::App* cmd = app.add_subcommand(
+        "evaluate", "Q, its terms and every pose for given variables, verified as a plan is");
     cmd->add_option("scene", o->scene, "Scene YAML file")->required();
     cmd->add_option("--placement", o->placement,
                     "X1,Y1,X2,Y2,...,A1,A2,... (m, then roll deg per robot)")
@@ -547,6 +555,9 @@ void SetupPlanCommands(CLI::App& app, CommandRunner* runner) {
         ->delimiter(',')
         ->allow_extra_args(false);
     cmd->add_flag("--json", o->json, "Print JSON");
+    cmd->add_flag("--no-verify", o->no_verify,
+                  "Q and the poses only: skip the execution check (every trajectory simulated "
+                  "with full-link clearance, and the robustness check)");
     cmd->callback([runner, o] { *runner = [o](const Io& io) { return RunEvaluate(*o, io); }; });
   }
   {

@@ -227,6 +227,20 @@ planner::MonteCarloOptions ToMonteCarloOptions(const PoseCliOptions& o, int samp
   return m;
 }
 
+// A study plan's execution check in one line: "verified yes, 32/32 trajectories executed, min
+// clearance 19.9 mm (A - B)", with the colliding trajectories when there are any.
+std::string CheckLine(const planner::StudyPlanCheck& c) {
+  if (!c.feasible) return "not verified (plan infeasible)";
+  std::string line =
+      fmt::format("verified {}, {}/{} trajectories executed, min clearance {} ({} - {})",
+                  c.verified ? "yes" : "no", c.executed, c.trajectories,
+                  Mm(c.min_clearance.distance), c.min_clearance.body_a, c.min_clearance.body_b);
+  if (c.collisions > 0) {
+    line += fmt::format(", {} colliding ({} between the robots)", c.collisions, c.robot_collisions);
+  }
+  return line;
+}
+
 // Plan options without --seed (a study's --seed draws the poses) and without --threads (the
 // parallelism is --jobs); --plan-seed sets the planner's seed.
 void AddStudyPlanOptions(CLI::App* cmd, PlanCliOptions* plan, std::optional<unsigned>* plan_seed) {
@@ -785,10 +799,30 @@ int RunFig4Command(const Fig4CliOptions& o, const Io& io) {
         "mean deterioration {:.1f} % (scaled 1 - 1/c), {:.1f} % (raw c), {:.1f} % (min-max "
         "scaled); the paper: about 35 %\n",
         result.mean_deterioration, result.mean_raw_deterioration, result.mean_minmax_deterioration);
-    if (!result.mean_j5_without.empty()) {
-      *io.out << fmt::format("mean J5 distance {} without separation, {} with\n",
-                             Mm(result.mean_j5_without[0]), Mm(result.mean_j5_with[0]));
+    *io.out << "plans (each verified: every trajectory simulated, full-link clearance)\n";
+    for (const planner::Fig4Plan& p : result.plans) {
+      *io.out << fmt::format("  pose {:<3} {:<15} Q {:>10.6f}  {}\n", p.sample,
+                             p.separation ? "with k3" : "without k3", p.Q, CheckLine(p.check));
     }
+    *io.out << fmt::format("Fig. 3 reading {:>12}{:>10}  {:<44}  {}\n", "mean J5", "min J5",
+                           "min clearance (pair)", "colliding trajectories (between robots)");
+    for (const auto* f : {&result.fig3_without, &result.fig3_with}) {
+      *io.out << fmt::format("  {:<12} {:>12}{:>10}  {:<44}  {} of {} ({})\n",
+                             f == &result.fig3_without ? "without k3" : "with k3",
+                             Mm(f->mean_j5_distance), Mm(f->min_j5_distance),
+                             fmt::format("{} ({} - {})", Mm(f->min_clearance.distance),
+                                         f->min_clearance.body_a, f->min_clearance.body_b),
+                             f->collisions, f->trajectories, f->robot_collisions);
+    }
+    const auto collides = [](const planner::Fig3Reading& f) {
+      return f.collisions == 0 ? std::string("no collision")
+                               : fmt::format("{} colliding trajectories, {} between the robots",
+                                             f.collisions, f.robot_collisions);
+    };
+    *io.out << fmt::format(
+        "without separation {}; with it {} (the paper's Fig. 3: without separation the robots "
+        "collide, with it they do not)\n",
+        collides(result.fig3_without), collides(result.fig3_with));
     if (!o.output.empty()) *io.out << fmt::format("written to {}\n", o.output);
     if (!o.report.empty()) *io.out << fmt::format("report written to {}\n", o.report);
   }
@@ -854,7 +888,7 @@ int RunFig2Command(const Fig2CliOptions& o, const Io& io) {
                             r < c.plan.cost.c.size() ? c.plan.cost.c[r] : NAN,
                             r < c.plan.cost.phi.size() ? c.plan.cost.phi[r] : NAN);
       }
-      *io.out << line << "\n";
+      *io.out << line << "\n" << fmt::format("{:<46}  {}\n", "", CheckLine(c.check));
     }
     if (!o.output.empty()) *io.out << fmt::format("written to {}\n", o.output);
     if (!o.report.empty()) *io.out << fmt::format("report written to {}\n", o.report);

@@ -61,6 +61,7 @@ struct CommandArgs {
   std::string new_name;
   std::vector<std::string> words;
   PlanCliOptions plan;
+  bool no_verify = false;
 };
 
 // What the words after a command complete to.
@@ -398,13 +399,16 @@ void ReplSession::Impl::BuildCommands() {
       "  Ctrl-C cancels a running plan and keeps the previous one.");
 
   CLI::App* evaluate =
-      Add(root, "evaluate", "Q and its terms for a placement of your own: X1 Y1 X2 Y2 A1 A2",
+      Add(root, "evaluate",
+          "Q and its terms for a placement of your own, verified as a plan is: X1 Y1 X2 Y2 A1 A2",
           [this] { return RunEvaluate(); });
   evaluate
       ->add_option("placement", args_.values,
                    "Base x, y of each robot (m), then one roll per robot (deg)")
       ->required()
       ->type_name("X1 Y1 X2 Y2 A1 A2");
+  evaluate->add_flag("--no-verify", args_.no_verify,
+                     "Q and the poses only: skip the execution check and the robustness check");
 
   Add(root, "check", "Verify the plan: every trajectory executed with full-link clearance",
       [this] { return RunCheck(); });
@@ -946,10 +950,10 @@ int ReplSession::Impl::RunEvaluate() {
   } catch (const std::exception& e) {
     throw BadInput(e.what());
   }
-  PlanResult evaluation = EvaluatePlacement(scene, placement);
+  PlanResult evaluation = EvaluatePlacement(scene, placement, !args_.no_verify);
   if (options_.hide_times) evaluation.solver.seconds = 0.0;
   PrintEvaluation(scene, evaluation, out());
-  return evaluation.cost.feasible ? kExitOk : kExitNegative;
+  return evaluation.status == planner::PlanStatus::kFeasible ? kExitOk : kExitNegative;
 }
 
 int ReplSession::Impl::RunCheck() {
@@ -974,7 +978,7 @@ int ReplSession::Impl::RunCheck() {
     }
     out() << "the scene changed since the plan: checking the planned placement on the current "
              "scene\n";
-    const PlanResult evaluation = EvaluatePlacement(scene, placement);
+    const PlanResult evaluation = EvaluatePlacement(scene, placement, false);
     verification = planner::VerifyPlan(scene, evaluation);
   }
   PrintVerification(PlanFresh() ? plan_->scene : scene, verification, out());
@@ -1045,7 +1049,7 @@ void ReplSession::Impl::PrintCommandList() const {
       {"traj edit NAME [--entry X Y Z] [--target X Y Z] [--name NEW]", "change a trajectory"},
       {"plan [--solver S] [--starts N] [--seed N] [--weights K1,K2,K3] [--threads N|auto]",
        "plan the placement"},
-      {"evaluate X1 Y1 X2 Y2 A1 A2", "Q of a placement of your own (m, deg)"},
+      {"evaluate X1 Y1 X2 Y2 A1 A2", "Q of a placement of your own, verified"},
       {"check", "verify the plan (full-link clearance)"},
       {"report FILE", "write the HTML report of the plan"},
       {"undo, redo", "step through scene changes"},

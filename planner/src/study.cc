@@ -659,6 +659,61 @@ json MonteCarloSummaryToJson(const MonteCarloSummary& s) {
             {"sample_seconds", times(s.sample_time)}}}};
 }
 
+// ---- The execution check of a study's plan ----------------------------------------------------
+
+namespace {
+
+// "guide" of "guide/link_3"; "" for an environment object ("table").
+std::string RobotOfBody(const std::string& body) {
+  const std::size_t slash = body.find('/');
+  return slash == std::string::npos ? std::string() : body.substr(0, slash);
+}
+
+}  // namespace
+
+StudyPlanCheck SummarizePlanCheck(const PlanResult& plan, int trajectories) {
+  StudyPlanCheck check;
+  check.trajectories = trajectories;
+  check.feasible = plan.status == PlanStatus::kFeasible;
+  check.min_clearance.distance = kNaN;
+  if (!check.feasible || !plan.verification) return check;
+  const VerificationResult& v = *plan.verification;
+  check.min_clearance = v.min_clearance;
+  for (const TrajectoryCheck& t : v.trajectories) {
+    if (t.ok) {
+      ++check.executed;
+    } else if (check.first_failure.empty()) {
+      check.first_failure =
+          fmt::format("{}: {} at s = {:.3f}: {}", t.name, t.failure, t.failure_s, t.detail);
+    }
+    if (t.min_clearance.distance <= 0.0) {
+      ++check.collisions;
+      if (RobotOfBody(t.min_clearance.body_a) != RobotOfBody(t.min_clearance.body_b) &&
+          !RobotOfBody(t.min_clearance.body_a).empty() &&
+          !RobotOfBody(t.min_clearance.body_b).empty()) {
+        ++check.robot_collisions;
+      }
+    }
+  }
+  check.verified = v.all_pass();
+  return check;
+}
+
+json StudyPlanCheckToJson(const StudyPlanCheck& c) {
+  return {{"feasible", c.feasible},
+          {"verified", c.verified},
+          {"trajectories", c.trajectories},
+          {"executed", c.executed},
+          {"collisions", c.collisions},
+          {"robot_collisions", c.robot_collisions},
+          {"min_clearance",
+           {{"distance", NumberJson(c.min_clearance.distance)},
+            {"body_a", c.min_clearance.body_a},
+            {"body_b", c.min_clearance.body_b},
+            {"s", c.min_clearance.s}}},
+          {"first_failure", c.first_failure}};
+}
+
 // ---- Fig. 4 ----------------------------------------------------------------------------------
 
 double ScaledConditionNumber(double c) { return c >= 1.0 ? 1.0 - 1.0 / c : kNaN; }
@@ -714,9 +769,7 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
               sample == 0 ? PatientOffset{} : SamplePatientOffset(options.poses, sample);
           const Scene moved =
               MovePatient(SceneForWeights(scene, w.k1, w.k2, w.k3), offset, options.poses.carried);
-          PlannerSettings settings;
-          settings.cancel = cancel;
-          PlanResult plan = Plan(moved, settings);
+          PlanResult plan = PlanAndVerifyQuietly(moved, nullptr, cancel);
           const std::lock_guard<std::mutex> lock(mutex);
           plans[2 * first + item] = std::move(plan);
           ++done;
@@ -729,6 +782,14 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
     for (int sample = first; sample < planned; ++sample) {
       const PlanResult& without = *plans[2 * sample];
       const PlanResult& with = *plans[2 * sample + 1];
+      for (const PlanResult* plan : {&without, &with}) {
+        Fig4Plan record;
+        record.sample = sample;
+        record.separation = plan == &with;
+        record.Q = plan->cost.Q;
+        record.check = SummarizePlanCheck(*plan, static_cast<int>(scene.trajectories.size()));
+        result.plans.push_back(std::move(record));
+      }
       result.infeasible_plans += without.status == PlanStatus::kFeasible ? 0 : 1;
       result.infeasible_plans += with.status == PlanStatus::kFeasible ? 0 : 1;
       if (without.status != PlanStatus::kFeasible || with.status != PlanStatus::kFeasible) {
@@ -797,12 +858,62 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
   result.mean_minmax_deterioration = robots > 0 ? minmax_sum / robots : kNaN;
   result.mean_j5_without = {Mean(j5_without)};
   result.mean_j5_with = {Mean(j5_with)};
+  const auto reading = [&](bool separation, const std::vector<double>& j5) {
+    Fig3Reading f;
+    f.min_clearance.distance = kNaN;
+    for (const Fig4Plan& plan : result.plans) {
+      if (plan.separation != separation) continue;
+      ++f.plans;
+      const StudyPlanCheck& c = plan.check;
+      if (!c.feasible) continue;
+      ++f.feasible;
+      f.verified += c.verified ? 1 : 0;
+      f.trajectories += c.trajectories;
+      f.executed += c.executed;
+      f.collisions += c.collisions;
+      f.robot_collisions += c.robot_collisions;
+      f.colliding_plans += c.collisions > 0 ? 1 : 0;
+      if (std::isnan(f.min_clearance.distance) ||
+          c.min_clearance.distance < f.min_clearance.distance) {
+        f.min_clearance = c.min_clearance;
+      }
+    }
+    f.mean_j5_distance = Mean(j5);
+    f.min_j5_distance = j5.empty() ? kNaN : *std::min_element(j5.begin(), j5.end());
+    return f;
+  };
+  result.fig3_without = reading(false, j5_without);
+  result.fig3_with = reading(true, j5_with);
   return result;
 }
 
 json Fig4ToJson(const Fig4Result& r) {
   const auto weights = [](const Weights& w) {
     return json{{"k1", w.k1}, {"k2", w.k2}, {"k3", w.k3}};
+  };
+  json plans = json::array();
+  for (const Fig4Plan& p : r.plans) {
+    json plan = StudyPlanCheckToJson(p.check);
+    plan["sample"] = p.sample;
+    plan["separation"] = p.separation;
+    plan["Q"] = NumberJson(p.Q);
+    plans.push_back(std::move(plan));
+  }
+  const auto fig3 = [](const Fig3Reading& f) {
+    return json{{"plans", f.plans},
+                {"feasible", f.feasible},
+                {"verified", f.verified},
+                {"trajectories", f.trajectories},
+                {"executed", f.executed},
+                {"collisions", f.collisions},
+                {"robot_collisions", f.robot_collisions},
+                {"colliding_plans", f.colliding_plans},
+                {"mean_j5_distance", NumberJson(f.mean_j5_distance)},
+                {"min_j5_distance", NumberJson(f.min_j5_distance)},
+                {"min_clearance",
+                 {{"distance", NumberJson(f.min_clearance.distance)},
+                  {"body_a", f.min_clearance.body_a},
+                  {"body_b", f.min_clearance.body_b}}}};
   };
   json trajectories = json::array();
   for (const Fig4Trajectory& t : r.trajectories) {
@@ -839,6 +950,8 @@ json Fig4ToJson(const Fig4Result& r) {
           {"mean_minmax_deterioration_percent", NumberJson(r.mean_minmax_deterioration)},
           {"mean_j5_distance_without", VectorJson(r.mean_j5_without)},
           {"mean_j5_distance_with", VectorJson(r.mean_j5_with)},
+          {"plans", plans},
+          {"fig3", {{"without", fig3(r.fig3_without)}, {"with", fig3(r.fig3_with)}}},
           {"paper_mean_deterioration_percent", 35}};
 }
 
@@ -904,9 +1017,8 @@ Fig2Result RunFig2Study(const Scene& scene, int jobs, const std::atomic<bool>* c
       [&](int item, int) {
         Fig2Case& c = result.cases[item];
         const Scene weighted = SceneForWeights(scene, c.weights.k1, c.weights.k2, c.weights.k3);
-        PlannerSettings settings;
-        settings.cancel = cancel;
-        c.plan = Plan(weighted, settings);
+        c.plan = PlanAndVerifyQuietly(weighted, nullptr, cancel);
+        c.check = SummarizePlanCheck(c.plan, static_cast<int>(scene.trajectories.size()));
         for (int r = 0; r < static_cast<int>(scene.robots.size()); ++r) {
           c.mean_distance.push_back(MeanBaseToTargetDistance(weighted, c.plan, r, false));
           c.mean_horizontal_distance.push_back(MeanBaseToTargetDistance(weighted, c.plan, r, true));
@@ -943,7 +1055,8 @@ json Fig2ToJson(const Scene& scene, const Fig2Result& result) {
          {"y", y},
          {"roll_deg", roll},
          {"mean_distance", VectorJson(c.mean_distance)},
-         {"mean_horizontal_distance", VectorJson(c.mean_horizontal_distance)}});
+         {"mean_horizontal_distance", VectorJson(c.mean_horizontal_distance)},
+         {"verification", StudyPlanCheckToJson(c.check)}});
   }
   return {{"format", "roboplace-fig2"},
           {"version", 1},

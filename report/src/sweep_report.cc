@@ -726,6 +726,31 @@ std::string RenderFig4Report(const Fig4ReportInput& input) {
   }
   html += "</section>\n";
 
+  // The paper's Fig. 3 (separation avoids collision) read off the same plans, each verified.
+  html +=
+      "<section id=\"fig3\"><h2>Fig. 3: the plans verified</h2><table><thead><tr>"
+      "<th>plans</th><th>verified</th><th>trajectories executed</th><th>mean J5</th>"
+      "<th>min J5</th><th>min clearance</th><th>pair</th><th>colliding trajectories</th>"
+      "</tr></thead><tbody>";
+  for (const planner::Fig3Reading* f : {&r.fig3_without, &r.fig3_with}) {
+    html +=
+        "<tr>" + Td(f == &r.fig3_without ? "without separation" : "with separation", "") +
+        Td(fmt::format("{} of {}", f->verified, f->plans), f->verified == f->plans ? "" : "bad") +
+        Td(fmt::format("{} of {}", f->executed, f->trajectories)) +
+        Td(internal::Mm(f->mean_j5_distance)) + Td(internal::Mm(f->min_j5_distance)) +
+        Td(internal::Mm(f->min_clearance.distance), f->min_clearance.distance > 0.0 ? "" : "bad") +
+        Td(E(f->min_clearance.body_a + " – " + f->min_clearance.body_b), "") +
+        Td(fmt::format("{} ({} between the robots)", f->collisions, f->robot_collisions),
+           f->collisions == 0 ? "" : "bad") +
+        "</tr>";
+  }
+  html +=
+      "</tbody></table><p class=\"note\">Each feasible plan is simulated trajectory by "
+      "trajectory (the guide holds at the entry, the instrument inserts linearly, every link of "
+      "both robots, the tools and the environment checked). A colliding trajectory has two "
+      "checked bodies touching or overlapping at some sample. The paper's Fig. 3: without the "
+      "separation criterion the robots collide.</p></section>\n";
+
   html += "<section id=\"chart\" class=\"page\"><h2>Fig. 4</h2>";
   if (r.trajectories.empty()) {
     html += "<p class=\"na\">No trajectory where both plans are feasible.</p>";
@@ -812,7 +837,8 @@ std::string RenderFig2Report(const Fig2ReportInput& input) {
       robots, input.version);
   html +=
       "<section id=\"summary\"><h2>Base-to-target distances</h2><table><thead><tr>"
-      "<th>case</th><th>k1</th><th>k2</th><th>k3</th><th>plan</th>";
+      "<th>case</th><th>k1</th><th>k2</th><th>k3</th><th>plan</th><th>verified</th>"
+      "<th>executed</th><th>min clearance</th>";
   for (int r = 0; r < robots; ++r) {
     html += "<th>c " + E(scene.robots[r].name) + "</th><th>phi " + E(scene.robots[r].name) +
             "</th><th>distance " + E(scene.robots[r].name) + "</th><th>horizontal</th>";
@@ -822,7 +848,14 @@ std::string RenderFig2Report(const Fig2ReportInput& input) {
     const bool feasible = c.plan.status == planner::PlanStatus::kFeasible;
     html += "<tr><td>" + E(c.label) + "</td>" + Td(E(FormatNumber(c.weights.k1))) +
             Td(E(FormatNumber(c.weights.k2))) + Td(E(FormatNumber(c.weights.k3))) +
-            Td(feasible ? "feasible" : "infeasible", feasible ? "" : "bad");
+            Td(feasible ? "feasible" : "infeasible", feasible ? "" : "bad") +
+            Td(c.check.verified ? "yes" : "no", c.check.verified ? "" : "bad") +
+            Td(fmt::format("{} of {}", c.check.executed, c.check.trajectories)) +
+            Td(internal::Mm(c.check.min_clearance.distance) +
+                   (feasible ? " (" + E(c.check.min_clearance.body_a) + " – " +
+                                   E(c.check.min_clearance.body_b) + ")"
+                             : ""),
+               "");
     for (int r = 0; r < robots; ++r) {
       const double cr = r < static_cast<int>(c.plan.cost.c.size()) ? c.plan.cost.c[r] : kNaN;
       const double pr = r < static_cast<int>(c.plan.cost.phi.size()) ? c.plan.cost.phi[r] : kNaN;

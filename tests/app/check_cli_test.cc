@@ -1,4 +1,5 @@
-// `roboplace check` and `roboplace report` on a plan whose scene files changed after planning:
+// `roboplace plan`, `evaluate`, `check` and `report` through the binary. `check` and `report` on a
+// plan whose scene files changed after planning:
 // check names the changed files and still checks (exit 1 only with --same-inputs); report
 // refuses (exit 2, no file) unless --allow-changed-inputs, and then warns in the page.
 #include <gmock/gmock.h>
@@ -98,6 +99,47 @@ TEST(PlanCli, AFailedCollisionCheckSaysWhenTheSceneDoesNotWeightClearance) {
   const auto clear = RunRoboplace("plan '" + SourcePath("data/scenes/clearance_demo.yaml") + "'");
   EXPECT_EQ(clear.exit_code, 0) << clear.err;
   EXPECT_THAT(clear.out, Not(HasSubstr("does not weight clearance")));
+}
+
+// `evaluate` checks a placement as `plan` checks its plan: the paper's single-search plan of its
+// problem collides, and its own placement evaluated says so (exit 1, the same verification);
+// --no-verify gives Q and the poses only (exit 0: every pose is reachable).
+TEST(EvaluateCli, VerifiesThePlacementAsPlanDoesUnlessToldNotTo) {
+  const std::string scene = SourcePath("data/scenes/paper_ronna.yaml");
+  const auto plan = RunRoboplace("plan '" + scene + "' --solver nelder-mead --starts 1 --json");
+  ASSERT_EQ(plan.exit_code, 1) << plan.err;
+  const nlohmann::json planned = nlohmann::json::parse(plan.out);
+  ASSERT_TRUE(planned.contains("verification"));
+  std::string xy, rolls;
+  for (const nlohmann::json& robot : planned.at("robots")) {
+    xy += robot.at("X_WB").at("xyz")[0].dump() + "," + robot.at("X_WB").at("xyz")[1].dump() + ",";
+    rolls += robot.at("roll_deg").dump() + ",";
+  }
+  const std::string placement = xy + rolls.substr(0, rolls.size() - 1);
+  const std::string evaluate = "evaluate '" + scene + "' --placement=" + placement;
+
+  const auto verified = RunRoboplace(evaluate + " --json");
+  EXPECT_EQ(verified.exit_code, 1) << verified.err;
+  const nlohmann::json j = nlohmann::json::parse(verified.out);
+  EXPECT_EQ(j.at("status"), "infeasible");
+  EXPECT_THAT(j.at("reason").get<std::string>(), HasSubstr("verification failed: trajectory "));
+  ASSERT_TRUE(j.contains("verification"));
+  EXPECT_EQ(j.at("verification").at("execution_rate"),
+            planned.at("verification").at("execution_rate"));
+  EXPECT_EQ(j.at("verification").at("min_clearance"),
+            planned.at("verification").at("min_clearance"));
+  const auto text = RunRoboplace(evaluate);
+  EXPECT_EQ(text.exit_code, 1);
+  EXPECT_THAT(text.out, HasSubstr("execution rate "));
+  EXPECT_THAT(text.out, HasSubstr("FAIL"));
+
+  const auto cheap = RunRoboplace(evaluate + " --no-verify --json");
+  EXPECT_EQ(cheap.exit_code, 0) << cheap.err;
+  const nlohmann::json unverified = nlohmann::json::parse(cheap.out);
+  EXPECT_EQ(unverified.at("status"), "feasible");
+  EXPECT_FALSE(unverified.contains("verification"));
+  EXPECT_EQ(unverified.at("cost").at("Q"), j.at("cost").at("Q"));
+  EXPECT_THAT(RunRoboplace(evaluate + " --no-verify").out, HasSubstr("execution  not verified"));
 }
 
 TEST_F(CheckAndReportOverChangedInputs, NoneWhenThePlanIsCheckedAgainstItsOwnFiles) {

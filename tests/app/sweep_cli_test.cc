@@ -1,6 +1,7 @@
 // `roboplace sweep`, `merge` and `study` end to end through the binary: the grid, shards that
 // merge to the unsharded output, results independent of --jobs, resume, bad input rejected
 // with exit code 2 and a precise message, and the reports.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -97,7 +98,11 @@ TEST_F(SweepCli, HelpListsTheOptions) {
   EXPECT_EQ(study.exit_code, 0);
   EXPECT_THAT(study.out, HasSubstr("--yaw-range"));
   EXPECT_THAT(study.out, HasSubstr("--plan-seed"));
-  EXPECT_EQ(RunRoboplace("study fig4 --help").exit_code, 0);
+  const auto fig4 = RunRoboplace("study fig4 --help");
+  EXPECT_EQ(fig4.exit_code, 0);
+  for (const char* option : {"--solver", "--starts", "--plan-seed", "--weights", "--samples"}) {
+    EXPECT_THAT(fig4.out, HasSubstr(option));  // the plan options of docs/studies.md's Fig. 4 rows
+  }
   EXPECT_EQ(RunRoboplace("study fig2 --help").exit_code, 0);
 }
 
@@ -282,14 +287,53 @@ TEST_F(SweepCli, Fig4AndFig2StudiesPrintTheirFigures) {
   ASSERT_NE(fig4.exit_code, 2) << fig4.err;
   EXPECT_THAT(fig4.out, HasSubstr("mean deterioration"));
   EXPECT_THAT(fig4.out, HasSubstr("the paper: about 35 %"));
+  EXPECT_THAT(fig4.out, HasSubstr("Fig. 3 reading"));
   const nlohmann::json j = nlohmann::json::parse(ReadFile(Path("fig4.json")));
   EXPECT_EQ(j["samples"], 2);
-  EXPECT_THAT(ReadFile(Path("fig4.html")), HasSubstr("C1d"));
+  // Each of the 4 plans verified (or infeasible), printed with its check; the Fig. 3 reading
+  // adds them up per weighting.
+  ASSERT_EQ(j["plans"].size(), 4u);
+  int executed_without = 0;
+  for (const nlohmann::json& plan : j["plans"]) {
+    EXPECT_EQ(plan["trajectories"], 2);
+    EXPECT_EQ(plan["verified"].get<bool>(), plan["executed"] == 2 && plan["feasible"].get<bool>());
+    if (!plan["separation"].get<bool>()) executed_without += plan["executed"].get<int>();
+    const std::string line =
+        plan["feasible"].get<bool>()
+            ? fmt::format("verified {}, {}/2 trajectories executed",
+                          plan["verified"].get<bool>() ? "yes" : "no", plan["executed"].get<int>())
+            : std::string("not verified (plan infeasible)");
+    EXPECT_THAT(fig4.out, HasSubstr(line));
+  }
+  EXPECT_EQ(j["fig3"]["without"]["plans"], 2);
+  EXPECT_EQ(j["fig3"]["without"]["executed"], executed_without);
+  EXPECT_TRUE(j["fig3"]["with"].contains("robot_collisions"));
+  const std::string fig4_html = ReadFile(Path("fig4.html"));
+  EXPECT_THAT(fig4_html, HasSubstr("C1d"));
+  EXPECT_THAT(fig4_html, HasSubstr("Fig. 3: the plans verified"));
   const auto fig2 =
       RunRoboplace("study fig2 '" + scene_ + "' --json --report '" + Path("fig2.html") + "'");
   ASSERT_NE(fig2.exit_code, 2) << fig2.err;
-  EXPECT_EQ(nlohmann::json::parse(fig2.out)["cases"].size(), 3u);
-  EXPECT_THAT(ReadFile(Path("fig2.html")), HasSubstr("Side view"));
+  const nlohmann::json cases = nlohmann::json::parse(fig2.out)["cases"];
+  ASSERT_EQ(cases.size(), 3u);
+  for (const nlohmann::json& c : cases) {
+    const nlohmann::json& v = c["verification"];
+    EXPECT_EQ(v["feasible"], c["feasible"]);
+    EXPECT_EQ(v["trajectories"], 2);
+    EXPECT_EQ(v["verified"].get<bool>(), v["feasible"].get<bool>() && v["executed"] == 2);
+    EXPECT_EQ(v["min_clearance"]["distance"].is_null(), !v["feasible"].get<bool>());
+  }
+  const std::string fig2_html = ReadFile(Path("fig2.html"));
+  EXPECT_THAT(fig2_html, HasSubstr("Side view"));
+  EXPECT_THAT(fig2_html, HasSubstr("<th>verified</th>"));
+  // The text output prints each plan's check under it.
+  const auto fig2_text = RunRoboplace("study fig2 '" + scene_ + "'");
+  for (const nlohmann::json& c : cases) {
+    if (c["feasible"].get<bool>()) {
+      EXPECT_THAT(fig2_text.out, HasSubstr(fmt::format("{}/2 trajectories executed, min clearance",
+                                                       c["verification"]["executed"].get<int>())));
+    }
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "roboplace/planner/verify.h"
 #include "test_support.h"
 
 namespace roboplace::planner {
@@ -278,6 +279,56 @@ TEST(MonteCarloRun, SamplesAreIdenticalWhateverTheJobsAndShards) {
   EXPECT_EQ(carried[0].Q, one[0].Q);  // the holder is not in the cost
 }
 
+TEST(StudyPlanCheck, CountsExecutedAndCollidingTrajectoriesAndNamesTheFirstFailure) {
+  const auto trajectory = [](const std::string& name, bool ok, double clearance,
+                             const std::string& a, const std::string& b) {
+    TrajectoryCheck t;
+    t.name = name;
+    t.ok = ok;
+    t.failure = ok ? "" : (clearance <= 0.0 ? kFailureCollision : kFailureJointLimit);
+    t.detail = ok ? "" : a + " - " + b;
+    t.failure_s = 0.25;
+    t.min_clearance = {clearance, a, b, 0.25};
+    return t;
+  };
+  PlanResult plan;
+  plan.status = PlanStatus::kFeasible;
+  VerificationResult v;
+  v.trajectories = {trajectory("T1", true, 0.012, "guide/link_2", "guide/link_4"),
+                    trajectory("T2", false, 0.0, "guide/link_5", "insert/link_4"),
+                    trajectory("T3", false, -0.03, "guide/link_3", "table"),
+                    trajectory("T4", false, 0.02, "insert/link_1", "insert/link_3")};
+  v.execution_rate = 0.25;
+  v.min_clearance = v.trajectories[2].min_clearance;
+  plan.verification = v;
+  const StudyPlanCheck c = SummarizePlanCheck(plan, 4);
+  EXPECT_TRUE(c.feasible);
+  EXPECT_FALSE(c.verified);
+  EXPECT_EQ(c.trajectories, 4);
+  EXPECT_EQ(c.executed, 1);
+  EXPECT_EQ(c.collisions, 2);        // T2 touches (0 mm), T3 overlaps
+  EXPECT_EQ(c.robot_collisions, 1);  // T2: guide - insert; T3 is the guide in the table
+  EXPECT_EQ(c.min_clearance.distance, -0.03);
+  EXPECT_EQ(c.min_clearance.body_b, "table");
+  EXPECT_EQ(c.first_failure, "T2: collision at s = 0.250: guide/link_5 - insert/link_4");
+  const nlohmann::json j = StudyPlanCheckToJson(c);
+  EXPECT_EQ(j["executed"], 1);
+  EXPECT_EQ(j["robot_collisions"], 1);
+  EXPECT_EQ(j["min_clearance"]["body_a"], "guide/link_3");
+
+  // Every trajectory executed: verified. An infeasible plan is not verified and has no clearance.
+  for (TrajectoryCheck& t : plan.verification->trajectories) t.ok = true;
+  plan.verification->execution_rate = 1.0;
+  EXPECT_TRUE(SummarizePlanCheck(plan, 4).verified);
+  plan.status = PlanStatus::kInfeasible;
+  const StudyPlanCheck infeasible = SummarizePlanCheck(plan, 4);
+  EXPECT_FALSE(infeasible.feasible);
+  EXPECT_FALSE(infeasible.verified);
+  EXPECT_EQ(infeasible.executed, 0);
+  EXPECT_TRUE(std::isnan(infeasible.min_clearance.distance));
+  EXPECT_TRUE(StudyPlanCheckToJson(infeasible)["min_clearance"]["distance"].is_null());
+}
+
 TEST(Fig4, ScalesTheConditionNumberToZeroOneLowerIsBetter) {
   EXPECT_EQ(ScaledConditionNumber(1.0), 0.0);
   EXPECT_EQ(ScaledConditionNumber(2.0), 0.5);
@@ -307,7 +358,34 @@ TEST(Fig4, ComparesPlansWithAndWithoutSeparationOverEnoughTrajectories) {
                 (r.scaled_with[0] - r.scaled_without[0]) / r.scaled_without[0] * 100.0, 1e-9);
     EXPECT_NEAR(r.mean_deterioration, 0.5 * (r.deterioration[0] + r.deterioration[1]), 1e-9);
   }
+  // Every plan is listed and verified when feasible; the Fig. 3 reading sums them per weighting.
+  ASSERT_EQ(r.plans.size(), 2u * r.samples);
+  int infeasible = 0, executed_with = 0, collisions_without = 0;
+  for (std::size_t k = 0; k < r.plans.size(); ++k) {
+    const Fig4Plan& p = r.plans[k];
+    EXPECT_EQ(p.sample, static_cast<int>(k / 2));
+    EXPECT_EQ(p.separation, k % 2 == 1);
+    EXPECT_EQ(p.check.trajectories, 2);
+    EXPECT_EQ(p.check.verified, p.check.feasible && p.check.executed == 2);
+    EXPECT_EQ(std::isnan(p.check.min_clearance.distance), !p.check.feasible);
+    infeasible += p.check.feasible ? 0 : 1;
+    if (p.separation) executed_with += p.check.executed;
+    if (!p.separation) collisions_without += p.check.collisions;
+  }
+  EXPECT_EQ(infeasible, r.infeasible_plans);
+  EXPECT_EQ(r.fig3_without.plans, r.samples);
+  EXPECT_EQ(r.fig3_with.plans, r.samples);
+  EXPECT_EQ(r.fig3_with.executed, executed_with);
+  EXPECT_EQ(r.fig3_without.collisions, collisions_without);
+  EXPECT_LE(r.fig3_with.executed, r.fig3_with.trajectories);
+  if (!r.trajectories.empty()) {
+    EXPECT_EQ(r.fig3_without.mean_j5_distance, r.mean_j5_without[0]);
+    EXPECT_LE(r.fig3_with.min_j5_distance, r.fig3_with.mean_j5_distance);
+  }
   const nlohmann::json j = Fig4ToJson(r);
+  EXPECT_EQ(j["plans"].size(), r.plans.size());
+  EXPECT_EQ(j["plans"][1]["separation"], true);
+  EXPECT_EQ(j["fig3"]["with"]["executed"], executed_with);
   EXPECT_EQ(j["paper_mean_deterioration_percent"], 35);
   EXPECT_EQ(j["scaling"], "1 - 1/c (0 = isotropic, 1 = singular; lower is better)");
   // The same study twice gives the same numbers (any jobs).
@@ -326,13 +404,26 @@ TEST(Fig2, PlansTheThreeIndividualCriteria) {
   for (const Fig2Case& c : r.cases) {
     EXPECT_EQ(c.weights.k3, 0.0);
     ASSERT_EQ(c.mean_distance.size(), 2u);
-    if (c.plan.status == PlanStatus::kFeasible) {
+    // Each feasible plan is verified (robustness off), and its check says what the verification
+    // found.
+    const bool feasible = c.plan.status == PlanStatus::kFeasible;
+    EXPECT_EQ(c.plan.verification.has_value(), feasible) << c.label;
+    EXPECT_EQ(c.check.feasible, feasible);
+    if (feasible) {
       EXPECT_GT(c.mean_distance[0], 0.1);
       EXPECT_LE(c.mean_horizontal_distance[0], c.mean_distance[0]);
+      EXPECT_FALSE(c.plan.verification->robustness.has_value());
+      int ok = 0;
+      for (const TrajectoryCheck& t : c.plan.verification->trajectories) ok += t.ok ? 1 : 0;
+      EXPECT_EQ(c.check.executed, ok);
+      EXPECT_EQ(c.check.verified, ok == 2);
+      EXPECT_EQ(c.check.min_clearance.distance, c.plan.verification->min_clearance.distance);
     }
   }
   const nlohmann::json j = Fig2ToJson(scene, r);
   EXPECT_EQ(j["cases"].size(), 3u);
+  EXPECT_EQ(j["cases"][0]["verification"]["executed"], r.cases[0].check.executed);
+  EXPECT_EQ(j["cases"][2]["verification"]["trajectories"], 2);
 }
 
 TEST(Fig2, MeanBaseToTargetDistanceAveragesTheRobotsToolPoints) {

@@ -13,18 +13,24 @@
 // resumed and merged the same way (sweep.h).
 //
 // Fig. 4: for each of `samples` patient poses (drawn as above; sample 0 is the scene's own
-// pose) the scene is planned twice, with k3 = 0 (k1, k2 kept) and with the scene's weights. For
-// each trajectory where both plans are feasible and each robot, the trajectory's condition
-// number is the mean normalized condition number c over that robot's poses on it. The paper
+// pose) the scene is planned twice, with k3 = 0 (k1, k2 kept) and with the scene's weights, and
+// each feasible plan is verified (robustness off). For each trajectory where both plans are
+// feasible and each robot, the trajectory's condition number is the mean normalized condition
+// number c over that robot's poses on it. The paper
 // scales it to [0, 1] with lower values better; we use the scaling s = 1 - 1/c (0 = isotropic,
 // 1 = singular; 1/c is InverseConditionNumber), and report the mean deterioration (mean s with
 // separation - mean s without) / mean s without, per robot and over both robots, beside the same
-// ratio on raw c. The paper: about 35 %.
+// ratio on raw c. The paper: about 35 %. The same plans give the paper's Fig. 3 reading
+// (Fig3Reading): per weighting, the J5 distances, the smallest full-link clearance and the
+// trajectories where two bodies touch (the paper: without separation the robots collide).
 //
 // Fig. 2: three plans of the scene's pose, a) k1 only (1, 0, 0), b) k2 only (0, 1, 0), c) the
 // scene's k1 and k2 with k3 = 0; for each the mean distance from each robot's base origin to
 // the tool points it works at (the paper: a) puts the targets close to the base, b) far, c) in
-// between).
+// between), and the plan's verification (robustness off).
+//
+// Studies do not fail on a plan that does not verify: its check is part of the reading
+// (StudyPlanCheck), as the Monte Carlo rows count the trajectories executed.
 //
 // The library never prints; progress goes to the SweepRowCallback-like callbacks below.
 #pragma once
@@ -153,6 +159,32 @@ std::vector<MonteCarloRow> MonteCarloFromJson(const nlohmann::json& json,
                                               const std::string& source);
 nlohmann::json MonteCarloSummaryToJson(const MonteCarloSummary& summary);
 
+// ---- The execution check of a study's plan ----------------------------------------------------
+
+/// How one plan of a study fared in the execution check (verify.h).
+struct StudyPlanCheck {
+  bool feasible = false;  ///< The optimizer found a feasible placement (then it was verified).
+  bool verified = false;  ///< Feasible and every trajectory executed.
+  int trajectories = 0;   ///< Trajectories of the scene.
+  int executed = 0;       ///< Trajectories that passed the check (0 when infeasible).
+  /// Trajectories where two checked bodies touch or overlap at some sample (clearance <= 0),
+  /// whatever failed first there.
+  int collisions = 0;
+  /// Of those, trajectories whose deepest contact is between bodies of two robots.
+  int robot_collisions = 0;
+  /// Smallest clearance over every trajectory, with its pair; distance NaN when not verified.
+  ClearanceRecord min_clearance;
+  /// The first trajectory that failed: "T3: collision at s = 0.000: a - b ..." ("" when none).
+  std::string first_failure;
+};
+
+/// The check of `plan` (of a scene with `trajectories` trajectories) from plan.verification.
+StudyPlanCheck SummarizePlanCheck(const PlanResult& plan, int trajectories);
+/// {"feasible", "verified", "trajectories", "executed", "collisions", "robot_collisions",
+///  "min_clearance": {"distance" (m, null when not verified), "body_a", "body_b", "s"},
+///  "first_failure"}
+nlohmann::json StudyPlanCheckToJson(const StudyPlanCheck& check);
+
 // ---- Fig. 4 ----------------------------------------------------------------------------------
 
 /// The scaled condition number of the Fig. 4 study: 1 - 1/c, in [0, 1), lower is better.
@@ -175,10 +207,35 @@ struct Fig4Trajectory {
   std::vector<double> c_with;     ///< [robot] with the scene's weights.
 };
 
+/// One plan of the Fig. 4 study, verified.
+struct Fig4Plan {
+  int sample = 0;
+  bool separation = false;  ///< false: k3 = 0; true: the scene's weights.
+  double Q = 0.0;
+  StudyPlanCheck check;
+};
+
+/// The paper's Fig. 3 read off the plans of one weighting (all poses of the study).
+struct Fig3Reading {
+  int plans = 0;
+  int feasible = 0;
+  int verified = 0;               ///< Plans whose every trajectory executed.
+  int trajectories = 0;           ///< Of the feasible plans.
+  int executed = 0;               ///< Of those, executed.
+  int collisions = 0;             ///< Of those, with two bodies touching (StudyPlanCheck).
+  int robot_collisions = 0;       ///< Of those, deepest contact between two robots.
+  int colliding_plans = 0;        ///< Feasible plans with at least one colliding trajectory.
+  double mean_j5_distance = 0.0;  ///< m, at the entries of the compared trajectories (eq. 5).
+  double min_j5_distance = 0.0;   ///< m, same trajectories; NaN when none.
+  ClearanceRecord min_clearance;  ///< Over the feasible plans; distance NaN when none.
+};
+
 struct Fig4Result {
   Weights without, with;  ///< The two weightings compared.
   int samples = 0;
-  int infeasible_plans = 0;  ///< Plans (of 2 x samples) that were infeasible.
+  int infeasible_plans = 0;     ///< Plans (of 2 x samples) that were infeasible.
+  std::vector<Fig4Plan> plans;  ///< Every plan: pose by pose, without then with.
+  Fig3Reading fig3_without, fig3_with;
   std::vector<std::string> robots;
   std::vector<Fig4Trajectory> trajectories;  ///< Both plans feasible; sample, then scene order.
   std::vector<double> scaled_without, scaled_with;  ///< [robot] mean of 1 - 1/c.
@@ -207,7 +264,8 @@ std::string Fig4ToCsv(const Fig4Result& result);
 struct Fig2Case {
   std::string label;  ///< "a) condition number only", ...
   Weights weights;
-  PlanResult plan;                               ///< Not verified.
+  PlanResult plan;                               ///< Verified when feasible (robustness off).
+  StudyPlanCheck check;                          ///< The plan's verification, summarized.
   std::vector<double> mean_distance;             ///< [robot] m, base origin to tool points.
   std::vector<double> mean_horizontal_distance;  ///< [robot] m, in the floor plane.
 };
