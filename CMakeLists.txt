@@ -80,7 +80,12 @@ if(NOT ROBOPLACE_BUILD_PYTHON)
                  "pybind11 found: ${pybind11_FOUND}; see docs/python.md)")
 endif()
 
-set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+option(ROBOPLACE_WERROR "Treat warnings as errors in the libraries, the program and the benchmarks"
+       OFF)
+set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+if(ROBOPLACE_WERROR)
+  list(APPEND ROBOPLACE_WARNINGS -Werror)
+endif()
 # The libraries of the planner's inner loop (kinematics, IK, the cost model, the clearance
 # queries) build with -O3 in Release: fewer instructions in a plan than with -O2, and the same
 # plans to the bit (no option that changes floating-point results).

@@ -4,6 +4,7 @@ add_executable(roboplace_bench ${ROBOPLACE_BENCH_SOURCES})
 target_include_directories(roboplace_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
 target_link_libraries(roboplace_bench PRIVATE roboplace_app benchmark::benchmark_main)
 target_compile_definitions(roboplace_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(roboplace_bench PRIVATE ${ROBOPLACE_WARNINGS})
 
 # Peer benchmarks (bench/peer/, outside the glob above): our kinematics against orocos KDL and
 # Eigen's decompositions in one binary, so both sides are measured in the same run.
@@ -14,6 +15,7 @@ if(orocos_kdl_FOUND)
   target_link_libraries(roboplace_peer_bench PRIVATE roboplace::core benchmark::benchmark
     ${orocos_kdl_LIBRARIES})
   target_compile_definitions(roboplace_peer_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(roboplace_peer_bench PRIVATE ${ROBOPLACE_WARNINGS})
 else()
   message(STATUS "orocos_kdl not found: roboplace_peer_bench (bench/peer/) is not built")
 endif()

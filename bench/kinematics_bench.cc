@@ -17,10 +17,12 @@ const Robot& ShippedRobot(const std::string& file) {
   static std::map<std::string, Robot> robots;
   auto it = robots.find(file);
   if (it == robots.end()) {
+    RobotLoadOptions options;
+    options.kinematics_only = true;
     it = robots
              .emplace(file, LoadRobotFromUrdf(std::string(ROBOPLACE_SOURCE_DIR) + "/data/robots/" +
                                                   file + ".urdf",
-                                              {.kinematics_only = true}))
+                                              options))
              .first;
   }
   return it->second;

@@ -11,7 +11,7 @@ bash scripts/install-deps.sh
 # The Python module too (python/), built for Debian's python3 whatever python3 comes first on the
 # PATH, so that ctest runs its tests.
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release \
-  -DROBOPLACE_BUILD_TESTS=ON -DROBOPLACE_BUILD_BENCHMARKS=ON \
+  -DROBOPLACE_BUILD_TESTS=ON -DROBOPLACE_BUILD_BENCHMARKS=ON -DROBOPLACE_WERROR=ON \
   -DROBOPLACE_BUILD_PYTHON=ON -DPython3_EXECUTABLE=/usr/bin/python3
 cmake --build "$build_dir" -j "$(nproc)"
 ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j "$(nproc)"

@@ -306,9 +306,9 @@ void RegisterPeerBenchmarks(const PeerInputs& in) {
     KDL::ChainIkSolverPos_NR_JL nr_jl;
   };
   register_kdl_ik("BM_Ik/kdl_lma",
-                  [](const PeerInputs& in) { return std::make_unique<LmaSolver>(in); });
+                  [](const PeerInputs& inputs) { return std::make_unique<LmaSolver>(inputs); });
   register_kdl_ik("BM_Ik/kdl_nr_jl",
-                  [](const PeerInputs& in) { return std::make_unique<NrJlSolver>(in); });
+                  [](const PeerInputs& inputs) { return std::make_unique<NrJlSolver>(inputs); });
 
   benchmark::RegisterBenchmark("BM_Condition/roboplace", [&in](benchmark::State& bench) {
     size_t i = 0;

@@ -342,10 +342,11 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
       p.reachable = in.Has(pose, "reachable") ? in.Bool(pose, "reachable", pose_path) : true;
       if (p.reachable) {
         p.q = in.Vector<6>(pose, "q", pose_path);
-        for (int k = 0; k < 6; ++k) {
-          if (!std::isfinite(p.q[k]) || std::abs(p.q[k]) > kMaxInputMagnitude) {
-            in.Fail(fmt::format("{}.q[{}]", pose_path, k),
-                    fmt::format("must be a finite joint angle (rad), got {}", pose["q"][k].dump()));
+        for (int joint = 0; joint < 6; ++joint) {
+          if (!std::isfinite(p.q[joint]) || std::abs(p.q[joint]) > kMaxInputMagnitude) {
+            in.Fail(
+                fmt::format("{}.q[{}]", pose_path, joint),
+                fmt::format("must be a finite joint angle (rad), got {}", pose["q"][joint].dump()));
           }
         }
         try {

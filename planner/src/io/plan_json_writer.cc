@@ -248,10 +248,10 @@ json PlanToJson(const Scene& scene, const PlanResult& plan) {
   out["trajectories"] = trajectories;
 
   json history = json::array();
-  for (size_t k = 0; k < plan.solver.history.size(); ++k) {
+  for (size_t h = 0; h < plan.solver.history.size(); ++h) {
     history.push_back(json::array(
-        {plan.solver.history[k].first,
-         w.Number(plan.solver.history[k].second, fmt::format("solver.history[{}][1]", k))}));
+        {plan.solver.history[h].first,
+         w.Number(plan.solver.history[h].second, fmt::format("solver.history[{}][1]", h))}));
   }
   out["solver"] = {{"name", plan.solver.name},
                    {"starts", plan.solver.starts},
