@@ -87,28 +87,6 @@ std::vector<report::Heatmap> DexterityHeatmaps(const Scene& scene, const PlanRes
 
 }  // namespace
 
-void VerifyIntoPlan(const Scene& scene, PlanResult* plan) {
-  if (plan->status != planner::PlanStatus::kFeasible) return;
-  plan->verification = planner::VerifyPlan(scene, *plan);
-  if (plan->verification->all_pass()) return;
-  plan->status = planner::PlanStatus::kInfeasible;
-  for (const planner::TrajectoryCheck& t : plan->verification->trajectories) {
-    if (t.ok) continue;
-    plan->reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}", t.name,
-                               t.failure, t.failure_s, t.detail);
-    // Without the clearance term the objective sees the J5 distance only, not the links.
-    const bool links =
-        t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
-    if (links && !(scene.weights.k_clearance > 0.0)) {
-      plan->reason +=
-          "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
-          "formulation), so the planner kept only the J5 points apart, not the links: leave "
-          "k_clearance out (default 100) to plan clear of collisions";
-    }
-    break;
-  }
-}
-
 PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* cancel) {
   planner::PlannerSettings settings;
   settings.cancel = cancel;
@@ -117,7 +95,7 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
                                   [progress](const planner::PlanProgress& p) { (*progress)(p); });
   progress.reset();
   if (cancel != nullptr && cancel->load()) return plan;
-  VerifyIntoPlan(scene, &plan);
+  planner::VerifyIntoPlan(scene, &plan);
   return plan;
 }
 
@@ -255,7 +233,7 @@ planner::Placement ParsePlacement(const Scene& scene, const std::vector<double>&
 
 PlanResult EvaluatePlacement(const Scene& scene, const planner::Placement& placement, bool verify) {
   PlanResult evaluation = planner::EvaluateScenePlacement(scene, placement);
-  if (verify) VerifyIntoPlan(scene, &evaluation);
+  if (verify) planner::VerifyIntoPlan(scene, &evaluation);
   return evaluation;
 }
 

@@ -20,11 +20,6 @@ namespace roboplace::app {
 planner::PlanResult PlanAndVerify(const planner::Scene& scene, const Io& io,
                                   std::atomic<bool>* cancel);
 
-/// Verifies a plan whose criteria are feasible (planner::VerifyPlan, robustness as the scene
-/// sets it) into plan->verification; a failed check makes the plan infeasible, its reason the
-/// first failing trajectory. A plan that is not feasible is left as it is (nothing to simulate).
-void VerifyIntoPlan(const planner::Scene& scene, planner::PlanResult* plan);
-
 /// Compact, readable summary: bases, rolls, Q and its terms, execution rate, minimum clearance,
 /// time, and for an infeasible plan which trajectory and robot fail and why.
 void PrintPlanSummary(const planner::Scene& scene, const planner::PlanResult& plan,
@@ -36,7 +31,7 @@ planner::Placement ParsePlacement(const planner::Scene& scene, const std::vector
                                   const std::string& what);
 
 /// Q, its terms and the per-pose details of a placement (what-if), as text or JSON; with
-/// `verify`, the placement is then checked as `plan` checks its plan (VerifyIntoPlan).
+/// `verify`, the placement is then checked as `plan` checks its plan (planner::VerifyIntoPlan).
 planner::PlanResult EvaluatePlacement(const planner::Scene& scene,
                                       const planner::Placement& placement, bool verify);
 void PrintEvaluation(const planner::Scene& scene, const planner::PlanResult& evaluation,

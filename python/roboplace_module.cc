@@ -297,29 +297,9 @@ struct RobotHandle {
 
 // ---- Planning ----------------------------------------------------------------------------
 
-// As app/cmd_plan.cc's VerifyIntoPlan, so that a plan made here has the status, reason and
-// bytes of `roboplace plan`: a feasible plan is verified, and a failed check makes it infeasible
-// with the first failure as the reason.
-void VerifyIntoPlan(const Scene& scene, PlanResult* plan) {
-  if (plan->status != planner::PlanStatus::kFeasible) return;
-  plan->verification = planner::VerifyPlan(scene, *plan);
-  if (plan->verification->all_pass()) return;
-  plan->status = planner::PlanStatus::kInfeasible;
-  for (const planner::TrajectoryCheck& t : plan->verification->trajectories) {
-    if (t.ok) continue;
-    plan->reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}", t.name,
-                               t.failure, t.failure_s, t.detail);
-    const bool links =
-        t.failure == planner::kFailureCollision || t.failure == planner::kFailureClearance;
-    if (links && !(scene.weights.k_clearance > 0.0)) {
-      plan->reason +=
-          "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
-          "formulation), so the planner kept only the J5 points apart, not the links: leave "
-          "k_clearance out (default 100) to plan clear of collisions";
-    }
-    break;
-  }
-}
+// A plan made here is verified as `roboplace plan` verifies its plan (planner::VerifyIntoPlan):
+// the same status, reason and bytes.
+using planner::VerifyIntoPlan;
 
 // The weights as Python sees them: every field, by its C++ (and scene file) name.
 constexpr std::pair<const char*, double planner::Weights::*> kWeightFields[] = {

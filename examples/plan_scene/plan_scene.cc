@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <exception>
 
-#include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verify.h"
 
@@ -14,14 +13,18 @@ int main(int argc, char** argv) {
   }
   try {
     const roboplace::planner::Scene scene = roboplace::planner::LoadScene(argv[1]);
-    const roboplace::planner::PlanResult plan = roboplace::planner::Plan(scene);
-    const roboplace::planner::VerificationResult check =
-        roboplace::planner::VerifyPlan(scene, plan);
+    // Planned and verified: a plan whose execution check fails comes back infeasible.
+    const roboplace::planner::PlanResult plan = roboplace::planner::PlanAndVerify(scene);
     const bool feasible = plan.status == roboplace::planner::PlanStatus::kFeasible;
+    if (!plan.verification) {
+      std::printf("Q %.6f, infeasible: %s\n", plan.cost.Q, plan.reason.c_str());
+      return 1;
+    }
+    const roboplace::planner::VerificationResult& check = *plan.verification;
     std::printf("Q %.6f, %s, %.0f %% of the trajectories executed, min clearance %.1f mm\n",
-                plan.cost.Q, feasible && check.all_pass() ? "feasible" : "infeasible",
-                100.0 * check.execution_rate, 1e3 * check.min_clearance.distance);
-    return feasible && check.all_pass() ? 0 : 1;
+                plan.cost.Q, feasible ? "feasible" : "infeasible", 100.0 * check.execution_rate,
+                1e3 * check.min_clearance.distance);
+    return feasible ? 0 : 1;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "plan_scene: %s\n", error.what());
     return 2;

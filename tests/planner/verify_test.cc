@@ -635,5 +635,27 @@ TEST(VerifyPlan, ExecutesATrajectoryOnAnotherBranchWhenThePlansFails) {
   EXPECT_TRUE(v.all_pass());
 }
 
+// The library's planning call verifies: the default scene's plan comes back feasible with its
+// check attached and passing; the paper's formulation, whose plan collides, comes back
+// infeasible, its reason the first failing trajectory and why the links were not weighted.
+TEST(PlanAndVerify, NeverReturnsAFeasiblePlanThatFailsItsCheck) {
+  Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  scene.verification.robustness_samples = 0;
+  const PlanResult plan = PlanAndVerify(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  ASSERT_TRUE(plan.verification.has_value());
+  EXPECT_TRUE(plan.verification->all_pass());
+
+  Scene paper = LoadScene(roboplace::testing::DataPath("scenes/paper_ronna.yaml"));
+  paper.verification.robustness_samples = 0;
+  const PlanResult collides = PlanAndVerify(paper);
+  EXPECT_TRUE(collides.cost.feasible);  // Every criterion is finite: only the check fails it.
+  EXPECT_EQ(collides.status, PlanStatus::kInfeasible);
+  ASSERT_TRUE(collides.verification.has_value());
+  EXPECT_FALSE(collides.verification->all_pass());
+  EXPECT_THAT(collides.reason, HasSubstr("verification failed: trajectory "));
+  EXPECT_THAT(collides.reason, HasSubstr("weights.k_clearance is 0"));
+}
+
 }  // namespace
 }  // namespace roboplace::planner

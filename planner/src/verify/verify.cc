@@ -245,6 +245,36 @@ VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan, Collis
   return result;
 }
 
+void VerifyIntoPlan(const Scene& scene, PlanResult* plan, CollisionWorld* world) {
+  if (plan->status != PlanStatus::kFeasible) return;
+  plan->verification =
+      world != nullptr ? VerifyPlan(scene, *plan, world) : VerifyPlan(scene, *plan);
+  if (plan->verification->all_pass()) return;
+  plan->status = PlanStatus::kInfeasible;
+  for (const TrajectoryCheck& t : plan->verification->trajectories) {
+    if (t.ok) continue;
+    plan->reason = fmt::format("verification failed: trajectory {}: {} at s = {:.3f}: {}", t.name,
+                               t.failure, t.failure_s, t.detail);
+    // Without the clearance term the objective sees the J5 distance only, not the links.
+    const bool links = t.failure == kFailureCollision || t.failure == kFailureClearance;
+    if (links && !(scene.weights.k_clearance > 0.0)) {
+      plan->reason +=
+          "; the scene turns the clearance term off (weights.k_clearance is 0, the paper's "
+          "formulation), so the planner kept only the J5 points apart, not the links: leave "
+          "k_clearance out (default 100) to plan clear of collisions";
+    }
+    break;
+  }
+}
+
+PlanResult PlanAndVerify(const Scene& scene, const PlannerSettings& settings,
+                         const ProgressCallback& progress) {
+  PlanResult plan = Plan(scene, settings, progress);
+  if (settings.cancel != nullptr && settings.cancel->load()) return plan;
+  VerifyIntoPlan(scene, &plan);
+  return plan;
+}
+
 TrajectoryCheck CheckTrajectory(const Scene& scene, const PlanResult& plan, int trajectory,
                                 CollisionWorld* world) {
   ValidateVerificationOptions(scene.verification);

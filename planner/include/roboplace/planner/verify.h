@@ -27,6 +27,7 @@
 #pragma once
 
 #include "roboplace/planner/collision_world.h"
+#include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/plan.h"
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verification.h"
@@ -52,6 +53,17 @@ VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan);
 
 /// Same with a collision world already built for this scene (reused across calls).
 VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan, CollisionWorld* world);
+
+/// Verifies a feasible plan into itself (plan->verification, with a world built for the scene
+/// when `world` is null). A plan whose check fails becomes infeasible, its reason the first
+/// failing trajectory (and, for a collision when the scene turned the clearance term off, that
+/// the links were never weighted). An infeasible plan is left as it is.
+void VerifyIntoPlan(const Scene& scene, PlanResult* plan, CollisionWorld* world = nullptr);
+
+/// Plan() and then VerifyIntoPlan: the planning call for a plan to use. A plan whose execution
+/// check fails is never returned feasible. (A cancelled plan is returned unverified.)
+PlanResult PlanAndVerify(const Scene& scene, const PlannerSettings& settings = {},
+                         const ProgressCallback& progress = {});
 
 /// The execution check of trajectory i alone (index into scene.trajectories).
 TrajectoryCheck CheckTrajectory(const Scene& scene, const PlanResult& plan, int trajectory,
