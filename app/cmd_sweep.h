@@ -13,4 +13,7 @@ namespace roboplace::app {
 /// Registers `sweep`, `merge` and `study` (with its subcommands montecarlo, fig4, fig2).
 void SetupSweepCommands(CLI::App& app, CommandRunner* runner);
 
+/// Registers `study` and its subcommands montecarlo, fig4, fig2 (cmd_study.cc).
+void SetupStudyCommands(CLI::App& app, CommandRunner* runner);
+
 }  // namespace roboplace::app
