@@ -126,8 +126,8 @@ void BuildProblem(const CostModel& model, Tracker* tracker, std::vector<double>*
   problem->AddResidualBlock(residuals, nullptr, x->data());
 
   std::vector<double> reference(x->begin() + first_roll, x->end());
-  auto* prior = new ceres::DynamicAutoDiffCostFunction<RollPrior, 8>(
-      new RollPrior(first_roll, reference));
+  auto* prior =
+      new ceres::DynamicAutoDiffCostFunction<RollPrior, 8>(new RollPrior(first_roll, reference));
   prior->AddParameterBlock(n_vars);
   prior->SetNumResiduals(static_cast<int>(reference.size()));
   problem->AddResidualBlock(prior, nullptr, x->data());

@@ -58,9 +58,9 @@ struct RobustnessResult {
   /// m, over all samples: exact on primitives and convex meshes, a lower bound where a concave
   /// mesh was measured by its hull.
   double worst_min_clearance = 0.0;
-  double translation = 0.0;          ///< m, the +- range used.
-  double rotation = 0.0;             ///< rad, the +- range used.
-  std::string worst_failure;         ///< "" when all pass.
+  double translation = 0.0;   ///< m, the +- range used.
+  double rotation = 0.0;      ///< rad, the +- range used.
+  std::string worst_failure;  ///< "" when all pass.
 };
 
 struct VerificationResult {
