@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -230,15 +231,45 @@ void BM_PlanScale(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanScale)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// A plan of the shipped scenes with one, two and three robots (single_kr6, phantom_dual_kr6,
-// three_robots), one thread.
-void BM_PlanRobots(benchmark::State& state) {
-  static const char* const kScenes[] = {"single_kr6", "phantom_dual_kr6", "three_robots"};
-  const Scene& scene = ShippedScene(kScenes[state.range(0) - 1]);
-  for (auto _ : state) benchmark::DoNotOptimize(Plan(scene).cost.Q);
-  state.SetLabel(kScenes[state.range(0) - 1]);
+// Four robots: three_robots with a second UR5 guide on the -y side, beyond the KR6 guide (its
+// own floor region, clear of the others' and of the table).
+Scene FourRobotScene() {
+  Scene scene = ShippedScene("three_robots");
+  SceneRobot fourth = scene.robots[2];
+  fourth.name = "second_assistant";
+  fourth.base_yaw = 0.5 * std::numbers::pi;
+  fourth.bounds = Bounds{0.15, 0.9, -1.2, -0.45};
+  scene.robots.push_back(fourth);
+  for (const char* other : {"head", "guide/tool", "instrument/tool", "assistant/tool"}) {
+    scene.allowed_contacts.emplace_back("second_assistant/tool", other);
+  }
+  return scene;
 }
-BENCHMARK(BM_PlanRobots)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// A plan of one, two, three and four robots (single_kr6, phantom_dual_kr6, three_robots,
+// FourRobotScene), one thread.
+void BM_PlanRobots(benchmark::State& state) {
+  static const char* const kScenes[] = {"single_kr6", "phantom_dual_kr6", "three_robots",
+                                        "four robots"};
+  const int robots = static_cast<int>(state.range(0));
+  static const Scene four = FourRobotScene();
+  const Scene& scene = robots == 4 ? four : ShippedScene(kScenes[robots - 1]);
+  int evaluations = 0;
+  for (auto _ : state) {
+    const PlanResult plan = Plan(scene);
+    evaluations = plan.solver.evaluations;
+    benchmark::DoNotOptimize(plan.cost.Q);
+  }
+  state.counters["evaluations"] = evaluations;
+  state.SetLabel(kScenes[robots - 1]);
+}
+BENCHMARK(BM_PlanRobots)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(3)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace roboplace::planner
