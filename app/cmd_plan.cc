@@ -407,11 +407,7 @@ int RunEvaluate(const EvaluateOptions& o, const Io& io) {
   return evaluation.status == planner::PlanStatus::kFeasible ? kExitOk : kExitNegative;
 }
 
-// A plan file read back, and which of the scene's input files differ from those it was made from.
-struct PlanFile {
-  PlanResult plan;
-  std::vector<planner::InputChange> changed_inputs;
-};
+}  // namespace
 
 PlanFile ReadPlanFile(const Scene& scene, const std::string& path) {
   const std::string text = ReadTextFile(path);
@@ -426,6 +422,24 @@ PlanFile ReadPlanFile(const Scene& scene, const std::string& path) {
   file.changed_inputs = planner::ChangedInputs(scene, value);
   return file;
 }
+
+std::string PlanScenePath(const std::string& plan, const std::string& scene) {
+  if (!scene.empty()) return scene;
+  // The plan names its scene file; look beside the plan, then in the current folder.
+  const json value = json::parse(ReadTextFile(plan), nullptr, false);
+  std::string file;
+  if (value.is_object() && value.contains("scene") && value["scene"].is_object() &&
+      value["scene"].contains("file") && value["scene"]["file"].is_string()) {
+    file = value["scene"]["file"].get<std::string>();
+  }
+  for (const fs::path& candidate : {fs::path(plan).parent_path() / file, fs::path(file)}) {
+    if (!file.empty() && fs::is_regular_file(candidate)) return candidate.string();
+  }
+  throw std::runtime_error(plan + ": scene.file: cannot find the scene '" + file +
+                           "' beside the plan or here; give it with --scene SCENE");
+}
+
+namespace {
 
 struct CheckOptions {
   std::string scene;
@@ -470,26 +484,7 @@ struct ReportOptions {
 };
 
 int RunReport(const ReportOptions& o, const Io& io) {
-  std::string scene_path = o.scene;
-  if (scene_path.empty()) {
-    // The plan names its scene file; look beside the plan, then in the current folder.
-    const json value = json::parse(ReadTextFile(o.plan), nullptr, false);
-    std::string file;
-    if (value.is_object() && value.contains("scene") && value["scene"].is_object() &&
-        value["scene"].contains("file") && value["scene"]["file"].is_string()) {
-      file = value["scene"]["file"].get<std::string>();
-    }
-    for (const fs::path& candidate : {fs::path(o.plan).parent_path() / file, fs::path(file)}) {
-      if (!file.empty() && fs::is_regular_file(candidate)) {
-        scene_path = candidate.string();
-        break;
-      }
-    }
-    if (scene_path.empty()) {
-      throw std::runtime_error(o.plan + ": scene.file: cannot find the scene '" + file +
-                               "' beside the plan or here; give it with --scene SCENE");
-    }
-  }
+  const std::string scene_path = PlanScenePath(o.plan, o.scene);
   const Scene scene = planner::LoadScene(scene_path);
   RefuseOverwritingInput(o.output, {o.plan, scene_path});
   const PlanFile file = ReadPlanFile(scene, o.plan);

@@ -1,4 +1,5 @@
 #include "cli.h"
+#include "cmd_export.h"
 #include "cmd_sweep.h"
 #include "repl.h"
 
@@ -9,6 +10,7 @@ void SetupCommands(CLI::App& app, CommandRunner* runner) {
   SetupPlanCommands(app, runner);
   SetupReplCommand(app, runner);
   SetupSweepCommands(app, runner);
+  SetupExportCommand(app, runner);
 }
 
 }  // namespace roboplace::app

@@ -41,6 +41,19 @@ void PrintEvaluation(const planner::Scene& scene, const planner::PlanResult& eva
 void PrintVerification(const planner::Scene& scene, const planner::VerificationResult& result,
                        std::ostream& out);
 
+/// A plan file read back against its scene, and which of the scene's input files differ from
+/// those it was made from (planner::ChangedInputs).
+struct PlanFile {
+  planner::PlanResult plan;
+  std::vector<planner::InputChange> changed_inputs;
+};
+/// Reads a plan JSON against `scene`; throws naming the file on bad JSON or a plan of another
+/// scene (planner::PlanFromJson).
+PlanFile ReadPlanFile(const planner::Scene& scene, const std::string& path);
+/// The scene of a plan file: `scene` when given, else the plan's scene.file beside the plan or
+/// in the current folder; throws naming the plan when there is none.
+std::string PlanScenePath(const std::string& plan, const std::string& scene);
+
 /// The self-contained HTML report of a plan (computes the dexterity maps and workspace regions).
 std::string RenderPlanHtml(const planner::Scene& scene, const planner::PlanResult& plan,
                            const std::string& command_line,

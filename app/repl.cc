@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 
+#include "cmd_export.h"
 #include "file_output.h"
 #include "plan_commands.h"
 #include "plan_options.h"
@@ -52,6 +53,7 @@ constexpr size_t kMaxUndo = 200;
 // Every value a command line can set, reset before each parse so that nothing typed on one line
 // leaks into the next (CLI11 leaves unset options' variables alone).
 struct CommandArgs {
+  ExportTargets export_targets;
   std::string path;
   std::string name;
   std::string property;
@@ -277,6 +279,7 @@ class ReplSession::Impl {
   int RunEvaluate();
   int RunCheck();
   int RunReport();
+  int RunExport();
   int RunUndo();
   int RunRedo();
   int RunHelp();
@@ -416,6 +419,10 @@ void ReplSession::Impl::BuildCommands() {
   CLI::App* report = Add(root, "report", "Write the HTML report of the plan",
                          [this] { return RunReport(); }, {ArgKind::kFile});
   report->add_option("file", args_.path, "Output HTML file")->required()->type_name("FILE");
+
+  AddExportOptions(Add(root, "export", "Write the plan's cell URDF, joint paths or floor sheet",
+                       [this] { return RunExport(); }),
+                   &args_.export_targets);
 
   Add(root, "undo", "Undo the last scene change", [this] { return RunUndo(); });
   Add(root, "redo", "Redo the last undone change", [this] { return RunRedo(); });
@@ -1010,6 +1017,22 @@ int ReplSession::Impl::RunReport() {
   return kExitOk;
 }
 
+int ReplSession::Impl::RunExport() {
+  RequireScene("export");
+  if (!plan_) throw BadInput("export: no plan to export; run plan first");
+  if (!PlanFresh()) {
+    throw BadInput("export: the plan is stale (the scene changed since); plan again, or undo");
+  }
+  ExportTargets targets = args_.export_targets;
+  for (std::string* path : {&targets.urdf, &targets.joints, &targets.floor}) {
+    *path = ExpandHome(*path);
+  }
+  std::vector<std::string> inputs;
+  if (!plan_->scene.source.empty()) inputs.push_back(plan_->scene.source);
+  for (const SceneRobot& robot : plan_->scene.robots) inputs.push_back(robot.urdf_path);
+  return ExportPlan(plan_->scene, plan_->result, "repl: " + plan_->command, targets, inputs, io_);
+}
+
 int ReplSession::Impl::RunUndo() {
   if (undo_.empty()) throw BadInput("undo: nothing to undo");
   const bool was_fresh = PlanFresh();
@@ -1052,6 +1075,7 @@ void ReplSession::Impl::PrintCommandList() const {
       {"evaluate X1 Y1 X2 Y2 A1 A2", "Q of a placement of your own, verified"},
       {"check", "verify the plan (full-link clearance)"},
       {"report FILE", "write the HTML report of the plan"},
+      {"export [--urdf FILE] [--joints DIR] [--floor FILE]", "cell URDF, joint paths, floor sheet"},
       {"undo, redo", "step through scene changes"},
       {"help [COMMAND]", "this list, or one command"},
       {"quit, exit", "end the session"},

@@ -515,5 +515,34 @@ TEST(EnumNames, AreTheSceneKeywords) {
   EXPECT_STREQ(ToString(RollMode::kPerTrajectory), "per-trajectory");
 }
 
+TEST(LoadScene, ReadsTheLandmarkAndWritesItBack) {
+  const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
+  EXPECT_FALSE(LoadSceneFromString(MinimalScene(), "s.yaml").landmark);
+  const Scene scene = LoadSceneFromString(
+      MinimalScene("", trajectory, "landmark: {name: head end of the table, xy: [0.11, -0.02]}\n"),
+      "s.yaml");
+  ASSERT_TRUE(scene.landmark.has_value());
+  EXPECT_EQ(scene.landmark->name, "head end of the table");
+  EXPECT_EQ(scene.landmark->p_W, Vector2(0.11, -0.02));
+  const Scene back = LoadSceneFromString(SceneToYaml(scene, "s.yaml"), "s.yaml");
+  ASSERT_TRUE(back.landmark.has_value());
+  EXPECT_EQ(back.landmark->name, scene.landmark->name);
+  EXPECT_EQ(back.landmark->p_W, scene.landmark->p_W);
+}
+
+TEST(LoadScene, NamesTheBadLandmarkKeyAndValue) {
+  const std::string trajectory = "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n";
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "landmark: {xy: [0, 0]}\n")),
+              HasSubstr("scene.yaml: landmark: missing key 'name'"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "landmark: {name: table end}\n")),
+              HasSubstr("scene.yaml: landmark: missing key 'xy'"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "landmark: {name: end, xy: [0, 0, 0]}\n")),
+              HasSubstr("scene.yaml: landmark.xy: expected [x, y] (m), got a list of 3"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "landmark: {name: end, xy: [0, .nan]}\n")),
+              HasSubstr("scene.yaml: landmark.xy[1]"));
+  EXPECT_THAT(ErrorOf(MinimalScene("", trajectory, "landmark: {name: end, xy: [0, 0], z: 1}\n")),
+              HasSubstr("landmark"));
+}
+
 }  // namespace
 }  // namespace roboplace::planner

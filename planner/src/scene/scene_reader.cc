@@ -378,6 +378,22 @@ class SceneReader : public YamlReader {
     return object;
   }
 
+  Landmark ReadLandmark(const YAML::Node& node, const std::string& key) const {
+    ExpectMap(node, key);
+    CheckKeys(node, key, {"name", "xy"});
+    if (!node["name"])
+      Fail(key, "missing key 'name' (what the point is, e.g. 'head end of table')");
+    if (!node["xy"]) Fail(key, "missing key 'xy' (the point's x and y in the world frame, m)");
+    const YAML::Node& xy = node["xy"];
+    if (!xy.IsSequence() || xy.size() != 2) {
+      Fail(key + ".xy", "expected [x, y] (m), got " + Describe(xy));
+    }
+    Landmark landmark;
+    landmark.name = String(node["name"], key + ".name");
+    landmark.p_W = Vector2(Number(xy[0], key + ".xy[0]"), Number(xy[1], key + ".xy[1]"));
+    return landmark;
+  }
+
   std::pair<std::string, std::string> ReadContact(const YAML::Node& node,
                                                   const std::string& key) const {
     if (!node.IsSequence() || node.size() != 2) {
@@ -391,7 +407,7 @@ class SceneReader : public YamlReader {
     ExpectMap(root, "");
     CheckKeys(root, "",
               {"name", "robots", "patient", "trajectories", "weights", "bounds", "options",
-               "verification", "environment", "allowed_contacts"});
+               "verification", "environment", "allowed_contacts", "landmark"});
     Scene scene;
     scene.source = source();
     scene.name = root["name"] ? String(root["name"], "name") : fs::path(source()).stem().string();
@@ -409,6 +425,7 @@ class SceneReader : public YamlReader {
       CheckKeys(patient, "patient", {"X_WP"});
       if (patient["X_WP"]) scene.X_WP = Pose(patient["X_WP"], "patient.X_WP");
     }
+    if (root["landmark"]) scene.landmark = ReadLandmark(root["landmark"], "landmark");
     if (!root["trajectories"]) Fail("", "missing key 'trajectories'");
     ExpectList(root["trajectories"], "trajectories");
     for (size_t i = 0; i < root["trajectories"].size(); ++i) {

@@ -178,6 +178,12 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
     }
     out << YAML::EndSeq;
   }
+  if (scene.landmark) {
+    out << YAML::Key << "landmark" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << scene.landmark->name;
+    out << YAML::Key << "xy" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << scene.landmark->p_W.x() << scene.landmark->p_W.y() << YAML::EndSeq << YAML::EndMap;
+  }
   if (!scene.allowed_contacts.empty()) {
     out << YAML::Key << "allowed_contacts" << YAML::Value << YAML::BeginSeq;
     for (const auto& [a, b] : scene.allowed_contacts) {

@@ -146,6 +146,12 @@ struct Alternative {
   double roll = 0.0;
 };
 
+// The configuration of every robot at one sample a check evaluated (the joint-path export).
+struct SampleRecord {
+  double s = 0.0;
+  std::vector<JointVector> q;  // [robot], rad
+};
+
 class TrajectoryChecker {
  public:
   // With `stop_at_failure`, the check ends at its first failure (a perturbed patient pose only
@@ -221,6 +227,11 @@ class TrajectoryChecker {
       }
       if (!placed) break;
       ++check_.samples;
+      if (recorder_ != nullptr) {
+        SampleRecord& sample = recorder_->emplace_back();
+        sample.s = s;
+        for (const RobotRun& run : robots_) sample.q.push_back(run.q);
+      }
       Measure(s);
       if (stop_at_failure_ && !check_.failure.empty()) break;
     }
@@ -235,6 +246,9 @@ class TrajectoryChecker {
     check_.ok = check_.failure.empty();
     return std::move(check_);
   }
+
+  // Run() then appends every evaluated sample's configurations to *recorder (null: none).
+  void set_recorder(std::vector<SampleRecord>* recorder) { recorder_ = recorder; }
 
   // Robot r's branch (after Run: the one it took) and roll.
   const IkBranch& branch(int r) const { return robots_[r].branch; }
@@ -500,6 +514,7 @@ class TrajectoryChecker {
   bool exact_minimum_ = true;
   double exact_below_ = kInfinity;
   std::vector<BoundedSample> bounded_;
+  std::vector<SampleRecord>* recorder_ = nullptr;
   Vector3 p_WE_ = Vector3::Zero();
   Vector3 d_W_ = Vector3::UnitZ();
   double length_ = 0.0;
@@ -509,6 +524,10 @@ class TrajectoryChecker {
   TrajectoryCheck check_;
 };
 
-// Grid rolls tried for a fallback: the planned roll plus k times 30 degrees, nearest first.
+// VerifyPlan's check of every trajectory (no robustness), with the configurations of each
+// sample of the check it reports (the fallback's where it took one): samples[i] for trajectory i.
+VerificationResult VerifyRecordingSamples(const Scene& scene, const PlanResult& plan,
+                                          CollisionWorld* world,
+                                          std::vector<std::vector<SampleRecord>>* samples);
 
 }  // namespace roboplace::planner::verification

@@ -20,7 +20,8 @@ TrajectoryCheck Fallback(const Scene& scene, const PlanResult& plan, int i,
                          const std::vector<double>& characteristic_lengths, CollisionWorld* world,
                          bool stop_at_failure, bool exact_minimum, TrajectoryCheck planned,
                          const TrajectoryChecker& planned_checker,
-                         std::optional<Alternative>* taken) {
+                         std::optional<Alternative>* taken,
+                         std::vector<SampleRecord>* recorder = nullptr) {
   const int robots = static_cast<int>(scene.robots.size());
   std::optional<Alternative> best;
   double best_clearance = -kInfinity;
@@ -57,9 +58,10 @@ TrajectoryCheck Fallback(const Scene& scene, const PlanResult& plan, int i,
   }
   if (!best) return planned;
   *taken = best;
-  TrajectoryCheck check = TrajectoryChecker(scene, plan, i, characteristic_lengths, world,
-                                            stop_at_failure, exact_minimum, kInfinity, &*best)
-                              .Run();
+  TrajectoryChecker checker(scene, plan, i, characteristic_lengths, world, stop_at_failure,
+                            exact_minimum, kInfinity, &*best);
+  checker.set_recorder(recorder);
+  TrajectoryCheck check = checker.Run();
   const double planned_roll = planned_checker.roll(best->robot);
   check.fallback =
       fmt::format("{}: branch {}{}", scene.robots[best->robot].name, ToString(best->branch),
@@ -72,27 +74,34 @@ TrajectoryCheck Fallback(const Scene& scene, const PlanResult& plan, int i,
 
 // Every trajectory checked. With `fallbacks`, a trajectory the plan's choice fails is tried on
 // other branches and rolls (Fallback), and what was taken is stored there; otherwise each
-// trajectory is checked with the alternative `fallbacks` holds for it, if any.
+// trajectory is checked with the alternative `fallbacks` holds for it, if any. With `samples`,
+// the configurations of each reported check's samples go to (*samples)[i].
 VerificationResult VerifyTrajectories(const Scene& scene, const PlanResult& plan,
                                       const std::vector<double>& characteristic_lengths,
                                       CollisionWorld* world, bool stop_at_failure = false,
                                       bool exact_minimum = true,
                                       std::vector<std::optional<Alternative>>* fallbacks = nullptr,
-                                      bool find_fallbacks = false) {
+                                      bool find_fallbacks = false,
+                                      std::vector<std::vector<SampleRecord>>* samples = nullptr) {
   VerificationResult result;
   result.min_clearance.distance = kInfinity;
   int passed = 0;
   const int count = static_cast<int>(scene.trajectories.size());
   if (fallbacks != nullptr) fallbacks->resize(count);
+  if (samples != nullptr) samples->assign(count, {});
   for (int i = 0; i < count; ++i) {
     const Alternative* alternative =
         fallbacks != nullptr && !find_fallbacks && (*fallbacks)[i] ? &*(*fallbacks)[i] : nullptr;
     TrajectoryChecker checker(scene, plan, i, characteristic_lengths, world, stop_at_failure,
                               exact_minimum, kInfinity, alternative);
+    if (samples != nullptr) checker.set_recorder(&(*samples)[i]);
     TrajectoryCheck check = checker.Run();
     if (!check.ok && find_fallbacks) {
+      std::vector<SampleRecord> fallback_samples;
       check = Fallback(scene, plan, i, characteristic_lengths, world, stop_at_failure,
-                       exact_minimum, std::move(check), checker, &(*fallbacks)[i]);
+                       exact_minimum, std::move(check), checker, &(*fallbacks)[i],
+                       samples != nullptr ? &fallback_samples : nullptr);
+      if (samples != nullptr && (*fallbacks)[i]) (*samples)[i] = std::move(fallback_samples);
     }
     if (check.ok) ++passed;
     if (check.min_clearance.distance < result.min_clearance.distance) {
@@ -199,6 +208,21 @@ RobustnessResult Robustness(const Scene& scene, const PlanResult& plan,
 }
 
 }  // namespace
+
+namespace verification {
+
+VerificationResult VerifyRecordingSamples(const Scene& scene, const PlanResult& plan,
+                                          CollisionWorld* world,
+                                          std::vector<std::vector<SampleRecord>>* samples) {
+  ValidateVerificationOptions(scene.verification);
+  CheckPlanMatchesScene(scene, plan);
+  std::vector<std::optional<Alternative>> fallbacks;
+  return VerifyTrajectories(scene, plan, CharacteristicLengths(scene), world,
+                            /*stop_at_failure=*/false, /*exact_minimum=*/true, &fallbacks,
+                            /*find_fallbacks=*/true, samples);
+}
+
+}  // namespace verification
 
 void ValidateVerificationOptions(const VerificationOptions& options) {
   auto check = [](bool ok, const char* key, double value, const char* rule) {

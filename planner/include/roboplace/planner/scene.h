@@ -127,6 +127,12 @@ struct EnvironmentObject {
   Vector3 mesh_scale = Vector3::Ones();  ///< kMesh: scale applied at load.
 };
 
+/// A point on the floor the staff measure the carts from (the floor sheet's origin, export.md).
+struct Landmark {
+  std::string name;               ///< What it is, e.g. "head end of the table".
+  Vector2 p_W = Vector2::Zero();  ///< m, x and y in W.
+};
+
 struct Scene {
   std::string name;
   std::string source;  ///< Path of the scene file ("" when built in code).
@@ -140,6 +146,9 @@ struct Scene {
   std::vector<EnvironmentObject> environment;
   /// Pairs allowed to touch: "ROBOT/LINK", "ROBOT/tool", or an environment name.
   std::vector<std::pair<std::string, std::string>> allowed_contacts;
+  /// Scene key `landmark`; when absent the floor sheet measures from the patient frame's origin
+  /// projected on the floor.
+  std::optional<Landmark> landmark;
   /// SHA-256 (hex) of every input file (scene, URDFs, tools, meshes), keyed by path.
   std::map<std::string, std::string> input_checksums;
 
