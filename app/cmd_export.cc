@@ -84,7 +84,15 @@ struct ExportCommandOptions {
   bool allow_changed_inputs = false;
 };
 
+void RequireAnOutput(const ExportTargets& targets) {
+  if (targets.urdf.empty() && targets.joints.empty() && targets.floor.empty()) {
+    throw std::runtime_error(
+        "export: nothing to write: give --urdf FILE, --joints DIR or --floor FILE (any of them)");
+  }
+}
+
 int RunExport(const ExportCommandOptions& o, const Io& io) {
+  RequireAnOutput(o.targets);
   const std::string scene_path = PlanScenePath(o.plan, o.scene);
   const planner::Scene scene = planner::LoadScene(scene_path);
   const PlanFile file = ReadPlanFile(scene, o.plan);

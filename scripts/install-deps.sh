@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libeigen3-dev libceres-dev liburdfdom-dev liburdfdom-headers-dev libfcl-dev libccd-dev
+  libtinyxml-dev liburdfdom-tools  # the cell URDF (planner/src/io/cell_urdf.cc), check_urdf in its test
   libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev libnlopt-dev libyaml-cpp-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libedit-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev

@@ -33,7 +33,7 @@ class ExportCli : public ::testing::Test {
     ASSERT_EQ(plan.exit_code, 0) << plan.err;
   }
   static std::string Scene() { return *dir_ + "/data/scenes/single_kr6.yaml"; }
-  static std::string Plan() { return *dir_ + "/plan.json"; }
+  static std::string Plan() { return *dir_ + "/data/scenes/plan.json"; }  // Beside its scene.
   static std::string* dir_;
   std::string out_ = MakeTempDir();
 };
