@@ -54,7 +54,9 @@ struct RobotJointPath {
 /// The joint paths of every robot on one trajectory, and how its check ended.
 struct TrajectoryJointPath {
   std::string trajectory;
-  bool ok = false;                     ///< The check passed (else the samples stop at the failure).
+  /// The check passed; else `failure` says why, and the samples go on past the failure as far as
+  /// every robot had a configuration (as the check's did).
+  bool ok = false;
   std::string failure;                 ///< "" when ok; "what: detail" otherwise.
   std::string fallback;                ///< TrajectoryCheck::fallback: the branch/roll taken, or "".
   std::vector<RobotJointPath> robots;  ///< [robot], in scene order.
