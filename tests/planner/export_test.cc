@@ -1,7 +1,7 @@
 // Tests of the export (export.h): the cell URDF read back by urdfdom and its kinematics composed
-// here from the joint origins and axes (not core's kinematics), at the plan's joint angles,
-// against the plan's poses; its names; check_urdf when installed; and the joint paths against
-// the execution check.
+// here from the joint origins and axes and by orocos KDL (not core's kinematics), at the plan's
+// joint angles, against the plan's poses; its names; check_urdf when installed; and the joint paths
+// against the execution check.
 #include "roboplace/planner/export.h"
 
 #include <gmock/gmock.h>
@@ -9,8 +9,11 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
 #include <map>
 #include <set>
 #include <string>
@@ -77,6 +80,46 @@ Isometry3 LinkPose(const urdf::ModelInterface& model, const std::string& link,
   return X_WL;
 }
 
+// The same pose by orocos KDL: the chain from the root to `link`, one segment per URDF joint as
+// kdl_parser builds it, solved by KDL's recursive FK.
+Isometry3 KdlLinkPose(const urdf::ModelInterface& model, const std::string& link,
+                      const std::map<std::string, double>& q) {
+  std::vector<urdf::JointConstSharedPtr> joints;
+  for (urdf::LinkConstSharedPtr l = model.getLink(link); l && l->parent_joint; l = l->getParent()) {
+    joints.push_back(l->parent_joint);
+  }
+  std::reverse(joints.begin(), joints.end());
+  KDL::Chain chain;
+  std::vector<double> angles;
+  for (const urdf::JointConstSharedPtr& joint : joints) {
+    const urdf::Pose& pose = joint->parent_to_joint_origin_transform;
+    double x, y, z, w;
+    pose.rotation.getQuaternion(x, y, z, w);
+    const KDL::Frame F_PJ(KDL::Rotation::Quaternion(x, y, z, w),
+                          KDL::Vector(pose.position.x, pose.position.y, pose.position.z));
+    if (joint->type == urdf::Joint::FIXED) {
+      chain.addSegment(KDL::Segment(joint->child_link_name, KDL::Joint(KDL::Joint::None), F_PJ));
+      continue;
+    }
+    const KDL::Vector axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    chain.addSegment(
+        KDL::Segment(joint->child_link_name,
+                     KDL::Joint(joint->name, F_PJ.p, F_PJ.M * axis, KDL::Joint::RotAxis), F_PJ));
+    const auto it = q.find(joint->name);
+    angles.push_back(it == q.end() ? 0.0 : it->second);
+  }
+  KDL::JntArray q_kdl(static_cast<unsigned>(angles.size()));
+  for (std::size_t k = 0; k < angles.size(); ++k) q_kdl(static_cast<unsigned>(k)) = angles[k];
+  KDL::Frame F_WL;
+  KDL::ChainFkSolverPos_recursive(chain).JntToCart(q_kdl, F_WL);
+  Isometry3 X_WL = Isometry3::Identity();
+  for (int r = 0; r < 3; ++r) {
+    X_WL.translation()(r) = F_WL.p(r);
+    for (int c = 0; c < 3; ++c) X_WL.linear()(r, c) = F_WL.M(r, c);
+  }
+  return X_WL;
+}
+
 double MaxDifference(const Isometry3& a, const Isometry3& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
 }
@@ -105,6 +148,9 @@ void ExpectCellGivesThePlansPoses(const Scene& scene, const PlanResult& plan, bo
       const Isometry3 X_WB = BasePose(scene, plan.placement, pose.robot);
       EXPECT_LT(MaxDifference(X_WT, X_WB * TcpPose(robot, pose.q)), 1e-12)
           << record.name << " robot " << pose.robot << " s " << pose.s;
+      const Isometry3 X_WT_kdl = KdlLinkPose(*model, CellTcpLink(scene, pose.robot), q);
+      EXPECT_LT(MaxDifference(X_WT_kdl, X_WB * TcpPose(robot, pose.q)), 1e-12)
+          << "KDL: " << record.name << " robot " << pose.robot << " s " << pose.s;
       if (asked_poses) {
         const Vector3 p_WQ = p_WE + pose.s * (p_WG - p_WE);
         const Isometry3 X_WT_asked = ToolPose(p_WQ, (p_WG - p_WE).normalized(), X_WB.translation(),
