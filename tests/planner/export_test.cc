@@ -29,6 +29,7 @@ namespace roboplace::planner {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 // The default scene planned once per test binary (robustness off: the joint paths are the
@@ -222,6 +223,39 @@ TEST(CellUrdf, RefusesTwoNamesThatCollide) {
               ::testing::ThrowsMessage<std::runtime_error>(
                   HasSubstr("link name 'guide_tool' of environment object 'guide_tool' is also the "
                             "name of a link of robot 'guide'")));
+}
+
+// Mesh paths: package:// and absolute ones kept as written, a relative one made absolute against
+// the robot URDF's folder (the cell URDF is written elsewhere); the materials renamed with the
+// robot; transmissions left out.
+TEST(CellUrdf, KeepsPackagePathsAndAnchorsRelativeMeshPaths) {
+  const std::string dir = roboplace::testing::MakeTempDir();
+  std::string urdf =
+      roboplace::testing::ReadFile(roboplace::testing::DataPath("robots/kuka_kr6r900sixx.urdf"));
+  const std::string base = "<link name=\"base_link\">";
+  ASSERT_NE(urdf.find(base), std::string::npos);
+  urdf.replace(urdf.find(base), base.size(),
+               base +
+                   "<visual><geometry><mesh filename=\"meshes/base.dae\"/></geometry>"
+                   "<material name=\"orange\"/></visual>"
+                   "<visual><geometry><mesh filename=\"package://kuka/base.dae\"/></geometry>"
+                   "</visual>");
+  const std::string close = "</robot>";
+  urdf.replace(urdf.rfind(close), close.size(),
+               "<material name=\"orange\"><color rgba=\"1 0.5 0 1\"/></material>"
+               "<transmission name=\"t1\"><joint name=\"joint_a1\"/></transmission>" +
+                   close);
+  std::filesystem::create_directories(dir + "/robot");
+  roboplace::testing::WriteFile(dir + "/robot/kr6.urdf", urdf);
+  Scene scene = DefaultScene();
+  for (SceneRobot& robot : scene.robots) robot.urdf_path = dir + "/robot/kr6.urdf";
+  const std::string cell = CellUrdf(scene, DefaultPlan());
+  EXPECT_THAT(cell, HasSubstr("filename=\"file://" + dir + "/robot/meshes/base.dae\""));
+  EXPECT_THAT(cell, HasSubstr("filename=\"package://kuka/base.dae\""));
+  EXPECT_THAT(cell, HasSubstr("<material name=\"guide_orange\">"));
+  EXPECT_THAT(cell, HasSubstr("<material name=\"instrument_orange\" />"));
+  EXPECT_THAT(cell, Not(HasSubstr("transmission")));
+  EXPECT_TRUE(urdf::parseURDF(cell));
 }
 
 TEST(CellUrdf, PassesCheckUrdfWhenInstalled) {
