@@ -134,6 +134,36 @@ TEST_F(ExportCli, RefusesWithoutAnOutputAndAtUnwritablePaths) {
   EXPECT_THAT(over_the_scene.err, HasSubstr("refusing to overwrite an input file"));
 }
 
+// An infeasible plan (the clearance demo with its clearance term off collides) is exported as it
+// is, with exit 1 and a warning; the failing trajectory's paths say so.
+TEST(ExportCliOfAnInfeasiblePlan, WritesItWarnsAndExitsOne) {
+  const std::string dir = MakeTempDir();
+  fs::copy(SourcePath("data"), dir + "/data", fs::copy_options::recursive);
+  const std::string scene = dir + "/data/scenes/clearance_demo.yaml";
+  std::string text = ReadFile(scene);
+  const std::string weighted = "k_clearance: 1.0,";
+  ASSERT_NE(text.find(weighted), std::string::npos);
+  text.replace(text.find(weighted), weighted.size(), "k_clearance: 0,");
+  WriteFile(scene, text);
+  const std::string plan = dir + "/data/scenes/plan.json";
+  ASSERT_EQ(RunRoboplace("plan '" + scene + "' -o '" + plan + "'").exit_code, 1);
+  const auto run = RunRoboplace("export '" + plan + "' --joints '" + dir + "/joints' --json");
+  EXPECT_EQ(run.exit_code, 1) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("warning: the plan is infeasible (verification failed: "));
+  const nlohmann::json written = nlohmann::json::parse(run.out);
+  EXPECT_FALSE(written.at("plan_feasible").get<bool>());
+  int failed = 0;
+  for (const nlohmann::json& trajectory : written.at("joints").at("trajectories")) {
+    if (trajectory.at("ok").get<bool>()) continue;
+    ++failed;
+    const std::string name = trajectory.at("trajectory");
+    const nlohmann::json path = nlohmann::json::parse(ReadFile(dir + "/joints/" + name + ".json"));
+    EXPECT_FALSE(path.at("ok").get<bool>());
+    EXPECT_THAT(path.at("failure").get<std::string>(), HasSubstr("collision"));
+  }
+  EXPECT_GT(failed, 0);
+}
+
 TEST(ReplExport, WritesTheCurrentPlansOutputsAndRefusesAStaleOne) {
   std::ostringstream out, err;
   ReplSession session{Io{&out, &err, false}, ReplOptions{.no_scene = true}};
