@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
 file(GLOB ROBOPLACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(REMOVE_ITEM ROBOPLACE_BENCH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc)
 add_executable(roboplace_bench ${ROBOPLACE_BENCH_SOURCES})
 target_include_directories(roboplace_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
 target_link_libraries(roboplace_bench PRIVATE roboplace_app benchmark::benchmark_main)
@@ -19,3 +20,12 @@ if(orocos_kdl_FOUND)
 else()
   message(STATUS "orocos_kdl not found: roboplace_peer_bench (bench/peer/) is not built")
 endif()
+
+# What the search's parts contribute (search_bench.cc): Ceres polish, CGAL starts, and the
+# planner's Nelder-Mead against NLopt's in the same run.
+add_executable(roboplace_search_bench ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc)
+target_include_directories(roboplace_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
+target_link_libraries(roboplace_search_bench PRIVATE roboplace::planner NLopt::nlopt
+  benchmark::benchmark_main)
+target_compile_definitions(roboplace_search_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(roboplace_search_bench PRIVATE ${ROBOPLACE_WARNINGS})

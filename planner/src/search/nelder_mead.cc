@@ -1,6 +1,7 @@
 #include "search/nelder_mead.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace roboplace::planner {
@@ -190,10 +191,23 @@ class Search {
   double best_ = kInfinity;
 };
 
+std::atomic<NelderMeadImplementation> installed{nullptr};
+
 }  // namespace
 
 int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
                        std::vector<double>* x) {
+  const NelderMeadImplementation implementation = installed.load(std::memory_order_relaxed);
+  return implementation != nullptr ? implementation(f, settings, x)
+                                   : MinimizeNelderMeadOwn(f, settings, x);
+}
+
+void SetNelderMeadImplementation(NelderMeadImplementation implementation) {
+  installed.store(implementation);
+}
+
+int MinimizeNelderMeadOwn(const BoundedObjective& f, const NelderMeadSettings& settings,
+                          std::vector<double>* x) {
   if (settings.max_evaluations < 1 || x->empty()) return 0;
   for (size_t i = 0; i < x->size(); ++i) {
     (*x)[i] = std::clamp((*x)[i], settings.lower[i], settings.upper[i]);

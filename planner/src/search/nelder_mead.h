@@ -38,4 +38,18 @@ using BoundedObjective = std::function<double(const double* x, double bound, boo
 int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
                        std::vector<double>* x);
 
+/// The same search by this file's loop, whatever SetNelderMeadImplementation installed.
+int MinimizeNelderMeadOwn(const BoundedObjective& f, const NelderMeadSettings& settings,
+                          std::vector<double>* x);
+
+/// An implementation of MinimizeNelderMead's contract.
+using NelderMeadImplementation = int (*)(const BoundedObjective& f,
+                                         const NelderMeadSettings& settings,
+                                         std::vector<double>* x);
+
+/// Makes MinimizeNelderMead run `implementation` (null: MinimizeNelderMeadOwn), so that a
+/// benchmark can plan with another implementation in the same process
+/// (bench/search_bench.cc). Call it when no search is running.
+void SetNelderMeadImplementation(NelderMeadImplementation implementation);
+
 }  // namespace roboplace::planner

@@ -226,7 +226,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
-    PolishResult polished = Polish(model, x, Q, settings.cancel);
+    PolishResult polished = Polish(model, x, Q, settings.polish, settings.cancel);
     polished.Q = ExactQ(model, polished.x);
     evaluations += polished.evaluations;
     cancelled = cancelled || polished.cancelled;
@@ -242,7 +242,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       if (Q < before && !cancelled) {
         // A new basin: polished as the first one was (its Nelder-Mead stalls at a bound, where
         // the best plans often are; Ceres's bounded steps do not).
-        PolishResult hopped = Polish(model, x, Q, settings.cancel);
+        PolishResult hopped = Polish(model, x, Q, settings.polish, settings.cancel);
         evaluations += hopped.evaluations;
         if (hopped.Q < Q) x = hopped.x, Q = hopped.Q;
         cancelled = cancelled || hopped.cancelled;

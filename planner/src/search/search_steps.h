@@ -273,8 +273,8 @@ inline void RunBaseSearch(SearchState* state, int max_calls) {
 
 // The best start polished: with per-trajectory rolls, the rolls refined, then the bases searched
 // with their rolls (RunBaseSearch) and the rolls refined at the result; with one roll per robot,
-// Nelder-Mead over every variable on a smaller simplex, then a few Ceres steps. Returns the best
-// point seen, and its Q.
+// Nelder-Mead over every variable on a smaller simplex, then a few Ceres steps when `ceres`.
+// Returns the best point seen, and its Q.
 struct PolishResult {
   std::vector<double> x;
   double Q = kInfinity;
@@ -283,7 +283,7 @@ struct PolishResult {
 };
 
 inline PolishResult Polish(const CostModel& model, const std::vector<double>& x, double Q,
-                           const std::atomic<bool>* cancel) {
+                           bool ceres, const std::atomic<bool>* cancel) {
   const Scene& scene = model.scene();
   const PlanOptions& options = scene.options;
   CostModel::WorkspacePtr workspace = model.MakeWorkspace();
@@ -310,7 +310,7 @@ inline PolishResult Polish(const CostModel& model, const std::vector<double>& x,
   result.x = state.best_x;
   result.Q = state.best_Q;
   int ceres_evaluations = 0;
-  if (!state.cancelled && !per_trajectory) {
+  if (ceres && !state.cancelled && !per_trajectory) {
     RunCeres(
         model, workspace.get(), state.best_x,
         std::min(options.max_evaluations, kPolishCeresIterations * (2 * model.num_variables() + 2)),

@@ -68,6 +68,9 @@ struct PlannerSettings {
   /// auto with per-trajectory rolls: the hops before the polish (docs/method.md); off only to
   /// measure what they buy.
   bool hops = true;
+  /// auto with one roll per robot: the Ceres steps that end each polish (docs/method.md); off only
+  /// to measure what they buy. Per-trajectory rolls have none.
+  bool polish = true;
 };
 
 /// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid
