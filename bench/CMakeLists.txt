@@ -22,10 +22,11 @@ else()
 endif()
 
 # What the search's parts contribute (search_bench.cc): Ceres polish, CGAL starts, and the
-# planner's Nelder-Mead against NLopt's in the same run.
-add_executable(roboplace_search_bench ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc)
-target_include_directories(roboplace_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
-target_link_libraries(roboplace_search_bench PRIVATE roboplace::planner NLopt::nlopt
-  benchmark::benchmark_main)
+# planner's Nelder-Mead (NLopt's) against the hand-written one of reference/ in the same run.
+add_executable(roboplace_search_bench ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference/hand_nelder_mead.cc)
+target_include_directories(roboplace_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src
+  ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(roboplace_search_bench PRIVATE roboplace::planner benchmark::benchmark_main)
 target_compile_definitions(roboplace_search_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(roboplace_search_bench PRIVATE ${ROBOPLACE_WARNINGS})

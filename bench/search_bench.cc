@@ -5,14 +5,14 @@
 //   - BM_StartStrategy/SCENE/{0,1}: starts inside the CGAL floor regions (0) or uniform in the
 //     bounds (1), seeds 1-20, each plan verified (PlanAndVerify);
 //   - BM_NelderMeadSearch/SCENE and BM_NelderMeadPlan/SCENE: the planner's Nelder-Mead
-//     (MinimizeNelderMeadOwn) against NLopt's LN_NELDERMEAD on the same objective, starts, budget
+//     (MinimizeNelderMeadNlopt, NLopt's LN_NELDERMEAD) against the hand-written loop of
+//     bench/reference/ that also uses the objective's bound, on the same objective, starts, budget
 //     and stopping rules; the two run in turn inside each iteration, so their ratio is measured
 //     under the same load.
 // Plans run on one thread; times are that thread's CPU time. Figures go to the docs, never into
 // assertions:
 //   ./build/bench/roboplace_search_bench
 #include <benchmark/benchmark.h>
-#include <nlopt.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "reference/hand_nelder_mead.h"
 #include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
@@ -33,7 +34,7 @@
 #include "roboplace/planner/scene.h"
 #include "roboplace/planner/verify.h"
 #include "roboplace/planner/workspace_hull.h"
-#include "search/nelder_mead.h"
+#include "search/nelder_mead_nlopt.h"
 #include "search/roll_search.h"
 
 namespace roboplace::planner {
@@ -82,57 +83,11 @@ double Median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
-// NLopt's LN_NELDERMEAD behind MinimizeNelderMead's contract. NLopt cannot be told the bound
-// below which a value is needed, so every value is exact (bound +inf).
-int NloptNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
-                    std::vector<double>* x) {
-  if (settings.max_evaluations < 1 || x->empty()) return 0;
-  const unsigned n = static_cast<unsigned>(x->size());
-  for (unsigned i = 0; i < n; ++i) {
-    (*x)[i] = std::clamp((*x)[i], settings.lower[i], settings.upper[i]);
-  }
-  struct Data {
-    const BoundedObjective* f;
-    nlopt_opt opt;
-    int calls = 0;
-    std::exception_ptr error;
-  };
-  nlopt_opt opt = nlopt_create(NLOPT_LN_NELDERMEAD, n);
-  Data data{&f, opt, 0, nullptr};
-  nlopt_set_lower_bounds(opt, settings.lower.data());
-  nlopt_set_upper_bounds(opt, settings.upper.data());
-  nlopt_set_initial_step(opt, settings.steps.data());
-  nlopt_set_xtol_abs1(opt, settings.xtol_abs);
-  nlopt_set_ftol_rel(opt, settings.ftol_rel);
-  nlopt_set_maxeval(opt, settings.max_evaluations);
-  nlopt_set_min_objective(
-      opt,
-      [](unsigned /*n*/, const double* v, double* /*grad*/, void* opaque) {
-        auto* d = static_cast<Data*>(opaque);
-        ++d->calls;
-        bool stop = false;
-        double value = HUGE_VAL;
-        try {
-          value = (*d->f)(v, HUGE_VAL, &stop);
-        } catch (...) {
-          d->error = std::current_exception();
-          stop = true;
-        }
-        if (stop) nlopt_force_stop(d->opt);
-        return value;
-      },
-      &data);
-  double value = 0.0;
-  nlopt_optimize(opt, x->data(), &value);
-  nlopt_destroy(opt);
-  if (data.error) std::rethrow_exception(data.error);
-  return data.calls;
-}
-
-// Runs `body` with MinimizeNelderMead set to NLopt's (true) or the planner's own (false).
+// Runs `body` with MinimizeNelderMead set to the hand-written loop (true) or NLopt's, the
+// planner's own (false).
 template <typename Body>
-void WithNelderMead(bool nlopt, Body&& body) {
-  SetNelderMeadImplementation(nlopt ? &NloptNelderMead : nullptr);
+void WithNelderMead(bool hand_written, Body&& body) {
+  SetNelderMeadImplementation(hand_written ? &reference::MinimizeNelderMeadHandWritten : nullptr);
   body();
   SetNelderMeadImplementation(nullptr);
 }
@@ -272,7 +227,7 @@ struct LocalSearchResult {
 
 LocalSearchResult RunLocalSearch(const CostModel& model, CostModel::Workspace* workspace,
                                  const LocalSearchCase& c, const std::vector<double>& x0,
-                                 bool nlopt) {
+                                 bool hand_written) {
   LocalSearchResult result;
   const int n = model.num_variables();
   std::vector<double> x = x0;
@@ -286,8 +241,8 @@ LocalSearchResult RunLocalSearch(const CostModel& model, CostModel::Workspace* w
     result.Q = std::min(result.Q, Q);
     return Q;
   };
-  result.calls =
-      nlopt ? NloptNelderMead(f, c.settings, &x) : MinimizeNelderMeadOwn(f, c.settings, &x);
+  result.calls = hand_written ? reference::MinimizeNelderMeadHandWritten(f, c.settings, &x)
+                              : MinimizeNelderMeadNlopt(f, c.settings, &x);
   return result;
 }
 
@@ -305,9 +260,9 @@ void BM_NelderMeadSearch(benchmark::State& state, const std::string& name) {
       LocalSearchResult results[2];
       // Alternate which goes first, so that neither always finds the caches warm.
       for (int turn = 0; turn < 2; ++turn) {
-        const int which = (static_cast<int>(k) + turn) % 2;  // 0 own, 1 NLopt
+        const int which = (static_cast<int>(k) + turn) % 2;  // 0 hand-written, 1 NLopt
         const double started = ThreadSeconds();
-        results[which] = RunLocalSearch(model, workspace.get(), c, c.starts[k], which == 1);
+        results[which] = RunLocalSearch(model, workspace.get(), c, c.starts[k], which == 0);
         seconds[which] += ThreadSeconds() - started;
       }
       same = same && results[0].points == results[1].points && results[0].calls == results[1].calls;
@@ -316,10 +271,10 @@ void BM_NelderMeadSearch(benchmark::State& state, const std::string& name) {
       ++searches;
     }
   }
-  state.counters["own_ms"] = 1e3 * seconds[0] / searches;
+  state.counters["hand_ms"] = 1e3 * seconds[0] / searches;
   state.counters["nlopt_ms"] = 1e3 * seconds[1] / searches;
-  state.counters["own_over_nlopt"] = seconds[0] / seconds[1];
-  state.counters["mean_Q_own"] = Q[0] / searches;
+  state.counters["hand_over_nlopt"] = seconds[0] / seconds[1];
+  state.counters["mean_Q_hand"] = Q[0] / searches;
   state.counters["mean_Q_nlopt"] = Q[1] / searches;
   state.counters["calls"] = calls / searches;
   state.counters["same_points"] = same ? 1 : 0;
@@ -333,17 +288,17 @@ void BM_NelderMeadPlan(benchmark::State& state, const std::string& name) {
   int runs = 0;
   for (auto _ : state) {
     for (int turn = 0; turn < 2; ++turn) {
-      const int which = (runs + turn) % 2;  // 0 own, 1 NLopt
+      const int which = (runs + turn) % 2;  // 0 hand-written, 1 NLopt
       const double started = ThreadSeconds();
-      WithNelderMead(which == 1, [&] { plans[which] = Plan(scene); });
+      WithNelderMead(which == 0, [&] { plans[which] = Plan(scene); });
       seconds[which] += ThreadSeconds() - started;
     }
     ++runs;
   }
-  state.counters["own_s"] = seconds[0] / runs;
+  state.counters["hand_s"] = seconds[0] / runs;
   state.counters["nlopt_s"] = seconds[1] / runs;
-  state.counters["own_over_nlopt"] = seconds[0] / seconds[1];
-  state.counters["Q_own"] = plans[0].cost.Q;
+  state.counters["hand_over_nlopt"] = seconds[0] / seconds[1];
+  state.counters["Q_hand"] = plans[0].cost.Q;
   state.counters["Q_nlopt"] = plans[1].cost.Q;
   state.counters["evaluations"] = plans[0].solver.evaluations;
   state.counters["same_plan"] = plans[0].cost.Q == plans[1].cost.Q &&

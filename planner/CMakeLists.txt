@@ -17,5 +17,5 @@ target_include_directories(roboplace_planner PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(roboplace_planner
   PUBLIC roboplace::core nlohmann_json::nlohmann_json
-  PRIVATE roboplace_planner_cgal Ceres::ceres fcl yaml-cpp fmt::fmt Threads::Threads)
+  PRIVATE roboplace_planner_cgal Ceres::ceres NLopt::nlopt fcl yaml-cpp fmt::fmt Threads::Threads)
 target_compile_options(roboplace_planner PRIVATE ${ROBOPLACE_WARNINGS} ${ROBOPLACE_HOT_PATH_OPTIONS})

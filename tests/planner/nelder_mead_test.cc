@@ -1,14 +1,16 @@
-// The planner's Nelder-Mead against NLopt's LN_NELDERMEAD, whose rules it follows: the same
-// points evaluated in the same order, bit for bit, on smooth, flat, bounded and held variables;
-// and with a bounded objective (values above the bound replaced by the bound) the same search.
-#include "search/nelder_mead.h"
-
+// The planner's Nelder-Mead is NLopt's LN_NELDERMEAD: MinimizeNelderMead evaluates the points a
+// direct NLopt run evaluates, in the same order, bit for bit, on smooth, flat, bounded and held
+// variables (so the settings reach NLopt as meant); it clamps the start, stops when asked, passes
+// the objective's exceptions on, and runs the implementation installed in its place.
 #include <gtest/gtest.h>
 #include <nlopt.h>
 
 #include <cmath>
 #include <functional>
+#include <stdexcept>
 #include <vector>
+
+#include "search/nelder_mead_nlopt.h"
 
 namespace roboplace::planner {
 namespace {
@@ -32,6 +34,7 @@ double NloptObjective(unsigned n, const double* x, double* /*grad*/, void* data)
   return (*d->f)(v);
 }
 
+// NLopt called directly, the settings spelled out here.
 Trace RunNlopt(const Function& f, const NelderMeadSettings& s, std::vector<double> x) {
   Trace trace;
   NloptData data{&f, &trace};
@@ -50,16 +53,15 @@ Trace RunNlopt(const Function& f, const NelderMeadSettings& s, std::vector<doubl
   return trace;
 }
 
-// bounded: above the bound, the objective answers the bound (the loosest answer allowed).
-Trace RunOwn(const Function& f, const NelderMeadSettings& s, std::vector<double> x, bool bounded) {
+Trace RunPlanners(const Function& f, const NelderMeadSettings& s, std::vector<double> x) {
   Trace trace;
   const int n = static_cast<int>(x.size());
   const int calls = MinimizeNelderMead(
       [&](const double* v, double bound, bool* /*stop*/) {
+        EXPECT_EQ(bound, HUGE_VAL);  // NLopt needs every value exactly
         std::vector<double> p(v, v + n);
         trace.points.push_back(p);
-        const double value = f(p);
-        return bounded && value >= bound ? bound : value;
+        return f(p);
       },
       s, &x);
   EXPECT_EQ(calls, static_cast<int>(trace.points.size()));
@@ -81,15 +83,12 @@ void ExpectSameSearch(const Function& f, const NelderMeadSettings& s,
                       const std::vector<double>& x0) {
   const Trace reference = RunNlopt(f, s, x0);
   ASSERT_GT(reference.points.size(), 5u);
-  for (const bool bounded : {false, true}) {
-    SCOPED_TRACE(bounded ? "bounded objective" : "exact objective");
-    const Trace own = RunOwn(f, s, x0, bounded);
-    ASSERT_EQ(own.points.size(), reference.points.size());
-    for (size_t k = 0; k < own.points.size(); ++k) {
-      ASSERT_EQ(own.points[k], reference.points[k]) << "evaluation " << k;
-    }
-    if (!bounded) EXPECT_EQ(own.x, reference.x);
+  const Trace planners = RunPlanners(f, s, x0);
+  ASSERT_EQ(planners.points.size(), reference.points.size());
+  for (size_t k = 0; k < planners.points.size(); ++k) {
+    ASSERT_EQ(planners.points[k], reference.points[k]) << "evaluation " << k;
   }
+  EXPECT_EQ(planners.x, reference.x);
 }
 
 double Rosenbrock(const std::vector<double>& x) {
@@ -100,7 +99,7 @@ double Rosenbrock(const std::vector<double>& x) {
   return sum;
 }
 
-TEST(NelderMead, TakesNloptsStepsExactly) {
+TEST(NelderMead, RunsNloptsSearch) {
   // Smooth, unbounded, until the tolerances stop it.
   ExpectSameSearch(Rosenbrock, Settings(2, -HUGE_VAL, HUGE_VAL, 0.3, 2000), {-1.2, 1.0});
   // Six variables, out of budget first.
@@ -110,7 +109,7 @@ TEST(NelderMead, TakesNloptsStepsExactly) {
   ExpectSameSearch(
       [](const std::vector<double>& x) { return std::pow(x[0] - 3.0, 2) + x[1] * x[1]; },
       Settings(2, -1.0, 1.0, 0.5, 300), {1.0, 0.7});
-  // A staircase: equal values (ties to the lower vertex) and shrinks.
+  // A staircase: equal values and shrinks.
   ExpectSameSearch(
       [](const std::vector<double>& x) {
         double sum = 0.0;
@@ -118,12 +117,31 @@ TEST(NelderMead, TakesNloptsStepsExactly) {
         return sum;
       },
       Settings(4, -2.0, 2.0, 0.4, 400), {1.5, -1.0, 0.2, 1.9});
+  // A loose f tolerance and a coarse x tolerance stop it early, as they stop NLopt.
+  NelderMeadSettings loose = Settings(3, -5.0, 5.0, 0.25, 2000);
+  loose.ftol_rel = 1e-3;
+  loose.xtol_abs = 1e-2;
+  ExpectSameSearch(Rosenbrock, loose, {-1.0, 0.5, 2.0});
 }
 
 TEST(NelderMead, HoldsVariablesWithEqualBoundsAsNloptDoes) {
   NelderMeadSettings s = Settings(3, -5.0, 5.0, 0.25, 500);
   s.lower[1] = s.upper[1] = 0.5;
   ExpectSameSearch(Rosenbrock, s, {-1.0, 0.5, 2.0});
+}
+
+TEST(NelderMead, ClampsTheStartIntoTheBounds) {
+  std::vector<double> x = {3.0, -7.0};
+  std::vector<double> first;
+  MinimizeNelderMead(
+      [&](const double* v, double /*bound*/, bool* /*stop*/) {
+        if (first.empty()) first.assign(v, v + 2);
+        return Rosenbrock({v[0], v[1]});
+      },
+      Settings(2, -2.0, 2.0, 0.3, 50), &x);
+  EXPECT_EQ(first, (std::vector<double>{2.0, -2.0}));
+  EXPECT_LE(x[0], 2.0);
+  EXPECT_GE(x[1], -2.0);
 }
 
 TEST(NelderMead, EndsWhenTheObjectiveAsks) {
@@ -137,6 +155,37 @@ TEST(NelderMead, EndsWhenTheObjectiveAsks) {
       Settings(2, -HUGE_VAL, HUGE_VAL, 0.3, 1000), &x);
   EXPECT_EQ(returned, 17);
   EXPECT_EQ(calls, 17);
+}
+
+TEST(NelderMead, PassesTheObjectivesExceptionOn) {
+  std::vector<double> x = {-1.2, 1.0};
+  int calls = 0;
+  EXPECT_THROW(MinimizeNelderMead(
+                   [&](const double* v, double /*bound*/, bool* /*stop*/) {
+                     if (++calls == 9) throw std::runtime_error("objective failed");
+                     return Rosenbrock({v[0], v[1]});
+                   },
+                   Settings(2, -HUGE_VAL, HUGE_VAL, 0.3, 1000), &x),
+               std::runtime_error);
+  EXPECT_EQ(calls, 9);
+}
+
+int CountingImplementation(const BoundedObjective& /*f*/, const NelderMeadSettings& settings,
+                           std::vector<double>* /*x*/) {
+  return settings.max_evaluations + 1000;
+}
+
+TEST(NelderMead, RunsTheImplementationInstalled) {
+  std::vector<double> x = {-1.2, 1.0};
+  const NelderMeadSettings s = Settings(2, -HUGE_VAL, HUGE_VAL, 0.3, 40);
+  auto f = [](const double* v, double /*bound*/, bool* /*stop*/) {
+    return Rosenbrock({v[0], v[1]});
+  };
+  SetNelderMeadImplementation(&CountingImplementation);
+  const int installed = MinimizeNelderMead(f, s, &x);
+  SetNelderMeadImplementation(nullptr);
+  EXPECT_EQ(installed, 1040);
+  EXPECT_EQ(MinimizeNelderMead(f, s, &x), 40);
 }
 
 }  // namespace

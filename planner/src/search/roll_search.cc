@@ -3,7 +3,7 @@
 #include <cmath>
 #include <functional>
 
-#include "search/nelder_mead.h"
+#include "search/nelder_mead_nlopt.h"
 
 namespace roboplace::planner {
 namespace {

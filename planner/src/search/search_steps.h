@@ -20,7 +20,7 @@
 #include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "search/ceres_cost.h"
-#include "search/nelder_mead.h"
+#include "search/nelder_mead_nlopt.h"
 #include "search/roll_search.h"
 
 namespace roboplace::planner::search {

@@ -1,8 +1,8 @@
 // Planning a scene: the search for the base positions and tool rolls that minimise Q.
 //
 // Solvers (scene.options.solver):
-//   - nelder-mead: bounded Nelder-Mead by the rules of NLopt's LN_NELDERMEAD (nelder_mead.h), the
-//     paper's fminsearch, from each start;
+//   - nelder-mead: NLopt's bounded LN_NELDERMEAD (search/nelder_mead_nlopt.h), the paper's
+//     fminsearch, from each start;
 //   - ceres: a Ceres least-squares problem whose residuals r satisfy 0.5 |r|^2 = Q (numeric
 //     central differences for the IK-dependent terms, auto-diff for a tiny roll regularisation),
 //     from each start;

@@ -1,10 +1,9 @@
-#include "search/nelder_mead.h"
+#include "reference/hand_nelder_mead.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 
-namespace roboplace::planner {
+namespace roboplace::planner::reference {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -191,23 +190,10 @@ class Search {
   double best_ = kInfinity;
 };
 
-std::atomic<NelderMeadImplementation> installed{nullptr};
-
 }  // namespace
 
-int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
-                       std::vector<double>* x) {
-  const NelderMeadImplementation implementation = installed.load(std::memory_order_relaxed);
-  return implementation != nullptr ? implementation(f, settings, x)
-                                   : MinimizeNelderMeadOwn(f, settings, x);
-}
-
-void SetNelderMeadImplementation(NelderMeadImplementation implementation) {
-  installed.store(implementation);
-}
-
-int MinimizeNelderMeadOwn(const BoundedObjective& f, const NelderMeadSettings& settings,
-                          std::vector<double>* x) {
+int MinimizeNelderMeadHandWritten(const BoundedObjective& f, const NelderMeadSettings& settings,
+                                  std::vector<double>* x) {
   if (settings.max_evaluations < 1 || x->empty()) return 0;
   for (size_t i = 0; i < x->size(); ++i) {
     (*x)[i] = std::clamp((*x)[i], settings.lower[i], settings.upper[i]);
@@ -215,4 +201,4 @@ int MinimizeNelderMeadOwn(const BoundedObjective& f, const NelderMeadSettings& s
   return Search(f, settings, x).Run();
 }
 
-}  // namespace roboplace::planner
+}  // namespace roboplace::planner::reference
