@@ -2,8 +2,9 @@
 // Ceres, CGAL and Nelder-Mead contribute"; docs/benchmarks.md):
 //   - BM_CeresPolish/SCENE: the Ceres steps that end the polish on and off
 //     (PlannerSettings::polish), seeds 1-20, the two plans of a seed in turn;
-//   - BM_StartStrategy/SCENE/{0,1}: starts inside the CGAL floor regions (0) or uniform in the
-//     bounds (1), seeds 1-20, each plan verified (PlanAndVerify);
+//   - BM_StartStrategy/SCENE/uniform:{0,1,2}: starts inside the CGAL floor regions (0) or uniform
+//     in the bounds, one draw each (1) or as many as the regions' (2), seeds 1-20, each plan
+//     verified (PlanAndVerify);
 //   - BM_NelderMeadSearch/SCENE and BM_NelderMeadPlan/SCENE: the planner's Nelder-Mead
 //     (MinimizeNelderMeadNlopt, NLopt's LN_NELDERMEAD) against the hand-written loop of
 //     bench/reference/ that also uses the objective's bound, on the same objective, starts, budget
@@ -139,13 +140,20 @@ void BM_CeresPolish(benchmark::State& state, const std::string& name) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// b) Starts in the CGAL floor regions (range 0) or uniform in the bounds (1), seeds 1-20, each
+// b) Starts in the CGAL floor regions (range 0) or uniform in the bounds, one draw per start (1)
+// or as many draws as inside the regions (2), seeds 1-20, each
 // plan verified: success = feasible after the execution check; the Q figures over the plans
 // feasible by Q.
 void BM_StartStrategy(benchmark::State& state, const std::string& name) {
   PlannerSettings settings;
   settings.start_strategy =
       state.range(0) == 0 ? StartStrategy::kWorkspaceRegions : StartStrategy::kUniform;
+  if (state.range(0) == 2) {
+    // As many uniform draws per start as the regions' starts take (PlannerSettings).
+    const PlanOptions& options = ShippedScene(name).options;
+    settings.draws_per_start =
+        options.solver == SolverKind::kAuto && options.roll == RollMode::kPerTrajectory ? 3 : 8;
+  }
   std::vector<double> Q;
   double evaluations = 0.0, success = 0.0, feasible = 0.0;
   for (auto _ : state) {
@@ -176,7 +184,7 @@ void BM_StartStrategy(benchmark::State& state, const std::string& name) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// c) Nelder-Mead, the planner's against NLopt's.
+// c) Nelder-Mead: the planner's (NLopt's) against the hand-written loop of bench/reference/.
 
 // The local search the planner runs over every variable (RunNelderMead's settings: the bases in
 // their floor boxes, first simplex 5 cm and 0.3 rad, f tolerance 1e-8), on Q with its bound.
@@ -322,6 +330,7 @@ const bool kRegistered = [] {
         ->ArgName("uniform")
         ->Arg(0)
         ->Arg(1)
+        ->Arg(2)
         ->Iterations(1)
         ->Unit(benchmark::kSecond);
   }

@@ -110,10 +110,10 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   // auto with per-trajectory rolls: the projected search (rolls eliminated).
   const bool projected =
       options.solver == SolverKind::kAuto && options.roll == RollMode::kPerTrajectory;
-  const int draws = settings.start_strategy != StartStrategy::kWorkspaceRegions ? 1
-                    : settings.draws_per_start > 0 ? settings.draws_per_start
-                    : projected                    ? kProjectedDrawsPerStart
-                                                   : 8;
+  const int draws = settings.draws_per_start > 0 ? settings.draws_per_start
+                    : settings.start_strategy != StartStrategy::kWorkspaceRegions ? 1
+                    : projected ? kProjectedDrawsPerStart
+                                : 8;
   std::vector<StartResult> results(options.starts);
   auto run_start = [&](int k, CostModel::Workspace* workspace) {
     // A seed per start from (seed, k), independent of threads and order.

@@ -62,8 +62,8 @@ struct PlannerSettings {
   /// When set and true, every search stops at its next evaluation; the plan then holds the best
   /// point found so far with status infeasible and reason "cancelled".
   const std::atomic<bool>* cancel = nullptr;
-  /// Draws per start of the workspace-region sampling; the best of them starts the search. 0:
-  /// 3 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
+  /// Draws per start; the best of them starts the search. 0: inside the regions, 3 for auto with
+  /// per-trajectory rolls (each draw costs a roll table), else 8; uniform starts, 1.
   int draws_per_start = 0;
   /// auto with per-trajectory rolls: the hops before the polish (docs/method.md); off only to
   /// measure what they buy.
