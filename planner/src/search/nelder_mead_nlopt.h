@@ -11,10 +11,10 @@
 // The objective's `bound` lets an implementation say that it needs f(x) exactly only below it
 // (a reflected point worse than the worst vertex is only rejected, so the cost could skip the
 // rest of its clearance pairs). NLopt cannot use such a value, so it asks every value exactly
-// (bound +inf). A loop of ours that took NLopt's steps bit for bit and used the bound saved no
-// more than the noise of a plan's time on the shipped scenes, so the planner runs NLopt's
-// (docs/method.md, "What Ceres, CGAL and Nelder-Mead contribute"; that loop is kept in
-// bench/reference/ for roboplace_search_bench). Test: NelderMead.RunsNloptsSearch.
+// (bound +inf). A loop that takes NLopt's steps bit for bit and uses the bound saves at most 4 %
+// of a plan's time on the shipped scenes, so the planner runs NLopt's (docs/method.md, "What
+// Ceres, CGAL and Nelder-Mead contribute"; that loop is in bench/reference/, for
+// roboplace_search_bench). Test: NelderMead.RunsNloptsSearch.
 #pragma once
 
 #include <functional>
