@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
 file(GLOB ROBOPLACE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(REMOVE_ITEM ROBOPLACE_BENCH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc)
 add_executable(roboplace_bench ${ROBOPLACE_BENCH_SOURCES})
 target_include_directories(roboplace_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src)
 target_link_libraries(roboplace_bench PRIVATE roboplace_app benchmark::benchmark_main)
@@ -19,3 +20,13 @@ if(orocos_kdl_FOUND)
 else()
   message(STATUS "orocos_kdl not found: roboplace_peer_bench (bench/peer/) is not built")
 endif()
+
+# What the search's parts contribute (search_bench.cc): Ceres polish, CGAL starts, and the
+# planner's Nelder-Mead (NLopt's) against the hand-written one of reference/ in the same run.
+add_executable(roboplace_search_bench ${CMAKE_CURRENT_SOURCE_DIR}/search_bench.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference/hand_nelder_mead.cc)
+target_include_directories(roboplace_search_bench PRIVATE ${PROJECT_SOURCE_DIR}/planner/src
+  ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(roboplace_search_bench PRIVATE roboplace::planner benchmark::benchmark_main)
+target_compile_definitions(roboplace_search_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(roboplace_search_bench PRIVATE ${ROBOPLACE_WARNINGS})

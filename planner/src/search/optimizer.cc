@@ -17,7 +17,7 @@
 #include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "search/ceres_cost.h"
-#include "search/nelder_mead.h"
+#include "search/nelder_mead_nlopt.h"
 #include "search/roll_search.h"
 #include "search/search_steps.h"
 
@@ -110,10 +110,10 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   // auto with per-trajectory rolls: the projected search (rolls eliminated).
   const bool projected =
       options.solver == SolverKind::kAuto && options.roll == RollMode::kPerTrajectory;
-  const int draws = settings.start_strategy != StartStrategy::kWorkspaceRegions ? 1
-                    : settings.draws_per_start > 0 ? settings.draws_per_start
-                    : projected                    ? kProjectedDrawsPerStart
-                                                   : 8;
+  const int draws = settings.draws_per_start > 0 ? settings.draws_per_start
+                    : settings.start_strategy != StartStrategy::kWorkspaceRegions ? 1
+                    : projected ? kProjectedDrawsPerStart
+                                : 8;
   std::vector<StartResult> results(options.starts);
   auto run_start = [&](int k, CostModel::Workspace* workspace) {
     // A seed per start from (seed, k), independent of threads and order.
@@ -226,7 +226,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   if (options.solver == SolverKind::kAuto && !cancelled && Q < model.infeasible_offset()) {
     report("polish");
-    PolishResult polished = Polish(model, x, Q, settings.cancel);
+    PolishResult polished = Polish(model, x, Q, settings.polish, settings.cancel);
     polished.Q = ExactQ(model, polished.x);
     evaluations += polished.evaluations;
     cancelled = cancelled || polished.cancelled;
@@ -242,7 +242,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       if (Q < before && !cancelled) {
         // A new basin: polished as the first one was (its Nelder-Mead stalls at a bound, where
         // the best plans often are; Ceres's bounded steps do not).
-        PolishResult hopped = Polish(model, x, Q, settings.cancel);
+        PolishResult hopped = Polish(model, x, Q, settings.polish, settings.cancel);
         evaluations += hopped.evaluations;
         if (hopped.Q < Q) x = hopped.x, Q = hopped.Q;
         cancelled = cancelled || hopped.cancelled;

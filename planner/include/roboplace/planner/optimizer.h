@@ -1,8 +1,8 @@
 // Planning a scene: the search for the base positions and tool rolls that minimise Q.
 //
 // Solvers (scene.options.solver):
-//   - nelder-mead: bounded Nelder-Mead by the rules of NLopt's LN_NELDERMEAD (nelder_mead.h), the
-//     paper's fminsearch, from each start;
+//   - nelder-mead: NLopt's bounded LN_NELDERMEAD (search/nelder_mead_nlopt.h), the paper's
+//     fminsearch, from each start;
 //   - ceres: a Ceres least-squares problem whose residuals r satisfy 0.5 |r|^2 = Q (numeric
 //     central differences for the IK-dependent terms, auto-diff for a tiny roll regularisation),
 //     from each start;
@@ -62,12 +62,15 @@ struct PlannerSettings {
   /// When set and true, every search stops at its next evaluation; the plan then holds the best
   /// point found so far with status infeasible and reason "cancelled".
   const std::atomic<bool>* cancel = nullptr;
-  /// Draws per start of the workspace-region sampling; the best of them starts the search. 0:
-  /// 3 for auto with per-trajectory rolls (each draw costs a roll table), else 8.
+  /// Draws per start; the best of them starts the search. 0: inside the regions, 3 for auto with
+  /// per-trajectory rolls (each draw costs a roll table), else 8; uniform starts, 1.
   int draws_per_start = 0;
   /// auto with per-trajectory rolls: the hops before the polish (docs/method.md); off only to
   /// measure what they buy.
   bool hops = true;
+  /// auto with one roll per robot: the Ceres steps that end each polish (docs/method.md); off only
+  /// to measure what they buy. Per-trajectory rolls have none.
+  bool polish = true;
 };
 
 /// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid

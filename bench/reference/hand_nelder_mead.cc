@@ -1,9 +1,9 @@
-#include "search/nelder_mead.h"
+#include "reference/hand_nelder_mead.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace roboplace::planner {
+namespace roboplace::planner::reference {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -192,8 +192,8 @@ class Search {
 
 }  // namespace
 
-int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& settings,
-                       std::vector<double>* x) {
+int MinimizeNelderMeadHandWritten(const BoundedObjective& f, const NelderMeadSettings& settings,
+                                  std::vector<double>* x) {
   if (settings.max_evaluations < 1 || x->empty()) return 0;
   for (size_t i = 0; i < x->size(); ++i) {
     (*x)[i] = std::clamp((*x)[i], settings.lower[i], settings.upper[i]);
@@ -201,4 +201,4 @@ int MinimizeNelderMead(const BoundedObjective& f, const NelderMeadSettings& sett
   return Search(f, settings, x).Run();
 }
 
-}  // namespace roboplace::planner
+}  // namespace roboplace::planner::reference
