@@ -1,6 +1,7 @@
-# The roboplace executable: CLI subcommands and the REPL. CLI11 stays in app/.
-file(GLOB ROBOPLACE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER ROBOPLACE_APP_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
+# The roboplace executable: the CLI subcommands (commands/) and the REPL (repl/). CLI11 stays in
+# app/. Includes are spelt from app/: "cli.h", "commands/plan_options.h", "repl/repl.h".
+file(GLOB_RECURSE ROBOPLACE_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER ROBOPLACE_APP_SOURCES EXCLUDE REGEX ".*/app/main\\.cc$")
 add_library(roboplace_app STATIC ${ROBOPLACE_APP_SOURCES})
 target_include_directories(roboplace_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(roboplace_app PUBLIC roboplace::report roboplace::planner roboplace::core

@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "repl.h"
+#include "repl/repl.h"
 
 namespace roboplace::app {
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "repl.h"
+#include "repl/repl.h"
 
 namespace {
 

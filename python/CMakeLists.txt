@@ -10,9 +10,10 @@
 set(ROBOPLACE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Install folder of the Python module, relative to CMAKE_INSTALL_PREFIX")
 
-# NO_EXTRAS: no link-time optimisation (one source file: nothing to gain, a slower link) and no
+# NO_EXTRAS: no link-time optimisation (a slower link for little gain) and no
 # stripping.
-pybind11_add_module(roboplace_python MODULE NO_EXTRAS roboplace_module.cc)
+pybind11_add_module(roboplace_python MODULE NO_EXTRAS module.cc conversions.cc bind_robot.cc
+                    bind_scene.cc bind_plan.cc bind_sweep.cc)
 # The file Python imports is roboplace.cpython-311-x86_64-linux-gnu.so, alone in this folder so
 # that PYTHONPATH can point at it.
 set_target_properties(roboplace_python PROPERTIES OUTPUT_NAME roboplace

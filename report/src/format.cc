@@ -5,7 +5,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "roboplace/report/report.h"
+
 namespace roboplace::report::internal {
+
+std::string E(std::string_view text) { return HtmlEscape(text); }
+
+std::string Kpi(const std::string& value, const std::string& label, const std::string& cls) {
+  return "<div class=\"kpi" + (cls.empty() ? "" : " " + cls) + "\"><b>" + value + "</b><span>" +
+         label + "</span></div>";
+}
 
 std::string Fixed(double value, int digits) {
   if (std::isnan(value)) return "—";

@@ -18,6 +18,11 @@ std::string Deg(double radians, int digits = 1);
 /// A fraction in [0, 1] shown as a percentage: "97 %".
 std::string Percent(double fraction, int digits = 0);
 
+/// HTML-escaped text (HtmlEscape).
+std::string E(std::string_view text);
+/// A key-figure card (kKpiCss): the value large, its label below; `cls` "ok" or "bad" colours it.
+std::string Kpi(const std::string& value, const std::string& label, const std::string& cls = "");
+
 /// Okabe-Ito colours (colour-blind safe) for robot r, cycling after six robots.
 const char* RobotColour(int r);
 /// Colours of pass, fail and warning marks (always paired with a text label).

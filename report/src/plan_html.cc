@@ -13,19 +13,12 @@
 
 namespace roboplace::report::internal {
 
-std::string E(std::string_view text) { return HtmlEscape(text); }
-
 const char* RoleLabel(RobotRole role) {
   return role == RobotRole::kGuide ? "guide (holds at the entry)" : "insert (entry → target)";
 }
 
 std::string Swatch(int r) {
   return fmt::format("<span class=\"sw\" style=\"background:{}\"></span>", RobotColour(r));
-}
-
-std::string Kpi(const std::string& value, const std::string& label, const std::string& cls) {
-  return "<div class=\"kpi" + (cls.empty() ? "" : " " + cls) + "\"><b>" + value + "</b><span>" +
-         label + "</span></div>";
 }
 
 // Smallest distance to a limit over the joints of q, and which joint.

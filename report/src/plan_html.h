@@ -5,6 +5,7 @@
 #include <string_view>
 #include <vector>
 
+#include "format.h"
 #include "roboplace/core/robot.h"
 #include "roboplace/planner/plan.h"
 #include "sections.h"
@@ -28,13 +29,9 @@ struct Term {
   const char* colour;
 };
 
-std::string E(std::string_view text);
-
 const char* RoleLabel(RobotRole role);
 
 std::string Swatch(int r);
-
-std::string Kpi(const std::string& value, const std::string& label, const std::string& cls = "");
 
 // Smallest distance to a limit over the joints of q, and which joint.
 JointMargin SmallestJointMargin(const Robot& robot, const JointVector& q);

@@ -1,6 +1,6 @@
 // `roboplace study montecarlo|fig4|fig2`: the paper's experiments.
-#include "cmd_sweep.h"
-#include "sweep_cli.h"
+#include "commands/cmd_sweep.h"
+#include "commands/sweep_cli.h"
 
 namespace roboplace::app {
 namespace {

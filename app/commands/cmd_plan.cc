@@ -8,10 +8,10 @@
 #include <iostream>
 #include <mutex>
 
+#include "commands/plan_commands.h"
+#include "commands/plan_options.h"
 #include "file_output.h"
 #include "json_util.h"
-#include "plan_commands.h"
-#include "plan_options.h"
 #include "roboplace/planner/dexterity_map.h"
 #include "roboplace/planner/optimizer.h"
 #include "roboplace/planner/verify.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "repl.h"
+#include "repl/repl.h"
 
 namespace roboplace::app {
 

@@ -11,7 +11,7 @@
 namespace roboplace::app {
 
 struct PlanCliOptions {
-  std::string solver;   ///< "" = the scene's; else nelder-mead | ceres | auto
+  std::string solver;  ///< "" = the scene's; else nelder-mead | ceres | auto
   std::optional<int> starts;
   std::optional<unsigned> seed;
   std::string weights;  ///< "" = the scene's; else "K1,K2,K3"

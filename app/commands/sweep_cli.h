@@ -15,10 +15,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "cmd_sweep.h"
+#include "commands/cmd_sweep.h"
+#include "commands/plan_options.h"
 #include "file_output.h"
 #include "json_util.h"
-#include "plan_options.h"
 #include "roboplace/planner/study.h"
 #include "roboplace/planner/sweep.h"
 #include "roboplace/report/sweep_report.h"

@@ -17,7 +17,7 @@
 #include <memory>
 #include <string>
 
-#include "repl.h"
+#include "repl/repl.h"
 
 namespace roboplace::app {
 namespace {

@@ -1,6 +1,6 @@
 #include "cli.h"
-#include "cmd_sweep.h"
-#include "repl.h"
+#include "commands/cmd_sweep.h"
+#include "repl/repl.h"
 
 namespace roboplace::app {
 

@@ -1,4 +1,4 @@
-#include "plan_options.h"
+#include "commands/plan_options.h"
 
 #include <fmt/format.h>
 

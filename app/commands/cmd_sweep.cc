@@ -1,8 +1,8 @@
 // `roboplace sweep` and `roboplace merge`: weight sweeps over the simplex and joining shard
 // outputs.
-#include "cmd_sweep.h"
+#include "commands/cmd_sweep.h"
 
-#include "sweep_cli.h"
+#include "commands/sweep_cli.h"
 
 namespace roboplace::app {
 namespace {
