@@ -17,6 +17,7 @@
 #include "roboplace/planner/verify.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "roboplace/report/report.h"
+#include "terminal_progress.h"
 
 namespace roboplace::app {
 namespace fs = std::filesystem;
@@ -34,23 +35,17 @@ std::string Millimetres(double metres) {
 // Progress on a terminal: one line redrawn in place.
 class TerminalProgress {
  public:
-  explicit TerminalProgress(const Io& io) : io_(io) {}
-  ~TerminalProgress() {
-    if (drawn_) *io_.err << "\r\033[K" << std::flush;
-  }
+  explicit TerminalProgress(const Io& io) : line_(io) {}
   void operator()(const planner::PlanProgress& p) {
-    if (!io_.err_is_terminal) return;
+    if (!line_.enabled()) return;
     const std::string best = std::isfinite(p.best_Q) ? fmt::format("{:.5f}", p.best_Q) : "-";
-    *io_.err << fmt::format("\r\033[K{:<8} start {}/{}  evaluations {}  best Q {}{}", p.stage,
-                            p.starts_done, p.starts, p.evaluations, best,
-                            p.feasible || !std::isfinite(p.best_Q) ? "" : " (infeasible)")
-             << std::flush;
-    drawn_ = true;
+    line_.Draw(fmt::format("{:<8} start {}/{}  evaluations {}  best Q {}{}", p.stage, p.starts_done,
+                           p.starts, p.evaluations, best,
+                           p.feasible || !std::isfinite(p.best_Q) ? "" : " (infeasible)"));
   }
 
  private:
-  const Io& io_;
-  bool drawn_ = false;
+  ProgressLine line_;
 };
 
 // Q over a grid of base positions of each robot, the other robots held at their planned bases

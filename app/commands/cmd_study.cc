@@ -102,9 +102,7 @@ int RunMonteCarloCommand(const MonteCarloCliOptions& o, const Io& io) {
                            o.output, rows.size(), pending.size());
   }
   const auto render = [&] {
-    std::vector<planner::MonteCarloRow> sorted = rows;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const auto& a, const auto& b) { return a.id < b.id; });
+    const std::vector<planner::MonteCarloRow> sorted = SortedById(rows);
     return kind == FileKind::kJson
                ? DumpJson(planner::MonteCarloToJson(scene, options, sorted)) + "\n"
                : planner::MonteCarloToCsv(robots, sorted);
@@ -114,7 +112,7 @@ int RunMonteCarloCommand(const MonteCarloCliOptions& o, const Io& io) {
   ProgressBar bar(io, "poses");
   const auto start = std::chrono::steady_clock::now();
   {
-    const ScopedSweepSigint sigint(&cancel);
+    const ScopedCancelOnSignals sigint(&cancel, kCancelSignals);
     planner::RunMonteCarlo(scene, options, pending, o.jobs, &cancel,
                            [&](const planner::MonteCarloRow& row, const planner::SweepProgress& p) {
                              rows.push_back(row);
@@ -125,7 +123,7 @@ int RunMonteCarloCommand(const MonteCarloCliOptions& o, const Io& io) {
   bar.Clear();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  std::ranges::sort(rows, {}, &planner::MonteCarloRow::id);
   writer.Write();
   const planner::MonteCarloSummary summary = planner::SummarizeMonteCarlo(rows);
   if (!o.report.empty()) {
@@ -200,7 +198,7 @@ int RunFig4Command(const Fig4CliOptions& o, const Io& io) {
   ProgressBar bar(io, "plans");
   planner::Fig4Result result;
   {
-    const ScopedSweepSigint sigint(&cancel);
+    const ScopedCancelOnSignals sigint(&cancel, kCancelSignals);
     result = planner::RunFig4Study(scene, options, &cancel, [&](const planner::SweepProgress& p) {
       bar.Update(p.done, p.total, p.elapsed_seconds);
     });
@@ -302,7 +300,7 @@ int RunFig2Command(const Fig2CliOptions& o, const Io& io) {
   std::atomic<bool> cancel{false};
   planner::Fig2Result result;
   {
-    const ScopedSweepSigint sigint(&cancel);
+    const ScopedCancelOnSignals sigint(&cancel, kCancelSignals);
     result = planner::RunFig2Study(scene, o.jobs, &cancel);
   }
   const json j = planner::Fig2ToJson(scene, result);

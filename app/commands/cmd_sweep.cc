@@ -56,7 +56,7 @@ int RunSweepCommand(const SweepCliOptions& o, const Io& io) {
   const planner::Shard shard = o.shard.empty() ? planner::Shard{} : planner::ParseShard(o.shard);
   if (!o.report.empty()) report::SweepMetricValue(planner::SweepRow{}, o.metric);
   const FileKind kind = o.output.empty() ? FileKind::kCsv : KindOf(o.output, "-o");
-  if (!o.report.empty() && !EndsWith(o.report, ".html")) {
+  if (!o.report.empty() && !o.report.ends_with(".html")) {
     throw std::runtime_error(
         fmt::format("--report: '{}': expected a file name ending in .html", o.report));
   }
@@ -109,9 +109,7 @@ int RunSweepCommand(const SweepCliOptions& o, const Io& io) {
   }
 
   const auto render = [&] {
-    std::vector<planner::SweepRow> sorted = rows;
-    std::sort(sorted.begin(), sorted.end(),
-              [](const auto& a, const auto& b) { return a.id < b.id; });
+    const std::vector<planner::SweepRow> sorted = SortedById(rows);
     return kind == FileKind::kJson ? DumpJson(planner::SweepToJson(meta, sorted)) + "\n"
                                    : planner::SweepToCsv(layout, sorted);
   };
@@ -119,7 +117,7 @@ int RunSweepCommand(const SweepCliOptions& o, const Io& io) {
   std::atomic<bool> cancel{false};
   ProgressBar bar(io, "sweep");
   {
-    const ScopedSweepSigint sigint(&cancel);
+    const ScopedCancelOnSignals sigint(&cancel, kCancelSignals);
     planner::RunSweep(scene, pending, {o.jobs, &cancel},
                       [&](const planner::SweepRow& row, const planner::SweepProgress& p) {
                         rows.push_back(row);
@@ -128,7 +126,7 @@ int RunSweepCommand(const SweepCliOptions& o, const Io& io) {
                       });
   }
   bar.Clear();
-  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  std::ranges::sort(rows, {}, &planner::SweepRow::id);
   writer.Write();
   if (!o.report.empty()) {
     report::SweepReportInput input;

@@ -1,15 +1,15 @@
-// What the sweep, merge and study commands share (internal): file kinds, progress bar, the
-// SIGINT/SIGTERM guard, the periodic writer, pose and plan options.
+// What the sweep, merge and study commands share (internal): file kinds, the progress bar, the
+// signals that cancel a run, the periodic writer, pose and plan options.
 #pragma once
 
 #include <fmt/format.h>
-#include <signal.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -22,6 +22,8 @@
 #include "roboplace/planner/study.h"
 #include "roboplace/planner/sweep.h"
 #include "roboplace/report/sweep_report.h"
+#include "signals.h"
+#include "terminal_progress.h"
 
 namespace roboplace::app::sweep_cli {
 
@@ -31,16 +33,11 @@ using planner::Scene;
 
 inline int DefaultJobs() { return std::max(1u, std::thread::hardware_concurrency()); }
 
-inline bool EndsWith(const std::string& text, const std::string& suffix) {
-  return text.size() >= suffix.size() &&
-         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 // The output kind from the file name; throws naming the option.
 enum class FileKind { kCsv, kJson };
 inline FileKind KindOf(const std::string& path, const std::string& option) {
-  if (EndsWith(path, ".csv")) return FileKind::kCsv;
-  if (EndsWith(path, ".json")) return FileKind::kJson;
+  if (path.ends_with(".csv")) return FileKind::kCsv;
+  if (path.ends_with(".json")) return FileKind::kJson;
   throw std::runtime_error(
       fmt::format("{}: '{}': expected a file name ending in .csv or .json", option, path));
 }
@@ -58,68 +55,36 @@ inline std::string Mm(double metres) {
   return fmt::format("{:.1f} mm", metres * 1000.0);
 }
 
-inline std::string Clock(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
-  const long s = std::lround(seconds);
-  return s >= 3600 ? fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
-                   : fmt::format("{}:{:02}", s / 60, s % 60);
-}
-
 // A progress bar with the ETA, redrawn in place on a terminal; silent otherwise.
 class ProgressBar {
  public:
-  ProgressBar(const Io& io, std::string what) : io_(io), what_(std::move(what)) {}
-  ~ProgressBar() { Clear(); }
+  ProgressBar(const Io& io, std::string what) : line_(io), what_(std::move(what)) {}
   void Update(int done, int total, double elapsed) {
-    if (!io_.err_is_terminal || total <= 0) return;
+    if (!line_.enabled() || total <= 0) return;
     constexpr int kWidth = 28;
     const int filled = static_cast<int>(static_cast<double>(done) / total * kWidth);
     const double eta = done > 0 ? elapsed / done * (total - done) : NAN;
-    *io_.err << fmt::format("\r\033[K{} [{}{}] {}/{} {:3.0f} %  elapsed {}  ETA {}", what_,
-                            std::string(filled, '#'), std::string(kWidth - filled, '-'), done,
-                            total, 100.0 * done / total, Clock(elapsed), Clock(eta))
-             << std::flush;
-    drawn_ = true;
+    line_.Draw(fmt::format("{} [{}{}] {}/{} {:3.0f} %  elapsed {}  ETA {}", what_,
+                           std::string(filled, '#'), std::string(kWidth - filled, '-'), done, total,
+                           100.0 * done / total, ClockText(elapsed), ClockText(eta)));
   }
-  void Clear() {
-    if (drawn_) *io_.err << "\r\033[K" << std::flush;
-    drawn_ = false;
-  }
+  void Clear() { line_.Clear(); }
 
  private:
-  const Io& io_;
+  ProgressLine line_;
   std::string what_;
-  bool drawn_ = false;
 };
 
 // Ctrl-C during a long run, or SIGTERM (Slurm's scancel, time limit or pre-emption, `kill`):
 // stop handing out work, keep what is finished (the output is written), exit 1.
-inline std::atomic<bool>* g_sweep_cancel = nullptr;
-extern "C" inline void OnSweepSigint(int) {
-  if (std::atomic<bool>* flag = g_sweep_cancel) flag->store(true);
-}
-class ScopedSweepSigint {
- public:
-  explicit ScopedSweepSigint(std::atomic<bool>* cancel) {
-    g_sweep_cancel = cancel;
-    struct sigaction action {};
-    action.sa_handler = OnSweepSigint;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~ScopedSweepSigint() {
-    sigaction(SIGTERM, &previous_term_, nullptr);
-    sigaction(SIGINT, &previous_, nullptr);
-    g_sweep_cancel = nullptr;
-  }
-  ScopedSweepSigint(const ScopedSweepSigint&) = delete;
-  ScopedSweepSigint& operator=(const ScopedSweepSigint&) = delete;
+inline constexpr std::initializer_list<int> kCancelSignals = {SIGINT, SIGTERM};
 
- private:
-  struct sigaction previous_ {};
-  struct sigaction previous_term_ {};
-};
+// The rows in id order.
+template <typename Row>
+std::vector<Row> SortedById(std::vector<Row> rows) {
+  std::ranges::sort(rows, {}, &Row::id);
+  return rows;
+}
 
 // Writes the output at most every `period` seconds while a run goes on (so that an interrupted
 // run can be resumed), and always at the end.

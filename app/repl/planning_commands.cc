@@ -12,40 +12,9 @@
 #include "repl/session.h"
 #include "roboplace/planner/verification.h"
 #include "roboplace/planner/verify.h"
+#include "signals.h"
 
 namespace roboplace::app {
-namespace {
-
-// The cancel flag of the running plan, read by the SIGINT handler installed while planning.
-std::atomic<bool>* g_plan_cancel = nullptr;
-
-extern "C" void OnSigintWhilePlanning(int) {
-  if (std::atomic<bool>* flag = g_plan_cancel) flag->store(true);
-}
-
-// Installs the planning SIGINT handler for its lifetime (no SA_RESTART: blocking calls return).
-class ScopedPlanSigint {
- public:
-  explicit ScopedPlanSigint(std::atomic<bool>* cancel) {
-    g_plan_cancel = cancel;
-    struct sigaction action {};
-    action.sa_handler = OnSigintWhilePlanning;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    sigaction(SIGINT, &action, &previous_);
-  }
-  ~ScopedPlanSigint() {
-    sigaction(SIGINT, &previous_, nullptr);
-    g_plan_cancel = nullptr;
-  }
-  ScopedPlanSigint(const ScopedPlanSigint&) = delete;
-  ScopedPlanSigint& operator=(const ScopedPlanSigint&) = delete;
-
- private:
-  struct sigaction previous_ {};
-};
-
-}  // namespace
 
 int ReplSession::Impl::RunPlan() {
   const SceneState& state = RequireScene("plan");
@@ -60,7 +29,7 @@ int ReplSession::Impl::RunPlan() {
   if (interactive_) *io_.err << "planning... (Ctrl-C cancels)\n";
   PlanResult result;
   {
-    ScopedPlanSigint sigint(&cancel_);
+    const ScopedCancelOnSignals sigint(&cancel_, {SIGINT});
     result = PlanAndVerify(planned, io_, &cancel_);
   }
   if (cancel_.load()) {

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "repl/repl.h"
+#include "signals.h"
 
 namespace roboplace::app {
 namespace {
@@ -29,26 +30,6 @@ volatile std::sig_atomic_t g_window_changed = 0;
 extern "C" void OnSigintAtPrompt(int) { g_prompt_interrupted = 1; }
 extern "C" void OnSigintInCommand(int) { g_command_interrupted = 1; }
 extern "C" void OnSigwinch(int) { g_window_changed = 1; }
-
-// Installs a handler for its lifetime. No SA_RESTART, so a blocking read returns EINTR and the
-// line reader sees the signal at once.
-class ScopedSignal {
- public:
-  ScopedSignal(int signal, void (*handler)(int)) : signal_(signal) {
-    struct sigaction action {};
-    action.sa_handler = handler;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    sigaction(signal_, &action, &previous_);
-  }
-  ~ScopedSignal() { sigaction(signal_, &previous_, nullptr); }
-  ScopedSignal(const ScopedSignal&) = delete;
-  ScopedSignal& operator=(const ScopedSignal&) = delete;
-
- private:
-  int signal_;
-  struct sigaction previous_ {};
-};
 
 std::string HistoryPath(const ReplOptions& options) {
   if (!options.history_file.empty()) return ExpandHome(options.history_file);
@@ -224,8 +205,8 @@ int RunInteractive(ReplSession& session, const ReplOptions& options, const Io& i
     const char* raw = nullptr;
     {
       g_prompt_interrupted = 0;
-      ScopedSignal sigint(SIGINT, OnSigintAtPrompt);
-      ScopedSignal sigwinch(SIGWINCH, OnSigwinch);
+      ScopedSignalHandler sigint(SIGINT, OnSigintAtPrompt);
+      ScopedSignalHandler sigwinch(SIGWINCH, OnSigwinch);
       raw = el_gets(editline, &count);
     }
     if (raw == nullptr) {
@@ -243,7 +224,7 @@ int RunInteractive(ReplSession& session, const ReplOptions& options, const Io& i
     if (!history_path.empty()) history(terminal.history, &event, H_SAVE, history_path.c_str());
     {
       // A plan installs its own handler (cancel); any other command runs to its end.
-      ScopedSignal sigint(SIGINT, OnSigintInCommand);
+      ScopedSignalHandler sigint(SIGINT, OnSigintInCommand);
       g_command_interrupted = 0;
       session.Execute(line);
     }
