@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "format.h"
 #include "plots.h"
@@ -335,7 +336,7 @@ std::string RobustnessSection(const PlanContext& ctx) {
   const planner::RobustnessResult& rob = *v->robustness;
   const int passing = static_cast<int>(std::lround(rob.executable_fraction * rob.samples));
   h += "<p>With the patient moved by up to ±" + Fixed(rob.translation * 1000.0, 1) + " mm and ±" +
-       Fixed(rob.rotation * 180.0 / 3.14159265358979323846, 1) + "° about each axis, <b>" +
+       Fixed(rob.rotation * 180.0 / std::numbers::pi, 1) + "° about each axis, <b>" +
        fmt::format("{} of {}", passing, rob.samples) + "</b> sampled patient poses (" +
        Percent(rob.executable_fraction) +
        ") keep every trajectory executable; the worst minimum clearance is " +

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "roboplace/report/report.h"
 
@@ -36,7 +37,7 @@ std::string Mm(double metres, int digits) {
 
 std::string Deg(double radians, int digits) {
   if (!std::isfinite(radians)) return Fixed(radians, digits);
-  return Fixed(radians * 180.0 / 3.14159265358979323846, digits) + "°";
+  return Fixed(radians * 180.0 / std::numbers::pi, digits) + "°";
 }
 
 std::string Percent(double fraction, int digits) {

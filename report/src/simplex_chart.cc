@@ -54,7 +54,7 @@ double GridStep(const std::vector<SweepRow>& rows) {
 }
 
 std::string TernarySvg(const SweepReportInput& input) {
-  svg::Builder b(640, 590);
+  svg::Builder b(640, 610);
   const svg::Point A{70, 500}, B{570, 500}, C{320, 500 - 500 * std::sqrt(3.0) / 2.0};
   const auto map = [&](double k1, double k2, double k3) {
     return svg::Point{k1 * A.x + k2 * B.x + k3 * C.x, k1 * A.y + k2 * B.y + k3 * C.y};
@@ -79,7 +79,8 @@ std::string TernarySvg(const SweepReportInput& input) {
   b.Text({B.x + 10, B.y + 32}, "k2 = 1 (joint limits)",
          svg::TextStyle().Size(12).Anchor("end").Bold());
   b.Text({C.x, C.y - 12}, "k3 = 1 (separation)", svg::TextStyle().Size(12).Anchor("middle").Bold());
-  b.Text({(A.x + B.x) / 2, A.y + 32}, "k1 along the bottom, k2 right, k3 left",
+  // The reading hint goes below the corner labels: beside them it would run into k1's.
+  b.Text({(A.x + B.x) / 2, A.y + 52}, "k1 along the bottom, k2 right, k3 left",
          svg::TextStyle().Size(10).Anchor("middle").Class("tick"));
 
   std::vector<double> values;
@@ -123,7 +124,7 @@ std::string TernarySvg(const SweepReportInput& input) {
            svg::Style().Fill("none").Stroke("#111").StrokeWidth(1.4).Dash("3 2"));
   b.Text({paper.x + radius + 6, paper.y - radius - 2}, "paper (0.1, 0.6, 0.3)",
          svg::TextStyle().Size(10).Class("lbl"));
-  ColourBar(&b, 170, 545, 300, lo, hi,
+  ColourBar(&b, 170, 568, 300, lo, hi,
             MetricLabel(input.metric) +
                 (LowerIsBetter(input.metric) ? ": lower is better" : ": higher is better"));
   return b.Finish("Weight simplex coloured by " + input.metric);

@@ -20,7 +20,6 @@ namespace roboplace::report {
 namespace {
 
 using internal::AxisSpec;
-using internal::ColourBar;
 using internal::E;
 using internal::Figure;
 using internal::FiniteRange;
@@ -28,27 +27,16 @@ using internal::Fixed;
 using internal::Histogram;
 using internal::IdSource;
 using internal::kFail;
-using internal::kGrey;
-using internal::kInf;
-using internal::kKpiCss;
 using internal::kNaN;
-using internal::kPageBaseCss;
 using internal::kPass;
 using internal::Kpi;
-using internal::KText;
-using internal::LowerIsBetter;
-using internal::MeanOf;
-using internal::MetricLabel;
 using internal::PaddedRange;
 using internal::PageEnd;
 using internal::PageStart;
 using internal::PlotFrame;
 using internal::RobotColour;
-using internal::RobotName;
 using internal::Td;
-using internal::TernarySvg;
 using planner::FormatNumber;
-using planner::SweepRow;
 
 const planner::PoseRecord* EntryPose(const planner::PlanResult& plan, int trajectory, int r) {
   if (trajectory >= static_cast<int>(plan.trajectories.size())) return nullptr;

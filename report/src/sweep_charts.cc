@@ -16,7 +16,20 @@ namespace roboplace::report::internal {
 using planner::FormatNumber;
 using planner::SweepRow;
 
-// A horizontal viridis colour bar with its end values.
+int EndValueDigits(double lo, double hi) {
+  const double range = hi - lo;
+  if (!std::isfinite(range)) return 4;
+  if (range <= 0.0) {
+    // One value: three significant digits.
+    const double a = std::abs(lo);
+    return a > 0.0 ? std::clamp(2 - static_cast<int>(std::floor(std::log10(a))), 0, 6) : 0;
+  }
+  // The range spans at least 100 steps of the last digit shown.
+  return std::clamp(static_cast<int>(std::ceil(2.0 - std::log10(range) - 1e-9)), 0, 6);
+}
+
+// The end values stand beside the bar's ends and the label below it, so that a long label never
+// runs into them.
 void ColourBar(svg::Builder* b, double left, double top, double width, double lo, double hi,
                const std::string& label) {
   constexpr int kSteps = 48;
@@ -27,10 +40,11 @@ void ColourBar(svg::Builder* b, double left, double top, double width, double lo
             svg::Style().Fill(internal::HexColour(internal::Viridis(t))));
   }
   b->Rect(left, top, width, 10, svg::Style().Class("frame"));
-  b->Text({left, top + 23}, Fixed(lo, 4), svg::TextStyle().Size(10).Class("tick"));
-  b->Text({left + width, top + 23}, Fixed(hi, 4),
+  const int digits = EndValueDigits(lo, hi);
+  b->Text({left - 5, top + 9}, Fixed(lo, digits),
           svg::TextStyle().Size(10).Anchor("end").Class("tick"));
-  b->Text({left + width / 2, top + 23}, label,
+  b->Text({left + width + 5, top + 9}, Fixed(hi, digits), svg::TextStyle().Size(10).Class("tick"));
+  b->Text({left + width / 2, top + 25}, label,
           svg::TextStyle().Size(11).Anchor("middle").Class("lbl"));
 }
 

@@ -42,7 +42,11 @@ std::string Td(const std::string& text, const std::string& cls = "n");
 
 // ---- Shared chart pieces (sweep_charts.cc) ----
 
-/// A horizontal viridis colour bar with its end values.
+/// Decimals for the end values of a colour bar over [lo, hi]: enough that the range spans 100
+/// steps of the last digit (5.1427 .. 9.0778 -> 2: "5.14", "9.08"), 0 to 6.
+int EndValueDigits(double lo, double hi);
+/// A horizontal viridis colour bar, 10 high from `top`: its end values beside its ends, `label`
+/// centred below (baseline at top + 25).
 void ColourBar(svg::Builder* b, double left, double top, double width, double lo, double hi,
                const std::string& label);
 /// Histogram of the finite values; `scale` converts them for display (e.g. m to mm).
