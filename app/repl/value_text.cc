@@ -1,6 +1,7 @@
 // How the REPL writes values (fixed digits, poses, bounds, postures, retypable words) and reads
 // lists of numbers.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <string>
 #include <vector>
@@ -21,9 +22,7 @@ std::string Vec3(const Vector3& v, int digits) {
 }
 
 std::string Join(const std::vector<std::string>& words, const std::string& separator) {
-  std::string text;
-  for (size_t i = 0; i < words.size(); ++i) text += (i > 0 ? separator : "") + words[i];
-  return text;
+  return fmt::format("{}", fmt::join(words, separator));
 }
 
 std::string PoseText(const Isometry3& X) {
