@@ -1,6 +1,6 @@
-// The interactive planner (app/repl/repl.h): text helpers, completion, the session's state rules, the
-// scripted sessions of tests/app/golden/*.in against their transcripts *.out, exit statuses, and
-// the terminal (completion, history, Ctrl-C, Ctrl-D) under a pseudo-terminal through tmux.
+// The interactive planner (app/repl/repl.h): text helpers, completion, the session's state rules,
+// the scripted sessions of tests/app/golden/*.in against their transcripts *.out, exit statuses,
+// and the terminal (completion, history, Ctrl-C, Ctrl-D) under a pseudo-terminal through tmux.
 //
 // ROBOPLACE_UPDATE_GOLDEN=1 rewrites the transcripts from the current output.
 #include "repl/repl.h"
