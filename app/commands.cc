@@ -1,7 +1,7 @@
 #include "cli.h"
-#include "cmd_export.h"
-#include "cmd_sweep.h"
-#include "repl.h"
+#include "commands/cmd_export.h"
+#include "commands/cmd_sweep.h"
+#include "repl/repl.h"
 
 namespace roboplace::app {
 

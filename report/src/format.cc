@@ -4,8 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+
+#include "roboplace/report/report.h"
 
 namespace roboplace::report::internal {
+
+std::string E(std::string_view text) { return HtmlEscape(text); }
+
+std::string Kpi(const std::string& value, const std::string& label, const std::string& cls) {
+  return "<div class=\"kpi" + (cls.empty() ? "" : " " + cls) + "\"><b>" + value + "</b><span>" +
+         label + "</span></div>";
+}
 
 std::string Fixed(double value, int digits) {
   if (std::isnan(value)) return "—";
@@ -27,7 +37,7 @@ std::string Mm(double metres, int digits) {
 
 std::string Deg(double radians, int digits) {
   if (!std::isfinite(radians)) return Fixed(radians, digits);
-  return Fixed(radians * 180.0 / 3.14159265358979323846, digits) + "°";
+  return Fixed(radians * 180.0 / std::numbers::pi, digits) + "°";
 }
 
 std::string Percent(double fraction, int digits) {

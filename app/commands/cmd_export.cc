@@ -1,6 +1,6 @@
 // `roboplace export`: the plan read against its scene (as `report` reads it), then the cell URDF,
 // the joint paths and the floor sheet written (cmd_export.h).
-#include "cmd_export.h"
+#include "commands/cmd_export.h"
 
 #include <fmt/format.h>
 
@@ -10,7 +10,7 @@
 
 #include "file_output.h"
 #include "json_util.h"
-#include "plan_commands.h"
+#include "commands/plan_commands.h"
 #include "roboplace/planner/export.h"
 #include "roboplace/report/floor_sheet.h"
 
