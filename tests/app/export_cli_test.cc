@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "repl.h"
+#include "repl/repl.h"
 #include "test_support.h"
 
 namespace roboplace::app {
