@@ -13,6 +13,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
+#include <tuple>
 
 #include "collision/mesh_hull.h"
 #include "roboplace/core/kinematics.h"
@@ -376,6 +378,41 @@ TEST(ConvexHull, OfABoxIsTheBoxAndOfTwoBoxesSpansTheGap) {
   EXPECT_EQ(ConvexHull(flat).vertices.size(), 4u);
   EXPECT_EQ(ConvexHull(flat).triangles, flat.triangles);
   EXPECT_THROW(ConvexHull(TriangleMesh{}), std::invalid_argument);
+}
+
+// A hull's vertex and triangle order is a function of its points alone (CGAL's own follows memory
+// addresses): vertices in lexicographic order, each triangle from its least vertex, triangles
+// sorted; and the same made on other threads, where the addresses differ.
+TEST(ConvexHull, ListsItsVerticesAndTrianglesInAnOrderOfTheirOwn) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> coordinate(-0.1, 0.1);
+  TriangleMesh cloud;
+  for (int i = 0; i < 300; ++i)
+    cloud.vertices.emplace_back(coordinate(rng), coordinate(rng), coordinate(rng));
+  for (int i = 0; i + 2 < 300; i += 3) cloud.triangles.push_back({i, i + 1, i + 2});
+  const TriangleMesh hull = ConvexHull(cloud);
+  ASSERT_GT(hull.vertices.size(), 20u);
+  for (std::size_t i = 1; i < hull.vertices.size(); ++i) {
+    const Vector3& a = hull.vertices[i - 1];
+    const Vector3& b = hull.vertices[i];
+    EXPECT_TRUE(std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z())) << i;
+  }
+  for (const auto& t : hull.triangles) EXPECT_LT(t[0], std::min(t[1], t[2]));
+  EXPECT_TRUE(std::is_sorted(hull.triangles.begin(), hull.triangles.end()));
+  // Outward still: every vertex on the inner side of every face.
+  for (const auto& t : hull.triangles) {
+    const Vector3& a = hull.vertices[t[0]];
+    const Vector3 n = (hull.vertices[t[1]] - a).cross(hull.vertices[t[2]] - a);
+    for (const Vector3& v : hull.vertices) EXPECT_LE(n.dot(v - a), 1e-15);
+  }
+  std::vector<TriangleMesh> made(4);
+  std::vector<std::thread> threads;
+  for (TriangleMesh& m : made) threads.emplace_back([&m, &cloud] { m = ConvexHull(cloud); });
+  for (std::thread& t : threads) t.join();
+  for (const TriangleMesh& m : made) {
+    EXPECT_EQ(m.vertices, hull.vertices);
+    EXPECT_EQ(m.triangles, hull.triangles);
+  }
 }
 
 TEST(CollisionWorld, SeesAMeshAsItsConvexHullOnRequest) {

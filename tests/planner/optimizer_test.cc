@@ -160,6 +160,22 @@ TEST(Plan, IsDeterministicForASeedWhateverTheThreads) {
   EXPECT_NE(WithoutTiming(scene, Plan(scene)), one);
 }
 
+// With collision meshes too: their hulls are made on several threads, and no distance depends on
+// which thread made which.
+TEST(Plan, IsDeterministicWhateverTheThreadsWithVendorMeshes) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  Scene scene =
+      LoadScene(roboplace::testing::SourcePath("tests/planner/data/vendor_dual_kr6.yaml"));
+  scene.options.starts = 2;
+  scene.options.threads = 1;
+  const std::string one = WithoutTiming(scene, Plan(scene));
+  scene.options.threads = 2;
+  EXPECT_EQ(WithoutTiming(scene, Plan(scene)), one);
+  EXPECT_EQ(WithoutTiming(scene, Plan(scene)), one);
+}
+
 TEST(Plan, FillsTheResultAndRespectsTheBounds) {
   const Scene& scene = DefaultScene();
   std::vector<PlanProgress> progress;

@@ -57,6 +57,38 @@ bool IsOwnConvexHull(const TriangleMesh& mesh, const TriangleMesh& hull) {
   return std::abs(mesh_area - hull_area) <= 1e-6 * hull_area;
 }
 
+namespace {
+
+// The same surface with its vertices in lexicographic order of their coordinates and its triangles
+// sorted, each starting at its least vertex (its orientation kept). CGAL's hull lists them in an
+// order that follows memory addresses, which differ between threads and runs: a support search
+// over the hull, and so a distance, would depend on them in its last bits.
+TriangleMesh Canonical(TriangleMesh mesh) {
+  const int n = static_cast<int>(mesh.vertices.size());
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  auto key = [&mesh](int i) {
+    const Vector3& v = mesh.vertices[i];
+    return std::array<double, 3>{v.x(), v.y(), v.z()};
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  std::vector<int> rank(n);
+  std::vector<Vector3> vertices(n);
+  for (int k = 0; k < n; ++k) {
+    rank[order[k]] = k;
+    vertices[k] = mesh.vertices[order[k]];
+  }
+  mesh.vertices = std::move(vertices);
+  for (std::array<int, 3>& t : mesh.triangles) {
+    for (int& i : t) i = rank[i];
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+  }
+  std::sort(mesh.triangles.begin(), mesh.triangles.end());
+  return mesh;
+}
+
+}  // namespace
+
 TriangleMesh ConvexHull(const TriangleMesh& mesh) {
   if (mesh.vertices.empty()) {
     throw std::invalid_argument(mesh.source + ": convex hull of a mesh without vertices");
@@ -94,7 +126,7 @@ TriangleMesh ConvexHull(const TriangleMesh& mesh) {
   }
   // Coplanar or collinear points: one polygon, no solid.
   if (out.triangles.size() < 4) return mesh;
-  return out;
+  return Canonical(std::move(out));
 }
 
 namespace {
@@ -127,12 +159,20 @@ TriangleMesh IntersectSupports(const TriangleMesh& hull, const std::vector<Vecto
   } catch (const std::exception&) {
     return {};
   }
-  TriangleMesh points;
-  points.source = hull.source;
+  // The vertices in lexicographic order: CGAL lists them in an order that follows memory
+  // addresses, and the first of two near ones is kept.
+  std::vector<std::array<double, 3>> corners;
   for (auto v = polytope.vertices_begin(); v != polytope.vertices_end(); ++v) {
     const ExactPoint& p = v->point();
     const Vector3 x(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
     if (!x.allFinite()) return {};
+    corners.push_back({x.x(), x.y(), x.z()});
+  }
+  std::sort(corners.begin(), corners.end());
+  TriangleMesh points;
+  points.source = hull.source;
+  for (const auto& [cx, cy, cz] : corners) {
+    const Vector3 x(cx, cy, cz);
     // Vertices a hair apart (planes meeting at a shallow angle) would make sliver faces whose
     // normals rounding decides: one kept (the scaling below restores the containment).
     bool near = false;
