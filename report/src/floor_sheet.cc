@@ -113,10 +113,12 @@ std::vector<Vector2> ObjectFootprint(const planner::EnvironmentObject& object) {
   return hull;
 }
 
-// Text boxes are estimated, not measured: a character is about 0.6 of the font size wide, the
-// ascent 0.8 and the descent 0.2 of it. That is generous for the serif and sans fonts a viewer
-// picks, so boxes that do not overlap here do not overlap on paper.
+// Text boxes are estimated, not measured: a character is about 0.6 of the font size wide (0.7
+// in bold), the ascent 0.8 and the descent 0.2 of it. That is a little wider than DejaVu Serif,
+// the widest of the usual fonts (0.52 regular, 0.62 bold, averaged over the sheet's texts), so
+// boxes that do not overlap here do not overlap on paper.
 constexpr double kCharWidth = 0.6;
+constexpr double kBoldCharWidth = 0.7;
 // Clearance (mm on paper) kept between a label and other labels or drawn lines.
 constexpr double kClearance = 0.4;
 // A label further than this (mm on paper) from what it labels gets a leader line to it.
@@ -136,7 +138,8 @@ std::size_t Characters(const std::string& text) {
 
 // The estimated box of `text` drawn at `at` with `style` (page mm), rotation included.
 Box TextBox(Point at, const std::string& text, const svg::TextStyle& style) {
-  const double width = kCharWidth * style.size * static_cast<double>(Characters(text));
+  const double width = (style.bold ? kBoldCharWidth : kCharWidth) * style.size *
+                       static_cast<double>(Characters(text));
   const double start = style.anchor == "middle" ? -0.5 * width
                        : style.anchor == "end"  ? -width
                                                 : 0.0;
@@ -647,7 +650,7 @@ std::string RenderFloorSheet(const Scene& scene, const planner::PlanResult& plan
   double widths[6];
   double total = 0.0;
   for (int c = 0; c < 6; ++c) {
-    widths[c] = kCharWidth * 3.5 * static_cast<double>(Characters(headers[c]));
+    widths[c] = kBoldCharWidth * 3.5 * static_cast<double>(Characters(headers[c]));
     for (const auto& row : rows) {
       widths[c] = std::max(widths[c], kCharWidth * 3.5 * static_cast<double>(Characters(row[c])));
     }

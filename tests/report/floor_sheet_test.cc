@@ -58,8 +58,8 @@ planner::Scene SheetScene(bool with_landmark = true) {
 }
 
 // The sheet's texts and drawn outlines, read back from the SVG. A text's box is estimated as the
-// sheet lays it out: 0.6 of the font size per character, ascent 0.8 and descent 0.2 of it (or
-// centred on a middle baseline), turned by its rotate() transform.
+// sheet lays it out: 0.6 of the font size per character (0.7 in bold), ascent 0.8 and descent 0.2
+// of it (or centred on a middle baseline), turned by its rotate() transform.
 struct TextBox {
   std::string text;
   double x0, y0, x1, y1;
@@ -119,7 +119,8 @@ SheetElements ParseSheet(const std::string& sheet) {
     }
     const std::size_t characters = static_cast<std::size_t>(
         std::count_if(text.begin(), text.end(), [](char c) { return (c & 0xC0) != 0x80; }));
-    const double width = 0.6 * size * static_cast<double>(characters);
+    const double per_character = Attribute(attributes, "font-weight") == "bold" ? 0.7 : 0.6;
+    const double width = per_character * size * static_cast<double>(characters);
     const double u0 = anchor == "middle" ? -0.5 * width : (anchor == "end" ? -width : 0.0);
     const double v0 = middle ? -0.5 * size : -0.8 * size;
     const double v1 = middle ? 0.5 * size : 0.2 * size;
@@ -339,6 +340,22 @@ TEST(FloorSheet, PlacesTextsClearForBasesNearTheLandmarkOnOneSideAndFarAway) {
     const std::string sheet = RenderFloorSheet(SheetScene(), plan, "plan.json");
     EXPECT_TRUE(TextsAreClear(sheet))
         << "bases at (" << base_xy[0].transpose() << "), (" << base_xy[1].transpose() << ")";
+  }
+}
+
+TEST(FloorSheet, PlacesTextsClearOnShippedScenesAtTheirPlannedBases) {
+  // Base positions as `roboplace plan` places them (rounded to the millimetre).
+  const std::vector<std::pair<std::string, std::vector<planner::Vector2>>> cases = {
+      {"scenes/phantom_dual_kr6.yaml",
+       {planner::Vector2(-0.150, -0.531), planner::Vector2(0.042, 0.618)}},
+      {"scenes/three_robots.yaml",
+       {planner::Vector2(-0.293, -0.518), planner::Vector2(-0.012, 0.590),
+        planner::Vector2(-0.579, -0.190)}}};
+  for (const auto& [scene_file, base_xy] : cases) {
+    const planner::Scene scene = planner::LoadScene(testing::DataPath(scene_file));
+    planner::PlanResult plan = SheetPlan();
+    plan.placement.base_xy = base_xy;
+    EXPECT_TRUE(TextsAreClear(RenderFloorSheet(scene, plan, "plan.json"))) << scene_file;
   }
 }
 

@@ -7,7 +7,9 @@
 // the base centre's x and y from the landmark the scene names (Scene::landmark; without one,
 // the patient frame's origin on the floor), then a table of the same values and a scale bar to
 // check the print. World x runs down the page and y to the right (seen from above). Numbers are
-// in millimetres and degrees; the same plan gives the same bytes.
+// in millimetres and degrees; the same plan gives the same bytes. Labels are placed clear of one
+// another and of the drawn lines and outlines (each at the first free one of candidate spots
+// around what it labels, with a leader line when that spot is not close by).
 //
 // Usage:
 //   WriteFileAtomically("floor.svg", report::RenderFloorSheet(scene, plan, "plan.json"));
