@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <regex>
 #include <string>
 #include <vector>
@@ -115,7 +116,7 @@ SheetElements ParseSheet(const std::string& sheet) {
     std::smatch rotate;
     const std::string transform = Attribute(attributes, "transform");
     if (std::regex_search(transform, rotate, std::regex("rotate\\(([-0-9.]+)"))) {
-      angle = std::stod(rotate[1]) * M_PI / 180.0;
+      angle = std::stod(rotate[1]) * std::numbers::pi / 180.0;
     }
     const std::size_t characters = static_cast<std::size_t>(
         std::count_if(text.begin(), text.end(), [](char c) { return (c & 0xC0) != 0x80; }));
