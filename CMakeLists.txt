@@ -80,8 +80,11 @@ if(NOT ROBOPLACE_BUILD_PYTHON)
                  "pybind11 found: ${pybind11_FOUND}; see docs/python.md)")
 endif()
 
-option(ROBOPLACE_WERROR "Treat warnings as errors in the libraries, the program and the benchmarks"
+option(ROBOPLACE_WERROR
+       "Treat warnings as errors in the libraries, the program, the tests, the benchmarks, the fuzzers and the Python module"
        OFF)
+# Every target of the project's own code compiles with these; third-party headers come in as
+# system headers (imported targets, SYSTEM include folders), so their warnings stay out.
 set(ROBOPLACE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 if(ROBOPLACE_WERROR)
   list(APPEND ROBOPLACE_WARNINGS -Werror)
@@ -119,7 +122,9 @@ include(CMakePackageConfigHelpers)
 install(TARGETS roboplace_core roboplace_planner_cgal roboplace_planner roboplace_report
         EXPORT roboplaceTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY core/include/ planner/include/ report/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The public headers only: MODULE/include/ holds nothing else (internal headers are in MODULE/src/).
+install(DIRECTORY core/include/ planner/include/ report/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(TARGETS roboplace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/roboplace)
 install(EXPORT roboplaceTargets NAMESPACE roboplace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/roboplace)

@@ -19,8 +19,8 @@ inline constexpr int kExitBadInput = 2;
 
 /// Where a command writes: stdout/stderr for the CLI, the REPL's streams in a session.
 struct Io {
-  std::ostream* out;
-  std::ostream* err;
+  std::ostream* out = nullptr;
+  std::ostream* err = nullptr;
   bool err_is_terminal = false;  ///< Progress is drawn only on a terminal.
 };
 

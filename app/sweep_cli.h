@@ -146,7 +146,7 @@ class PeriodicWriter {
 };
 
 inline std::string ReadJsonOrThrow(const std::string& path, json* out) {
-  const std::string text = ReadTextFile(path);
+  std::string text = ReadTextFile(path);
   try {
     *out = json::parse(text);
   } catch (const json::parse_error& e) {
@@ -249,7 +249,7 @@ inline void AddStudyPlanOptions(CLI::App* cmd, PlanCliOptions* plan,
   cmd->add_option("--plan-seed", *plan_seed, "Seed of the planner (default: the scene's)");
 }
 
-inline Scene LoadForRun(const std::string& path, PlanCliOptions plan, const char* command,
+inline Scene LoadForRun(const std::string& path, const PlanCliOptions& plan, const char* command,
                         bool allow_weights) {
   if (plan.threads) {
     throw std::runtime_error(fmt::format(

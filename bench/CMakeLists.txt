@@ -11,7 +11,7 @@ target_compile_options(roboplace_bench PRIVATE ${ROBOPLACE_WARNINGS})
 find_package(orocos_kdl QUIET)
 if(orocos_kdl_FOUND)
   add_executable(roboplace_peer_bench ${CMAKE_CURRENT_SOURCE_DIR}/peer/peer_bench.cc)
-  target_include_directories(roboplace_peer_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_include_directories(roboplace_peer_bench SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(roboplace_peer_bench PRIVATE roboplace::core benchmark::benchmark
     ${orocos_kdl_LIBRARIES})
   target_compile_definitions(roboplace_peer_bench PRIVATE ROBOPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -14,7 +14,7 @@ add_library(roboplace::planner ALIAS roboplace_planner)
 set_target_properties(roboplace_planner PROPERTIES EXPORT_NAME planner)
 target_include_directories(roboplace_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(roboplace_planner
   PUBLIC roboplace::core nlohmann_json::nlohmann_json
   PRIVATE roboplace_planner_cgal Ceres::ceres fcl yaml-cpp fmt::fmt Threads::Threads)

@@ -19,10 +19,7 @@ set_target_properties(roboplace_python PROPERTIES OUTPUT_NAME roboplace
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/module)
 target_link_libraries(roboplace_python PRIVATE roboplace::planner roboplace::core fmt::fmt)
 target_compile_definitions(roboplace_python PRIVATE ROBOPLACE_VERSION="${PROJECT_VERSION}")
-# pybind11's headers are not held to -Werror.
-set(ROBOPLACE_PYTHON_WARNINGS ${ROBOPLACE_WARNINGS})
-list(REMOVE_ITEM ROBOPLACE_PYTHON_WARNINGS -Werror)
-target_compile_options(roboplace_python PRIVATE ${ROBOPLACE_PYTHON_WARNINGS})
+target_compile_options(roboplace_python PRIVATE ${ROBOPLACE_WARNINGS})
 # The static libraries' symbols stay inside the module: no other extension module in the same
 # interpreter can bind to them, nor they to another copy of Ceres, FCL or fmt.
 target_link_options(roboplace_python PRIVATE -Wl,--exclude-libs,ALL)

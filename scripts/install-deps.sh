@@ -10,7 +10,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libnlopt-cxx-dev libnlopt-dev libyaml-cpp-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libedit-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
-  clang libclang-rt-14-dev tmux
+  clang libclang-rt-14-dev clang-tidy tmux
   pybind11-dev python3-dev python3-numpy python3-pytest  # python/: the module and its tests
   slurm-wlm munge  # tests/slurm: the job scripts of docs/sweeps.md under a private Slurm
 )

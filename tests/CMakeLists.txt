@@ -19,12 +19,15 @@ foreach(module core planner report app)
     continue()
   endif()
   add_executable(roboplace_${module}_tests ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
+  # The tests also reach the libraries' private headers (MODULE/src/), through this path only.
   target_include_directories(roboplace_${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-    ${PROJECT_SOURCE_DIR}/planner/src)
+    ${PROJECT_SOURCE_DIR}/core/src ${PROJECT_SOURCE_DIR}/planner/src
+    ${PROJECT_SOURCE_DIR}/report/src)
   target_link_libraries(roboplace_${module}_tests PRIVATE ${ROBOPLACE_TEST_LIBS_${module}}
     GTest::gtest_main GTest::gmock ${orocos_kdl_LIBRARIES} urdfdom::urdfdom_model fmt::fmt
     yaml-cpp nlohmann_json::nlohmann_json)
-  target_include_directories(roboplace_${module}_tests PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_include_directories(roboplace_${module}_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_compile_options(roboplace_${module}_tests PRIVATE ${ROBOPLACE_WARNINGS})
   target_compile_definitions(roboplace_${module}_tests PRIVATE ${ROBOPLACE_TEST_DEFINITIONS})
   if(module STREQUAL "app")
     add_dependencies(roboplace_${module}_tests roboplace)

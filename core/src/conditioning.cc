@@ -165,7 +165,7 @@ double InverseConditionNumber(const Jacobian& J_N) {
 namespace {
 
 struct LengthSearch {
-  const Robot* robot;
+  const Robot* robot = nullptr;
   KinematicState state;
 };
 

@@ -251,7 +251,7 @@ Verification Verify(const Robot& robot, const IkModel& model, int configurations
   std::mt19937 rng(20140901);
   KinematicState state;
   std::array<JointVector, kNumBranches> q;
-  CanonicalSolutions canonical;
+  CanonicalSolutions canonical{};
   for (int i = 0; i < configurations; ++i) {
     JointVector q_true;
     for (int k = 0; k < kNumJoints; ++k) {
@@ -314,7 +314,7 @@ void InverseKinematics(const Robot& robot, const Isometry3& X_BT, const IkOption
   }
 
   std::array<JointVector, kNumBranches> q;
-  CanonicalSolutions canonical;
+  CanonicalSolutions canonical{};
   ClosedFormSolve(robot, model, X_BT, SolveSettingsFor(model, options.seed), &q, &canonical);
   for (int slot = 0; slot < kNumBranches; ++slot) {
     if (!canonical.valid[slot]) continue;

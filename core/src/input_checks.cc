@@ -1,4 +1,4 @@
-#include "roboplace/core/input_checks.h"
+#include "input_checks.h"
 
 #include <fmt/format.h>
 

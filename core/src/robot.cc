@@ -13,7 +13,7 @@ Robot::Robot(std::string name, std::string base_link, std::string tip_link,
       base_link_(std::move(base_link)),
       tip_link_(std::move(tip_link)),
       joints_(std::move(joints)),
-      X_L6F_(X_L6F),
+      X_L6F_(std::move(X_L6F)),
       links_(std::move(links)),
       tool_(std::move(tool)),
       source_(std::move(source)) {}
@@ -32,7 +32,8 @@ JointVector Robot::upper_limits() const {
 
 bool Robot::WithinLimits(const JointVector& q, double tolerance) const {
   for (int k = 0; k < kNumJoints; ++k) {
-    if (!(q[k] >= joints_[k].limits.lower - tolerance && q[k] <= joints_[k].limits.upper + tolerance)) {
+    if (!(q[k] >= joints_[k].limits.lower - tolerance &&
+          q[k] <= joints_[k].limits.upper + tolerance)) {
       return false;
     }
   }

@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "roboplace/core/input_checks.h"
-#include "roboplace/core/yaml_reader.h"
+#include "input_checks.h"
+#include "yaml_reader.h"
 
 namespace roboplace {
 namespace {

@@ -20,8 +20,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "input_checks.h"
 #include "roboplace/core/ik.h"
-#include "roboplace/core/input_checks.h"
 
 namespace roboplace {
 namespace {

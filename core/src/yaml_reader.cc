@@ -1,4 +1,4 @@
-#include "roboplace/core/yaml_reader.h"
+#include "yaml_reader.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "roboplace/core/input_checks.h"
+#include "input_checks.h"
 
 namespace roboplace {
 

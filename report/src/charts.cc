@@ -7,8 +7,8 @@
 
 #include "format.h"
 #include "plots.h"
-#include "roboplace/report/svg.h"
 #include "sections.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 namespace {

@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "roboplace/core/kinematics.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 namespace {

@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "format.h"
-#include "roboplace/report/svg.h"
 #include "sections.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 

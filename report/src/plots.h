@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 

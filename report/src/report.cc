@@ -9,8 +9,8 @@
 
 #include "format.h"
 #include "plan_html.h"
-#include "roboplace/report/svg.h"
 #include "sections.h"
+#include "svg.h"
 
 namespace roboplace::report {
 

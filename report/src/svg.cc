@@ -1,4 +1,4 @@
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 #include <fmt/format.h>
 

@@ -13,7 +13,7 @@
 #include "plots.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/report/report.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 namespace roboplace::report {
 namespace {

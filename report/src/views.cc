@@ -8,8 +8,8 @@
 #include "format.h"
 #include "plots.h"
 #include "roboplace/planner/placement.h"
-#include "roboplace/report/svg.h"
 #include "sections.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 namespace {

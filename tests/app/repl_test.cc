@@ -612,8 +612,8 @@ TEST_P(GoldenSession, MatchesItsTranscript) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Repl, GoldenSession, ::testing::ValuesIn(GoldenNames()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = info.param;
+                         [](const ::testing::TestParamInfo<std::string>& test) {
+                           std::string name = test.param;
                            for (char& c : name) {
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            }

@@ -32,8 +32,11 @@ void* operator new(std::size_t size) {
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+// Not inlined: inlined into a caller that allocated with the operator new above, GCC would pair
+// that new with this free() and warn (-Wmismatched-new-delete), though both replace the global
+// pair and match.
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace roboplace {
 namespace {
@@ -600,7 +603,9 @@ TEST(InverseKinematics, AgreesWithTheNumericFallbackOnTheShippedRobots) {
         // The numeric labels read the same rules off the chain; for the KR6 they coincide.
         if (std::string(file).find("kuka") != std::string::npos) {
           for (const IkSolution& c : closed.solutions) {
-            if (WrappedDistance(c.q, s.q) < 1e-6) EXPECT_EQ(c.branch, s.branch);
+            if (WrappedDistance(c.q, s.q) < 1e-6) {
+              EXPECT_EQ(c.branch, s.branch);
+            }
           }
         }
       }

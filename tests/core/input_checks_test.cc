@@ -1,6 +1,6 @@
 // Input checks (core/input_checks.h): UTF-8 validation: what passes, what is refused, and where the
 // message points.
-#include "roboplace/core/input_checks.h"
+#include "input_checks.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

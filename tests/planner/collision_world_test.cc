@@ -1163,7 +1163,9 @@ TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelow
     bool exact = false;
     const ClearanceRecord bound = world.MinimumClearanceBound(&exact);
     ASSERT_LE(bound.distance, truth.distance + 1e-12) << k;
-    if (exact) EXPECT_NEAR(bound.distance, truth.distance, 1e-9) << k;
+    if (exact) {
+      EXPECT_NEAR(bound.distance, truth.distance, 1e-9) << k;
+    }
   }
 }
 

@@ -38,9 +38,12 @@ void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   ++g_allocations;
   return std::malloc(size == 0 ? 1 : size);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+// Not inlined: inlined into a caller that allocated with the operator new above, GCC would pair
+// that new with this free() and warn (-Wmismatched-new-delete), though both replace the global
+// pair and match.
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace roboplace::planner {
 namespace {
@@ -162,10 +165,10 @@ double RecomputedClearance(const Scene& scene, const PlanResult& plan) {
 TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
   // The paper scene (one roll per robot, no clearance term) and the shipped scenes (one roll per
   // trajectory, the FCL clearance term on).
-  for (const std::string path : {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
-                                 testing::DataPath("scenes/phantom_dual_kr6.yaml"),
-                                 testing::DataPath("scenes/three_robots.yaml"),
-                                 testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
+  for (const std::string& path : {testing::SourcePath("tests/planner/data/dual_kr6_per_robot.yaml"),
+                                  testing::DataPath("scenes/phantom_dual_kr6.yaml"),
+                                  testing::DataPath("scenes/three_robots.yaml"),
+                                  testing::DataPath("scenes/phantom_kr6_ur5.yaml")}) {
     SCOPED_TRACE(path);
     Scene scene = LoadScene(path);
     // The recomputation needs a feasible plan, not the best one: two starts, no hops.
@@ -316,7 +319,9 @@ TEST(CostModel, HonoursAFixedPosture) {
       }
     }
   }
-  if (!b.feasible) EXPECT_THAT(b.infeasible_reason, HasSubstr("with the fixed posture"));
+  if (!b.feasible) {
+    EXPECT_THAT(b.infeasible_reason, HasSubstr("with the fixed posture"));
+  }
   EXPECT_TRUE(checked > 0 || !b.feasible);
 }
 
@@ -414,7 +419,9 @@ TEST(CostModel, CannotReachOnlyWhereNoRollReachesEveryTrajectory) {
           all_infeasible =
               all_infeasible && model.Evaluate(x.data(), ws.get()) >= model.infeasible_offset();
         }
-        if (cannot) EXPECT_TRUE(all_infeasible) << "base " << x[2 * r] << ", " << x[2 * r + 1];
+        if (cannot) {
+          EXPECT_TRUE(all_infeasible) << "base " << x[2 * r] << ", " << x[2 * r + 1];
+        }
         flagged += cannot;
         infeasible_everywhere += all_infeasible;
       }

@@ -38,7 +38,9 @@ TEST(DexterityMap, IsFiniteAndBestNearThePlannedBase) {
   options.value = DexterityValue::kMeanConditionNumber;
   const DexterityMap c_map = ComputeDexterityMap(scene, plan.placement, options);
   for (size_t k = 0; k < c_map.values.size(); ++k) {
-    if (c_map.feasible[k]) EXPECT_GE(c_map.values[k], 1.0);
+    if (c_map.feasible[k]) {
+      EXPECT_GE(c_map.values[k], 1.0);
+    }
   }
 }
 

@@ -88,7 +88,9 @@ void ExpectSameSearch(const Function& f, const NelderMeadSettings& s,
     for (size_t k = 0; k < own.points.size(); ++k) {
       ASSERT_EQ(own.points[k], reference.points[k]) << "evaluation " << k;
     }
-    if (!bounded) EXPECT_EQ(own.x, reference.x);
+    if (!bounded) {
+      EXPECT_EQ(own.x, reference.x);
+    }
   }
 }
 

@@ -17,6 +17,7 @@
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/cost.h"
 #include "roboplace/planner/plan.h"
+#include "search/local_search.h"
 #include "test_support.h"
 
 namespace roboplace::planner {

@@ -188,7 +188,9 @@ TEST(CostModel, IsExactBelowTheBoundAndBetweenBoundAndQAbove) {
     const double Q = model.Evaluate(x.data(), ws.get());
     const double Q0 = Q - scene.weights.k_clearance * model.LastBreakdown(*ws).clearance;
     ASSERT_LT(Q, model.infeasible_offset());
-    if (x == colliding) ASSERT_GT(Q - Q0, 1.0) << "the links do not collide there";
+    if (x == colliding) {
+      ASSERT_GT(Q - Q0, 1.0) << "the links do not collide there";
+    }
     for (const double bound : {HUGE_VAL, Q + 1.0, Q + 1e-9, Q, Q - 1e-9, Q - 0.01, 0.5 * (Q + Q0),
                                Q0 + 1e-6, Q0 - 0.5}) {
       const double v = model.Evaluate(x.data(), ws.get(), bound);

@@ -347,7 +347,9 @@ TEST(Fig4, ComparesPlansWithAndWithoutSeparationOverEnoughTrajectories) {
   EXPECT_EQ(r.without.k1, scene.weights.k1);
   EXPECT_EQ(r.with.k3, scene.weights.k3);
   EXPECT_LE(r.trajectories.size(), 6u);
-  if (r.infeasible_plans == 0) EXPECT_EQ(r.trajectories.size(), 6u);
+  if (r.infeasible_plans == 0) {
+    EXPECT_EQ(r.trajectories.size(), 6u);
+  }
   ASSERT_EQ(r.deterioration.size(), 2u);
   if (!r.trajectories.empty()) {
     // The means are those of the listed trajectories, and the percentage follows from them.

@@ -14,8 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "parallel.h"
 #include "roboplace/planner/optimizer.h"
-#include "roboplace/planner/parallel.h"
 #include "test_support.h"
 
 namespace roboplace::planner {

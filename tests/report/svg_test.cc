@@ -1,6 +1,6 @@
 // Tests of the SVG builder: byte-stable numbers, skipped non-finite elements, escaping, the
 // viewport mapping and the convex hull.
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 #include <gtest/gtest.h>
 

@@ -23,9 +23,9 @@
 #include <utility>
 
 #include "collision/mesh_hull.h"
+#include "parallel.h"
 #include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/scene.h"
 namespace roboplace::planner::collision {
 

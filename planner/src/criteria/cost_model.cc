@@ -292,7 +292,7 @@ void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool re
 
   // Candidate branches: limits and turns, continuity, violation measure.
   std::array<bool, kBranches> valid{};
-  std::array<double, kBranches> branch_violation;
+  std::array<double, kBranches> branch_violation{};
   branch_violation.fill(std::numeric_limits<double>::infinity());
   double least_violation = std::numeric_limits<double>::infinity();
   for (int b = 0; b < kBranches; ++b) {
@@ -348,7 +348,7 @@ void CostModel::EvaluateSlot(int slot_index, double roll, Workspace* ws, bool re
     }
     phi_mean[b] = sum / points;
   }
-  std::array<int, kBranches> order;
+  std::array<int, kBranches> order{};
   int candidates = 0;
   for (int b = 0; b < kBranches; ++b) {
     if (valid[b]) order[candidates++] = b;

@@ -9,7 +9,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "roboplace/core/input_checks.h"
+#include "input_checks.h"
 #include "roboplace/planner/plan.h"
 
 namespace roboplace::planner {

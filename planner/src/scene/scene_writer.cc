@@ -14,12 +14,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include "input_checks.h"
 #include "io/sha256.h"
 #include "roboplace/core/conditioning.h"
-#include "roboplace/core/input_checks.h"
 #include "roboplace/core/urdf_loader.h"
-#include "roboplace/core/yaml_reader.h"
 #include "roboplace/planner/scene.h"
+#include "yaml_reader.h"
 
 namespace roboplace::planner {
 namespace fs = std::filesystem;

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "roboplace/planner/optimizer.h"
+#include "search/local_search.h"
 
 namespace roboplace::planner {
 namespace {

@@ -12,11 +12,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "parallel.h"
 #include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "search/ceres_cost.h"
+#include "search/local_search.h"
 #include "search/nelder_mead.h"
 #include "search/roll_search.h"
 #include "search/search_steps.h"

@@ -14,10 +14,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "parallel.h"
 #include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "search/ceres_cost.h"
 #include "search/nelder_mead.h"

@@ -15,9 +15,9 @@
 #include <set>
 #include <stdexcept>
 
+#include "parallel.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/study.h"
 #include "roboplace/planner/verify.h"
 

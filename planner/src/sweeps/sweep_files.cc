@@ -15,9 +15,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "parallel.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/sweep.h"
 #include "roboplace/planner/verify.h"
 #include "sweeps/tables.h"

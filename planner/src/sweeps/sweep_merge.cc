@@ -15,9 +15,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "parallel.h"
 #include "roboplace/planner/collision_world.h"
 #include "roboplace/planner/optimizer.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/sweep.h"
 #include "roboplace/planner/verify.h"
 #include "sweeps/tables.h"
@@ -52,6 +52,7 @@ std::vector<SweepRow> RowsToResume(const SweepGrid& grid, const std::vector<Swee
     kept.emplace(row.id, row);
   }
   std::vector<SweepRow> rows;
+  rows.reserve(kept.size());
   for (auto& [id, row] : kept) rows.push_back(std::move(row));
   return rows;
 }

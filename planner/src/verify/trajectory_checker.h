@@ -18,11 +18,11 @@
 #include <utility>
 #include <vector>
 
+#include "parallel.h"
 #include "roboplace/core/conditioning.h"
 #include "roboplace/core/ik.h"
 #include "roboplace/core/kinematics.h"
 #include "roboplace/core/random.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/planner/study.h"
 #include "roboplace/planner/verify.h"

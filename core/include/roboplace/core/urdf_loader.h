@@ -17,12 +17,14 @@
 
 namespace roboplace {
 
+/// Every member has an initializer, so `{.kinematics_only = true}` names only what it sets
+/// (without -Wmissing-field-initializers).
 struct RobotLoadOptions {
-  std::string base_link;                   ///< "" = the root link.
-  std::string tip_link;                    ///< "" = tool0, else the single leaf.
-  std::vector<std::string> package_paths;  ///< Folders holding ROS packages.
-  bool kinematics_only = false;            ///< Skip collision meshes (missing ones are fine).
-  std::string tool_file;                   ///< Tool YAML; "" = no tool (TCP = tip link).
+  std::string base_link{};                   ///< "" = the root link.
+  std::string tip_link{};                    ///< "" = tool0, else the single leaf.
+  std::vector<std::string> package_paths{};  ///< Folders holding ROS packages.
+  bool kinematics_only = false;              ///< Skip collision meshes (missing ones are fine).
+  std::string tool_file{};                   ///< Tool YAML; "" = no tool (TCP = tip link).
 };
 
 /// Loads, validates and derives the IK model. Throws std::runtime_error on bad input.

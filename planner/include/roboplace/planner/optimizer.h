@@ -24,6 +24,9 @@
 //
 // The library never prints: progress goes to the optional callback, serialized (never called
 // concurrently), from whichever thread finished the work.
+//
+// Plan() is the search only; PlanAndVerify (verify.h) plans and then runs the execution check,
+// and is the call for a plan to use.
 #pragma once
 
 #include <atomic>
@@ -70,21 +73,15 @@ struct PlannerSettings {
   bool hops = true;
 };
 
-/// Plans the scene with its options. Throws std::invalid_argument when the scene is not valid
-/// (ValidateScene's messages); an unreachable scene is a value (status infeasible, reason naming
-/// the trajectory and robot that fail and why).
+/// The search alone, unverified: the placement that minimises Q under the scene's options. Its
+/// status kFeasible says only that every pose of the cost model is reachable, not that the
+/// trajectories execute (continuous IK branch, joint steps, full-link clearance): the plan a
+/// caller acts on comes from PlanAndVerify (verify.h), which never returns a plan feasible that
+/// failed its execution check. Plan() leaves `verification` empty. Throws std::invalid_argument
+/// when the scene is not valid (ValidateScene's messages); an unreachable scene is a value
+/// (status infeasible, reason naming the trajectory and robot that fail and why).
 PlanResult Plan(const Scene& scene, const ProgressCallback& progress = {});
 PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
                 const ProgressCallback& progress = {});
-
-/// One local search from x0 with the given solver (nelder-mead or ceres), for tests and studies:
-/// returns the best x and its Q; `evaluations` receives the evaluations used.
-std::vector<double> LocalSearch(const CostModel& model, SolverKind solver,
-                                const std::vector<double>& x0, int max_evaluations, double* Q,
-                                int* evaluations);
-
-/// Gradient of 0.5 |r|^2 = Q as Ceres computes it (numeric central differences of the residual
-/// block, plus the auto-diff regularisation, which is zero at its reference point x_ref = x).
-std::vector<double> CeresGradient(const CostModel& model, const std::vector<double>& x);
 
 }  // namespace roboplace::planner

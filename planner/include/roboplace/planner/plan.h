@@ -68,6 +68,8 @@ struct SolverRecord {
 };
 
 struct PlanResult {
+  /// kFeasible from Plan(): every pose of the cost model reachable (unverified); from
+  /// PlanAndVerify or VerifyIntoPlan (verify.h): that and the execution check passed.
   PlanStatus status = PlanStatus::kInfeasible;
   std::string reason;  ///< Why infeasible ("" when feasible).
   Placement placement;

@@ -123,7 +123,7 @@ struct VerificationOptions {
 struct EnvironmentObject {
   std::string name;
   PlacedShape shape;                     ///< X_LS is the pose of the shape in W.
-  std::string mesh_file;                 ///< kMesh: absolute path of the file ("" otherwise).
+  std::string mesh_file{};               ///< kMesh: absolute path of the file ("" otherwise).
   Vector3 mesh_scale = Vector3::Ones();  ///< kMesh: scale applied at load.
 };
 

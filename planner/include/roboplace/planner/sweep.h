@@ -44,12 +44,13 @@ class CollisionWorld;
 
 /// What to sweep. Each range is "A:B:STEP" (decimals in [0, 1], A <= B, STEP > 0, both ends
 /// included when STEP divides B - A); a range left empty means every value of the grid, i.e.
-/// 0:1:k_step. Points are the triples of the three ranges that sum to exactly 1.
+/// 0:1:k_step. Points are the triples of the three ranges that sum to exactly 1. Every member has
+/// an initializer, so `{.k_step = "0.05"}` names only what it sets.
 struct SweepGridSpec {
   std::string k_step = "0.1";  ///< Step of the ranges not given; must divide 1 (0.1, 0.05, 0.25).
-  std::string k1;              ///< "" = 0:1:k_step.
-  std::string k2;
-  std::string k3;
+  std::string k1{};            ///< "" = 0:1:k_step.
+  std::string k2{};
+  std::string k3{};
 };
 
 /// One weight triple: k_i = n_i / denominator exactly.

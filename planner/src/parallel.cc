@@ -1,4 +1,4 @@
-#include "roboplace/planner/parallel.h"
+#include "parallel.h"
 
 #include <fmt/format.h>
 

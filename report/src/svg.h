@@ -40,15 +40,17 @@ std::string Num(double value, int digits = 2);
 std::string Escape(std::string_view text);
 
 /// Presentation of a shape. Unset fields are not written (the CSS class or SVG default applies).
+// Every member of Style and TextStyle has an initializer, so that a designated initializer
+// ({.stroke = "#000"}) names only what it sets.
 struct Style {
-  std::string css_class;                 ///< class="..." (space separated names).
-  std::string stroke;                    ///< Colour, "none", or "" to omit.
-  std::optional<double> stroke_width;    ///< User units.
-  std::string fill;                      ///< Colour, "none", "url(#id)", or "" to omit.
-  std::optional<double> fill_opacity;    ///< 0..1.
-  std::optional<double> stroke_opacity;  ///< 0..1.
-  std::string dash;                      ///< stroke-dasharray, e.g. "4 2".
-  std::string extra;                     ///< Further trusted attributes, written verbatim.
+  std::string css_class{};                 ///< class="..." (space separated names).
+  std::string stroke{};                    ///< Colour, "none", or "" to omit.
+  std::optional<double> stroke_width{};    ///< User units.
+  std::string fill{};                      ///< Colour, "none", "url(#id)", or "" to omit.
+  std::optional<double> fill_opacity{};    ///< 0..1.
+  std::optional<double> stroke_opacity{};  ///< 0..1.
+  std::string dash{};                      ///< stroke-dasharray, e.g. "4 2".
+  std::string extra{};                     ///< Further trusted attributes, written verbatim.
 
   // Chainable setters: svg::Style().Class("grid").Stroke("#000").StrokeWidth(1).
   Style& Class(std::string v) {
@@ -86,13 +88,13 @@ struct Style {
 };
 
 struct TextStyle {
-  double size = 12.0;  ///< font-size in user units.
-  std::string anchor;  ///< "start" (default, omitted), "middle" or "end".
-  std::string fill;    ///< "" = inherit (CSS).
+  double size = 12.0;    ///< font-size in user units.
+  std::string anchor{};  ///< "start" (default, omitted), "middle" or "end".
+  std::string fill{};    ///< "" = inherit (CSS).
   bool bold = false;
-  std::string css_class;
-  std::string baseline;  ///< dominant-baseline, e.g. "middle", "hanging"; "" = omit.
-  double rotate = 0.0;   ///< Degrees, about the anchor point.
+  std::string css_class{};
+  std::string baseline{};  ///< dominant-baseline, e.g. "middle", "hanging"; "" = omit.
+  double rotate = 0.0;     ///< Degrees, about the anchor point.
 
   // Chainable setters: svg::TextStyle().Size(10).Anchor("middle").Bold().
   TextStyle& Size(double v) {
