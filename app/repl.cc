@@ -1255,7 +1255,7 @@ Completion ReplSession::Impl::Complete(const std::string& text) const {
   int pending_left = 0;
   for (; k < words.size(); ++k) {
     const std::string& word = words[k];
-    if (word.rfind("-", 0) == 0 && word.size() > 1 && !std::isdigit(word[1]) && word[1] != '.') {
+    if (word.rfind('-', 0) == 0 && word.size() > 1 && !std::isdigit(word[1]) && word[1] != '.') {
       pending = nullptr;
       pending_left = 0;
       try {
@@ -1296,7 +1296,7 @@ Completion ReplSession::Impl::Complete(const std::string& text) const {
     return names;
   };
 
-  if (partial.rfind("-", 0) == 0 && command != &app_) {
+  if (partial.rfind('-', 0) == 0 && command != &app_) {
     for (const CLI::Option* option : command->get_options()) {
       for (const std::string& name : option->get_lnames()) candidates.push_back("--" + name);
     }

@@ -155,7 +155,7 @@ std::array<std::uint8_t, 3> Viridis(double t) {
   t = std::clamp(t, 0.0, 1.0) * 10.0;
   const int i = std::min(9, static_cast<int>(std::floor(t)));
   const double f = t - i;
-  std::array<std::uint8_t, 3> rgb;
+  std::array<std::uint8_t, 3> rgb{};
   for (int c = 0; c < 3; ++c) {
     rgb[c] = static_cast<std::uint8_t>(
         std::lround(kAnchors[i][c] + f * (kAnchors[i + 1][c] - kAnchors[i][c])));

@@ -208,7 +208,7 @@ std::string FloorPlanSvg(const PlanContext& ctx, int showcase) {
     ext.Add(Vector2(p.x() + reach[r], p.y() + reach[r]));
     ext.Add(Vector2(p.x(), p.y()));
   }
-  if (ctx.input.workspace_regions.size() > 0) {
+  if (!ctx.input.workspace_regions.empty()) {
     for (const auto& polygons : ctx.input.workspace_regions) {
       for (const auto& polygon : polygons) ext.Add(polygon);
     }

@@ -159,7 +159,7 @@ Vector2 FloorRegion::Sample(std::mt19937_64& rng) const {
     // (GCC and clang differ), and the plans depend on it.
     const double y = UniformReal(rng, lo.y(), hi.y());
     const double x = UniformReal(rng, lo.x(), hi.x());
-    const Vector2 p(x, y);
+    Vector2 p(x, y);
     if (Contains(p)) return p;
   }
   return Centroid();

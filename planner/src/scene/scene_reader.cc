@@ -103,7 +103,7 @@ class SceneReader : public YamlReader {
   PostureChoice ReadPosture(const YAML::Node& node, const std::string& key) const {
     PostureChoice posture;
     if (node.IsScalar()) {
-      const std::string text = node.Scalar();
+      const std::string& text = node.Scalar();
       if (text == "auto") return posture;
       try {
         posture.branch = ParseIkBranch(text);

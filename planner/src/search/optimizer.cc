@@ -177,10 +177,8 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
 
   report("starts");
   {
-    std::vector<CostModel::WorkspacePtr> workspaces;
-    for (int t = 0; t < WorkerCount(options.starts, threads); ++t) {
-      workspaces.push_back(model.MakeWorkspace());
-    }
+    std::vector<CostModel::WorkspacePtr> workspaces(WorkerCount(options.starts, threads));
+    for (CostModel::WorkspacePtr& workspace : workspaces) workspace = model.MakeWorkspace();
     RunInParallel(options.starts, threads,
                   [&](int k, int worker) { run_start(k, workspaces[worker].get()); });
   }

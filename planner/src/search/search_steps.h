@@ -425,12 +425,10 @@ inline void HopRobotsProjected(const CostModel& model, int threads, std::vector<
   const int grid = RollGrid(scene);
   constexpr int kCells = kProjectedHopGrid * kProjectedHopGrid;
   // One workspace per worker, for the cells and for the candidates' searches.
-  std::vector<CostModel::WorkspacePtr> workspaces;
-  for (int t = 0; t < WorkerCount(kCells, threads); ++t) {
-    workspaces.push_back(model.MakeWorkspace());
-  }
+  std::vector<CostModel::WorkspacePtr> workspaces(WorkerCount(kCells, threads));
+  for (CostModel::WorkspacePtr& workspace : workspaces) workspace = model.MakeWorkspace();
   struct Candidate {
-    double F;
+    double F = 0.0;
     std::vector<double> x;
   };
   std::vector<Candidate> candidates(kCells);

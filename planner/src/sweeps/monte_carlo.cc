@@ -262,6 +262,7 @@ std::vector<MonteCarloRow> MonteCarloRowsToResume(const MonteCarloOptions& optio
     kept.emplace(row.id, row);
   }
   std::vector<MonteCarloRow> rows;
+  rows.reserve(kept.size());
   for (auto& [id, row] : kept) rows.push_back(std::move(row));
   return rows;
 }

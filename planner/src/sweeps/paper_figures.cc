@@ -194,6 +194,7 @@ Fig4Result RunFig4Study(const Scene& scene, const Fig4Options& options,
     const double span = hi - lo;
     const auto scaled_mean = [&](const std::vector<double>& values) {
       std::vector<double> scaled;
+      scaled.reserve(values.size());
       for (double c : values) scaled.push_back(span > 0.0 ? (c - lo) / span : 0.0);
       return Mean(scaled);
     };

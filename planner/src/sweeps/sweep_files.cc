@@ -230,6 +230,7 @@ std::vector<SweepRow> SweepFromCsv(const std::string& text, const std::string& s
       row.x.push_back(reader.Number(i, RobotColumn("x", r)));
       row.y.push_back(reader.Number(i, RobotColumn("y", r)));
       std::vector<double> rolls;
+      rolls.reserve(layout.rolls);
       for (int t = 0; t < layout.rolls; ++t) {
         rolls.push_back(reader.Number(i, RollColumn(layout, r, t)));
       }
