@@ -21,7 +21,8 @@ fi
 root="$(pwd)"
 start=$(date +%s)
 # The file regex selects the translation units by their path; the header filter of .clang-tidy
-# selects which of their headers are reported. -quiet: no per-file banner for a clean file.
+# selects which of their headers are reported. -quiet: without clang-tidy's counts of the
+# suppressed warnings (those of third-party headers).
 run-clang-tidy-14 -quiet -j "$jobs" -p "$build_dir" -clang-tidy-binary clang-tidy-14 \
   "^$root/(core|planner|report|app)/.*\.cc$"
 echo "clang-tidy: no findings ($(($(date +%s) - start)) s)"
