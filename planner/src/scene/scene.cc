@@ -23,7 +23,6 @@
 #include "yaml_reader.h"
 
 namespace roboplace::planner {
-namespace fs = std::filesystem;
 
 const char* ToString(RobotRole role) {
   switch (role) {
