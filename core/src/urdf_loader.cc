@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "input_checks.h"
 #include "roboplace/core/ik.h"
 #include "urdf_internal.h"
 

@@ -14,7 +14,7 @@
 #include "plots.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/report/report.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 #include "sweep_page.h"
 
 namespace roboplace::report {

@@ -15,12 +15,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include "input_checks.h"
 #include "io/sha256.h"
 #include "roboplace/core/conditioning.h"
-#include "roboplace/core/input_checks.h"
 #include "roboplace/core/urdf_loader.h"
-#include "roboplace/core/yaml_reader.h"
 #include "roboplace/planner/scene.h"
+#include "yaml_reader.h"
 
 namespace roboplace::planner {
 namespace fs = std::filesystem;
@@ -103,7 +103,7 @@ class SceneReader : public YamlReader {
   PostureChoice ReadPosture(const YAML::Node& node, const std::string& key) const {
     PostureChoice posture;
     if (node.IsScalar()) {
-      const std::string text = node.Scalar();
+      const std::string& text = node.Scalar();
       if (text == "auto") return posture;
       try {
         posture.branch = ParseIkBranch(text);

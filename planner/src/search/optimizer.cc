@@ -12,11 +12,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "parallel.h"
 #include "roboplace/core/random.h"
 #include "roboplace/planner/collision_world.h"
-#include "roboplace/planner/parallel.h"
 #include "roboplace/planner/workspace_hull.h"
 #include "search/ceres_cost.h"
+#include "search/local_search.h"
 #include "search/nelder_mead_nlopt.h"
 #include "search/roll_search.h"
 #include "search/search_steps.h"
@@ -176,10 +177,8 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
 
   report("starts");
   {
-    std::vector<CostModel::WorkspacePtr> workspaces;
-    for (int t = 0; t < WorkerCount(options.starts, threads); ++t) {
-      workspaces.push_back(model.MakeWorkspace());
-    }
+    std::vector<CostModel::WorkspacePtr> workspaces(WorkerCount(options.starts, threads));
+    for (CostModel::WorkspacePtr& workspace : workspaces) workspace = model.MakeWorkspace();
     RunInParallel(options.starts, threads,
                   [&](int k, int worker) { run_start(k, workspaces[worker].get()); });
   }
