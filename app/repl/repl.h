@@ -36,12 +36,12 @@
 namespace roboplace::app {
 
 struct ReplOptions {
-  std::string scene;        ///< Scene loaded at start; "" = the default scene when it exists.
+  std::string scene{};      ///< Scene loaded at start; "" = the default scene when it exists.
   bool no_scene = false;    ///< Start without a scene (ignores `scene` and the default).
   bool echo = false;        ///< Print each command ("> line") before its output (transcripts).
   bool hide_times = false;  ///< Print wall times as 0 (reproducible transcripts).
   /// History file; "" = $HOME/.roboplace_history. Used on a terminal only.
-  std::string history_file;
+  std::string history_file{};
 };
 
 /// Path of the scene loaded when none is given (data/scenes/phantom_dual_kr6.yaml).

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "roboplace/core/input_checks.h"
+#include "input_checks.h"
 #include "urdf_internal.h"
 
 namespace roboplace::internal {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "roboplace/planner/placement.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 
 namespace roboplace::report {
 namespace {

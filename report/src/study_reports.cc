@@ -12,7 +12,7 @@
 #include "plots.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/report/report.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 #include "roboplace/report/sweep_report.h"
 #include "sweep_page.h"
 

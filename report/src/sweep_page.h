@@ -11,7 +11,7 @@
 #include "format.h"
 #include "plots.h"
 #include "roboplace/planner/sweep.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 #include "roboplace/report/sweep_report.h"
 
 namespace roboplace::report::internal {

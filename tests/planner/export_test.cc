@@ -302,8 +302,12 @@ TEST(RecordJointPaths, AreTheSamplesTheExecutionCheckChecked) {
         EXPECT_LT((X_WT.translation() - p_WQ).norm(), 1e-6) << check.name << " " << r;
         EXPECT_LT((X_WT.linear().col(2) - d_W).norm(), 1e-6) << check.name << " " << r;
       }
-      if (check.ok && !guide) EXPECT_EQ(robot_path.samples.back().s, 1.0) << check.name;
-      if (guide) EXPECT_EQ(robot_path.samples.front().q, robot_path.samples.back().q);
+      if (check.ok && !guide) {
+        EXPECT_EQ(robot_path.samples.back().s, 1.0) << check.name;
+      }
+      if (guide) {
+        EXPECT_EQ(robot_path.samples.front().q, robot_path.samples.back().q);
+      }
     }
     // The CSV holds the same samples: a header and one row each.
     const std::string csv = JointPathCsv(path, 1);

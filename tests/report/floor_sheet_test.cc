@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "roboplace/planner/placement.h"
-#include "roboplace/report/svg.h"
+#include "svg.h"
 #include "test_support.h"
 
 namespace roboplace::report {
