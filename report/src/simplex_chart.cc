@@ -44,6 +44,7 @@ double GridStep(const std::vector<SweepRow>& rows) {
   double step = 1.0;
   for (int k = 0; k < 3; ++k) {
     std::vector<double> values;
+    values.reserve(rows.size());
     for (const SweepRow& row : rows) values.push_back(k == 0 ? row.k1 : k == 1 ? row.k2 : row.k3);
     std::sort(values.begin(), values.end());
     for (std::size_t i = 1; i < values.size(); ++i) {

@@ -13,9 +13,6 @@
 
 namespace roboplace::report::internal {
 
-using planner::FormatNumber;
-using planner::SweepRow;
-
 int EndValueDigits(double lo, double hi) {
   const double range = hi - lo;
   if (!std::isfinite(range)) return 4;

@@ -12,9 +12,6 @@
 
 namespace roboplace::report::internal {
 
-using planner::FormatNumber;
-using planner::SweepRow;
-
 double MeanOf(const std::vector<double>& values) {
   if (values.empty()) return kNaN;
   double sum = 0.0;

@@ -203,7 +203,7 @@ std::string AppendRobot(const Scene& scene, int r, TiXmlElement* cell, CellNames
   for (const std::string& link : links) {
     if (!children.count(link)) roots.push_back(link);
   }
-  const std::string base = prefix + robot.robot->base_link();
+  std::string base = prefix + robot.robot->base_link();
   if (roots.size() != 1 || roots[0] != base) {
     std::string listed;
     for (const std::string& link : roots) listed += (listed.empty() ? "'" : ", '") + link + "'";
