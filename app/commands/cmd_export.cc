@@ -8,9 +8,9 @@
 #include <map>
 #include <memory>
 
+#include "commands/plan_commands.h"
 #include "file_output.h"
 #include "json_util.h"
-#include "commands/plan_commands.h"
 #include "roboplace/planner/export.h"
 #include "roboplace/report/floor_sheet.h"
 

@@ -12,8 +12,8 @@
 #include "plots.h"
 #include "roboplace/planner/placement.h"
 #include "roboplace/report/report.h"
-#include "svg.h"
 #include "roboplace/report/sweep_report.h"
+#include "svg.h"
 #include "sweep_page.h"
 
 namespace roboplace::report {

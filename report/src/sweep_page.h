@@ -11,8 +11,8 @@
 #include "format.h"
 #include "plots.h"
 #include "roboplace/planner/sweep.h"
-#include "svg.h"
 #include "roboplace/report/sweep_report.h"
+#include "svg.h"
 
 namespace roboplace::report::internal {
 
