@@ -1,5 +1,6 @@
 // A URDF link's collision geometry: primitives with checked sizes, and meshes found through
-// package://, file:// or paths relative to the URDF, each loaded once per file and scale.
+// package://, file:// or paths relative to the URDF, each loaded once per file and scale while
+// any robot holds it (two robots of one URDF share their meshes, and so their hulls).
 #include <fmt/format.h>
 #include <urdf_model/model.h>
 
@@ -7,6 +8,9 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -83,6 +87,55 @@ std::vector<PlacedShape> CollisionReader::Read(const urdf::Link& link) {
   return shapes;
 }
 
+namespace {
+
+// The meshes some robot of the process still holds, by file (its canonical path, size and
+// modification time, so an edited file is read again) and scale.
+class SharedMeshes {
+ public:
+  static SharedMeshes& Instance() {
+    static SharedMeshes meshes;
+    return meshes;
+  }
+
+  std::shared_ptr<const TriangleMesh> Find(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = meshes_.find(key);
+    return it == meshes_.end() ? nullptr : it->second.lock();
+  }
+
+  // The mesh kept under `key`: `loaded`, or the one another thread kept first.
+  std::shared_ptr<const TriangleMesh> Keep(const std::string& key,
+                                           std::shared_ptr<const TriangleMesh> loaded) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::erase_if(meshes_, [](const auto& entry) { return entry.second.expired(); });
+    std::weak_ptr<const TriangleMesh>& kept = meshes_[key];
+    if (std::shared_ptr<const TriangleMesh> first = kept.lock()) return first;
+    kept = loaded;
+    return loaded;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::weak_ptr<const TriangleMesh>> meshes_;
+};
+
+// The key of a mesh file at a scale; empty when the file cannot be described (then it is not
+// shared).
+std::string SharedMeshKey(const fs::path& path, const Vector3& scale) {
+  std::error_code error;
+  const fs::path canonical = fs::canonical(path, error);
+  if (error) return "";
+  const auto size = fs::file_size(canonical, error);
+  if (error) return "";
+  const auto modified = fs::last_write_time(canonical, error);
+  if (error) return "";
+  return fmt::format("{}|{}|{}|{}|{}|{}", canonical.string(), size,
+                     modified.time_since_epoch().count(), scale.x(), scale.y(), scale.z());
+}
+
+}  // namespace
+
 std::shared_ptr<const TriangleMesh> CollisionReader::LoadMesh(const urdf::Mesh& mesh,
                                                               const std::string& where) {
   const fs::path path = ResolveMesh(mesh.filename, where);
@@ -92,12 +145,17 @@ std::shared_ptr<const TriangleMesh> CollisionReader::LoadMesh(const urdf::Mesh& 
   if (auto it = meshes_.find(key); it != meshes_.end()) {
     return it->second;
   }
-  std::shared_ptr<const TriangleMesh> loaded;
-  try {
-    loaded = std::make_shared<const TriangleMesh>(LoadTriangleMesh(path.string(), scale));
-  } catch (const std::exception& e) {
-    std::throw_with_nested(std::runtime_error(fmt::format(
-        "{}: {}: cannot load collision mesh '{}': {}", source_, where, mesh.filename, e.what())));
+  const std::string shared_key = SharedMeshKey(path, scale);
+  std::shared_ptr<const TriangleMesh> loaded =
+      shared_key.empty() ? nullptr : SharedMeshes::Instance().Find(shared_key);
+  if (loaded == nullptr) {
+    try {
+      loaded = std::make_shared<const TriangleMesh>(LoadTriangleMesh(path.string(), scale));
+    } catch (const std::exception& e) {
+      std::throw_with_nested(std::runtime_error(fmt::format(
+          "{}: {}: cannot load collision mesh '{}': {}", source_, where, mesh.filename, e.what())));
+    }
+    if (!shared_key.empty()) loaded = SharedMeshes::Instance().Keep(shared_key, loaded);
   }
   meshes_[key] = loaded;
   return loaded;

@@ -619,6 +619,47 @@ TEST(UrdfLoader, ReadsPrimitiveShapesAndMeshesByEveryKindOfPath) {
   }
 }
 
+TEST(UrdfLoader, RobotsOfOneMeshFileShareItWhileHeldAndReadItAgainWhenItChanges) {
+  const std::string dir = MakeTempDir();
+  WriteFile(dir + "/tetra.stl", TetrahedronStl());
+  const std::map<std::string, std::string> bodies = {
+      {"link_2", R"(<collision><geometry><mesh filename="tetra.stl"/></geometry></collision>)"},
+      {"link_3",
+       R"(<collision><geometry><mesh filename="tetra.stl" scale="2 2 2"/></geometry></collision>)"}};
+  const std::string path = dir + "/arm.urdf";
+  WriteFile(path, ChainUrdf(SixJoints(), "", bodies));
+  // The mesh of a link, by link name.
+  auto mesh_of = [](const Robot& robot, const std::string& name) {
+    for (const ChainLink& link : robot.links()) {
+      if (link.name == name && !link.collision.empty()) return link.collision[0].shape.mesh;
+    }
+    return std::shared_ptr<const TriangleMesh>();
+  };
+  const Robot first = LoadRobotFromUrdf(path);
+  const Robot second = LoadRobotFromUrdf(path);
+  ASSERT_NE(mesh_of(first, "link_2"), nullptr);
+  ASSERT_NE(mesh_of(first, "link_3"), nullptr);
+  EXPECT_EQ(mesh_of(first, "link_2"), mesh_of(second, "link_2"));
+  EXPECT_EQ(mesh_of(first, "link_3"), mesh_of(second, "link_3"));
+  EXPECT_NE(mesh_of(first, "link_2"), mesh_of(first, "link_3"));  // Another scale.
+
+  // An edited file (another size) is read again: the new robot has the new mesh, the old ones
+  // keep theirs.
+  std::string taller = TetrahedronStl();
+  for (std::size_t at = taller.find("0 0 0.1"); at != std::string::npos;
+       at = taller.find("0 0 0.1", at + 8)) {
+    taller.replace(at, 7, "0 0 0.25");
+  }
+  WriteFile(dir + "/tetra.stl", taller);
+  const Robot third = LoadRobotFromUrdf(path);
+  ASSERT_NE(mesh_of(third, "link_2"), nullptr);
+  EXPECT_NE(mesh_of(third, "link_2"), mesh_of(first, "link_2"));
+  double height = 0.0;
+  for (const Vector3& v : mesh_of(third, "link_2")->vertices) height = std::max(height, v.z());
+  EXPECT_NEAR(height, 0.25, 1e-7);
+  for (const Vector3& v : mesh_of(first, "link_2")->vertices) EXPECT_LE(v.z(), 0.1 + 1e-7);
+}
+
 TEST(UrdfLoader, KeepsLinksFixedToTheBaseFromAboveAndBelow) {
   // A world link above base_link and a pedestal below it, both fixed: both ride with frame 0.
   const std::string extra = R"(

@@ -3,10 +3,7 @@
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
-#include <CGAL/Convex_hull_3/dual/halfspace_intersection_3.h>
-#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Polyhedron_3.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
@@ -24,10 +21,6 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point3 = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point3>;
-using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
-using ExactPoint = ExactKernel::Point_3;
-using ExactPlane = ExactKernel::Plane_3;
-using ExactPolyhedron = CGAL::Polyhedron_3<ExactKernel>;
 using Triangle3 = Kernel::Triangle_3;
 using TriangleIterator = std::vector<Triangle3>::const_iterator;
 using TreePrimitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
@@ -145,26 +138,38 @@ double Support(const TriangleMesh& hull, const Vector3& u) {
 }
 
 // The polytope before its final scaling (ScaleToContain): the intersection of the support
-// half-spaces, in exact arithmetic (a corner where more than three planes meet is one vertex, not a
-// cluster of rounded ones), its vertices rounded to doubles.
+// half-spaces u . (x - centre) <= h(u) - u . centre, as the polar dual of the hull of the points
+// u / (h(u) - u . centre): each of that hull's faces is a corner, where its planes meet (a corner
+// of more than three planes is a face split into triangles, whose corners agree to rounding and
+// are merged). The hull's predicates are exact, so its faces are; the corners are rounded.
 TriangleMesh IntersectSupports(const TriangleMesh& hull, const std::vector<Vector3>& directions,
                                const Vector3& centre) {
-  std::vector<ExactPlane> planes;
-  planes.reserve(directions.size());
-  for (const Vector3& u : directions) planes.emplace_back(u.x(), u.y(), u.z(), -Support(hull, u));
-  ExactPolyhedron polytope;
-  try {
-    CGAL::halfspace_intersection_3(planes.begin(), planes.end(), polytope,
-                                   ExactPoint(centre.x(), centre.y(), centre.z()));
-  } catch (const std::exception&) {
-    return {};
+  std::vector<Point3> dual;
+  dual.reserve(directions.size());
+  for (const Vector3& u : directions) {
+    const double offset = Support(hull, u) - u.dot(centre);
+    if (!(offset > 0.0)) return {};  // The centre is not inside: degenerate.
+    const Vector3 p = u / offset;
+    dual.emplace_back(p.x(), p.y(), p.z());
   }
-  // The vertices in lexicographic order: CGAL lists them in an order that follows memory
-  // addresses, and the first of two near ones is kept.
+  Mesh dual_hull;
+  CGAL::convex_hull_3(dual.begin(), dual.end(), dual_hull);
+  if (dual_hull.number_of_faces() < 4) return {};
   std::vector<std::array<double, 3>> corners;
-  for (auto v = polytope.vertices_begin(); v != polytope.vertices_end(); ++v) {
-    const ExactPoint& p = v->point();
-    const Vector3 x(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+  for (const Mesh::Face_index f : dual_hull.faces()) {
+    Matrix3 rows;
+    int k = 0;
+    for (const Mesh::Vertex_index v :
+         CGAL::vertices_around_face(dual_hull.halfedge(f), dual_hull)) {
+      if (k < 3) {
+        const Point3& p = dual_hull.point(v);
+        rows.row(k) = Vector3(p.x(), p.y(), p.z()).transpose();
+      }
+      ++k;
+    }
+    if (k != 3) return {};
+    // The corner x with p . (x - centre) = 1 for the face's three points p.
+    const Vector3 x = centre + rows.fullPivLu().solve(Vector3::Ones());
     if (!x.allFinite()) return {};
     corners.push_back({x.x(), x.y(), x.z()});
   }
@@ -188,8 +193,8 @@ TriangleMesh IntersectSupports(const TriangleMesh& hull, const std::vector<Vecto
 // Scales `outer` about `centre` (inside it) just enough that the hull is inside: along each of
 // its face normals n, the hull's support h(n) at most its own, both measured from the centre.
 // (Its own support over all its vertices, not the face's offset: a sliver face's normal is
-// decided by rounding, and along it both supports move alike.) The vertices are rounded from
-// exact ones; this makes the containment hold for the rounded polytope. False when degenerate.
+// decided by rounding, and along it both supports move alike.) The corners are rounded; this
+// makes the containment hold for the rounded polytope. False when degenerate.
 bool ScaleToContain(const TriangleMesh& hull, const Vector3& centre, TriangleMesh* outer) {
   double scale = 1.0;
   for (const auto& t : outer->triangles) {
