@@ -14,8 +14,9 @@
 
 namespace roboplace::python {
 
-// A plan made here is verified as `roboplace plan` verifies its plan (planner::VerifyIntoPlan):
-// the same status, reason and bytes.
+// A plan made here is planned and verified as `roboplace plan` does it (planner::PlanAndVerify,
+// its replans included; an evaluation by planner::VerifyIntoPlan): the same status, reason and
+// bytes.
 using planner::VerifyIntoPlan;
 
 namespace {
@@ -30,9 +31,7 @@ PlanRecord PlanScene(const Scene& scene, const std::optional<std::string>& solve
                                      [&planned, &cancel] {
                                        planner::PlannerSettings settings;
                                        settings.cancel = &cancel;
-                                       PlanResult plan = planner::Plan(*planned, settings);
-                                       if (!cancel.load()) VerifyIntoPlan(*planned, &plan);
-                                       return plan;
+                                       return planner::PlanAndVerify(*planned, settings);
                                      }),
                     planned};
   return record;
@@ -174,6 +173,9 @@ void BindPlan(py::module_& m) {
   py::class_<planner::SolverRecord>(m, "SolverRecord", "What the search did.")
       .def_readonly("name", &planner::SolverRecord::name)
       .def_readonly("starts", &planner::SolverRecord::starts)
+      .def_readonly("seed", &planner::SolverRecord::seed, "the seed of the search kept")
+      .def_readonly("rounds", &planner::SolverRecord::rounds,
+                    "searches run (replans after a failed check)")
       .def_readonly("evaluations", &planner::SolverRecord::evaluations)
       .def_readonly("seconds", &planner::SolverRecord::seconds, "wall time")
       .def_readonly("history", &planner::SolverRecord::history, "[(evaluation, best Q)]");

@@ -69,7 +69,8 @@ void BindScene(py::module_& m) {
       .def_property_readonly(
           "roll", [](const planner::PlanOptions& o) { return planner::ToString(o.roll); })
       .def_readonly("insertion_samples", &planner::PlanOptions::insertion_samples)
-      .def_readonly("max_evaluations", &planner::PlanOptions::max_evaluations);
+      .def_readonly("max_evaluations", &planner::PlanOptions::max_evaluations)
+      .def_readonly("replans", &planner::PlanOptions::replans);
 
   py::class_<Scene>(m, "Scene", "A planning scene: load_scene(path).")
       .def_readonly("name", &Scene::name)

@@ -39,8 +39,9 @@ class TerminalProgress {
   void operator()(const planner::PlanProgress& p) {
     if (!line_.enabled()) return;
     const std::string best = std::isfinite(p.best_Q) ? fmt::format("{:.5f}", p.best_Q) : "-";
-    line_.Draw(fmt::format("{:<8} start {}/{}  evaluations {}  best Q {}{}", p.stage, p.starts_done,
-                           p.starts, p.evaluations, best,
+    const std::string round = p.round > 0 ? fmt::format("replan {}  ", p.round) : "";
+    line_.Draw(fmt::format("{}{:<8} start {}/{}  evaluations {}  best Q {}{}", round, p.stage,
+                           p.starts_done, p.starts, p.evaluations, best,
                            p.feasible || !std::isfinite(p.best_Q) ? "" : " (infeasible)"));
   }
 
@@ -86,12 +87,8 @@ PlanResult PlanAndVerify(const Scene& scene, const Io& io, std::atomic<bool>* ca
   planner::PlannerSettings settings;
   settings.cancel = cancel;
   auto progress = std::make_shared<TerminalProgress>(io);
-  PlanResult plan = planner::Plan(scene, settings,
-                                  [progress](const planner::PlanProgress& p) { (*progress)(p); });
-  progress.reset();
-  if (cancel != nullptr && cancel->load()) return plan;
-  planner::VerifyIntoPlan(scene, &plan);
-  return plan;
+  return planner::PlanAndVerify(scene, settings,
+                                [progress](const planner::PlanProgress& p) { (*progress)(p); });
 }
 
 void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& out) {
@@ -181,8 +178,13 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
   for (const auto& t : plan.trajectories) {
     if (!t.failure.empty()) out << fmt::format("  {}: {}\n", t.name, t.failure);
   }
-  out << fmt::format("solver     {}, {} starts, {} evaluations, {:.3f} s\n", plan.solver.name,
-                     plan.solver.starts, plan.solver.evaluations, plan.solver.seconds);
+  // Plans again after a failed check: how many searches, and the seed of the one shown.
+  const std::string rounds =
+      plan.solver.rounds > 1
+          ? fmt::format(", {} searches (this one seed {})", plan.solver.rounds, plan.solver.seed)
+          : "";
+  out << fmt::format("solver     {}, {} starts{}, {} evaluations, {:.3f} s\n", plan.solver.name,
+                     plan.solver.starts, rounds, plan.solver.evaluations, plan.solver.seconds);
 }
 
 planner::Placement ParsePlacement(const Scene& scene, const std::vector<double>& values,

@@ -539,6 +539,32 @@ TEST(VerifyPlan, PlansTheVendorMeshSceneCollisionFreeAtTheDefaultWeights) {
   }
 }
 
+// Two vendor KR6 free on the floor around a higher head, one roll per robot, the default weights:
+// the first search's plan fails its check, and a replan with a later seed passes it
+// (tests/planner/data/vendor_dual_kr6_high.yaml).
+TEST(PlanAndVerify, ReplansTheVendorMeshSceneWhoseFirstPlanFailsItsCheck) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  Scene scene =
+      LoadScene(roboplace::testing::SourcePath("tests/planner/data/vendor_dual_kr6_high.yaml"));
+  scene.verification.robustness_samples = 0;
+  scene.options.replans = 0;
+  const PlanResult first = PlanAndVerify(scene);
+  ASSERT_TRUE(first.cost.feasible);
+  EXPECT_EQ(first.status, PlanStatus::kInfeasible);
+  EXPECT_THAT(first.reason, HasSubstr("verification failed"));
+
+  scene.options.replans = 3;
+  const PlanResult plan = PlanAndVerify(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  EXPECT_GT(plan.solver.rounds, 1);
+  EXPECT_EQ(plan.solver.seed, scene.options.seed + plan.solver.rounds - 1);
+  ASSERT_TRUE(plan.verification.has_value());
+  EXPECT_TRUE(plan.verification->all_pass());
+  EXPECT_GT(plan.verification->min_clearance.distance, scene.verification.clearance_margin);
+}
+
 // A plan that fails at the nominal patient pose is not re-checked under perturbed poses.
 TEST(VerifyPlan, SkipsTheRobustnessSamplesOfAPlanThatFailsNominally) {
   Scene j5_only = DemoScene();
@@ -655,6 +681,68 @@ TEST(PlanAndVerify, NeverReturnsAFeasiblePlanThatFailsItsCheck) {
   EXPECT_FALSE(collides.verification->all_pass());
   EXPECT_THAT(collides.reason, HasSubstr("verification failed: trajectory "));
   EXPECT_THAT(collides.reason, HasSubstr("weights.k_clearance is 0"));
+}
+
+// A plan whose check fails is planned again with the next seeds (options.replans): the kept
+// plan is the first that passes, else the one executing the most trajectories, the earliest of
+// equals; the record names its seed and sums the searches. The paper's scene with one roll per
+// robot fails one trajectory (R05) whatever the seed.
+TEST(PlanAndVerify, PlansAgainWithTheNextSeedsWhileTheCheckFails) {
+  Scene scene = LoadScene(roboplace::testing::DataPath("scenes/paper_ronna_clearance.yaml"));
+  scene.verification.robustness_samples = 0;
+  scene.options.replans = 2;
+  const PlanResult kept = PlanAndVerify(scene);
+  EXPECT_EQ(kept.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(kept.solver.rounds, 3);
+
+  // The same three searches one at a time.
+  std::vector<PlanResult> rounds;
+  int evaluations = 0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    Scene seeded = scene;
+    seeded.options.seed = seed;
+    seeded.options.replans = 0;
+    rounds.push_back(PlanAndVerify(seeded));
+    EXPECT_EQ(rounds.back().solver.rounds, 1);
+    EXPECT_EQ(rounds.back().solver.seed, seed);
+    ASSERT_TRUE(rounds.back().verification.has_value());
+    evaluations += rounds.back().solver.evaluations;
+  }
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < rounds.size(); ++k) {
+    if (rounds[k].verification->execution_rate > rounds[best].verification->execution_rate) {
+      best = k;
+    }
+  }
+  EXPECT_EQ(kept.solver.seed, rounds[best].solver.seed);
+  EXPECT_EQ(kept.solver.evaluations, evaluations);
+  EXPECT_EQ(kept.cost.Q, rounds[best].cost.Q);
+  EXPECT_EQ(kept.reason, rounds[best].reason);
+  // Its history continues the searches before it.
+  ASSERT_FALSE(kept.solver.history.empty());
+  int before = 0;
+  for (std::size_t k = 0; k < best; ++k) before += rounds[k].solver.evaluations;
+  EXPECT_EQ(kept.solver.history.front().first, rounds[best].solver.history.front().first + before);
+
+  // Without the clearance term the search does not see the links: one search.
+  Scene paper = LoadScene(roboplace::testing::DataPath("scenes/paper_ronna.yaml"));
+  paper.verification.robustness_samples = 0;
+  paper.options.replans = 2;
+  const PlanResult pure = PlanAndVerify(paper);
+  EXPECT_EQ(pure.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(pure.solver.rounds, 1);
+}
+
+// A scene whose search finds no reachable placement is not planned again: another seed would not
+// reach what the criteria cannot.
+TEST(PlanAndVerify, DoesNotPlanAgainWhatTheSearchFindsUnreachable) {
+  Scene scene = LoadScene(roboplace::testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  scene.verification.robustness_samples = 0;
+  scene.trajectories[0].p_PG = scene.trajectories[0].p_PE + Vector3(0.0, 0.0, -3.0);
+  const PlanResult plan = PlanAndVerify(scene);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_FALSE(plan.verification.has_value());
+  EXPECT_EQ(plan.solver.rounds, 1);
 }
 
 }  // namespace

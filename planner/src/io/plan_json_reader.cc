@@ -367,6 +367,19 @@ PlanResult PlanFromJson(const Scene& scene, const json& j, const std::string& so
     const json& solver = j.at("solver");
     plan.solver.name = in.String(solver, "name", "solver");
     plan.solver.starts = in.Integer(solver, "starts", "solver");
+    if (in.Has(solver, "seed")) {
+      const json& seed = solver.at("seed");
+      if (!seed.is_number_unsigned() || seed.get<std::uint64_t>() > 4294967295ULL) {
+        in.Fail("solver.seed", "expected an integer 0 .. 4294967295, got " + seed.dump());
+      }
+      plan.solver.seed = static_cast<unsigned>(seed.get<std::uint64_t>());
+    }
+    if (in.Has(solver, "rounds")) {
+      plan.solver.rounds = in.Integer(solver, "rounds", "solver");
+      if (plan.solver.rounds < 1) {
+        in.Fail("solver.rounds", fmt::format("expected at least 1, got {}", plan.solver.rounds));
+      }
+    }
     plan.solver.evaluations = in.Integer(solver, "evaluations", "solver");
     if (in.Has(solver, "history")) {
       for (const json& entry : in.Array(solver, "history", "solver")) {

@@ -157,7 +157,8 @@ json PlanToJson(const Scene& scene, const PlanResult& plan) {
                     {"starts", scene.options.starts},
                     {"seed", scene.options.seed},
                     {"roll", ToString(scene.options.roll)},
-                    {"insertion_samples", scene.options.insertion_samples}};
+                    {"insertion_samples", scene.options.insertion_samples},
+                    {"replans", scene.options.replans}};
 
   json robots = json::array();
   for (size_t r = 0; r < scene.robots.size(); ++r) {
@@ -255,6 +256,8 @@ json PlanToJson(const Scene& scene, const PlanResult& plan) {
   }
   out["solver"] = {{"name", plan.solver.name},
                    {"starts", plan.solver.starts},
+                   {"seed", plan.solver.seed},
+                   {"rounds", plan.solver.rounds},
                    {"evaluations", plan.solver.evaluations},
                    {"history", history}};
   // Wall time is the one field that differs between runs: kept apart so that the rest of the

@@ -237,7 +237,7 @@ class SceneReader : public YamlReader {
     ExpectMap(node, key);
     CheckKeys(node, key,
               {"solver", "starts", "seed", "roll", "threads", "insertion_samples",
-               "max_evaluations", "clearance_meshes", "planning_joint_margin_deg"});
+               "max_evaluations", "replans", "clearance_meshes", "planning_joint_margin_deg"});
     PlanOptions options;
     if (node["solver"]) {
       const std::string solver = String(node["solver"], key + ".solver");
@@ -280,6 +280,9 @@ class SceneReader : public YamlReader {
     if (node["max_evaluations"]) {
       options.max_evaluations = static_cast<int>(
           Integer(node["max_evaluations"], key + ".max_evaluations", 10, 100000000));
+    }
+    if (node["replans"]) {
+      options.replans = static_cast<int>(Integer(node["replans"], key + ".replans", 0, 100));
     }
     if (node["clearance_meshes"]) {
       const std::string meshes = String(node["clearance_meshes"], key + ".clearance_meshes");

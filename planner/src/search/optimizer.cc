@@ -261,6 +261,7 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   }
   plan.solver.name = ToString(options.solver);
   plan.solver.starts = options.starts;
+  plan.solver.seed = options.seed;
   plan.solver.evaluations = evaluations;
   plan.solver.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

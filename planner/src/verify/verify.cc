@@ -292,11 +292,45 @@ void VerifyIntoPlan(const Scene& scene, PlanResult* plan, CollisionWorld* world)
 }
 
 PlanResult PlanAndVerify(const Scene& scene, const PlannerSettings& settings,
-                         const ProgressCallback& progress) {
-  PlanResult plan = Plan(scene, settings, progress);
-  if (settings.cancel != nullptr && settings.cancel->load()) return plan;
-  VerifyIntoPlan(scene, &plan);
-  return plan;
+                         const ProgressCallback& progress, CollisionWorld* world) {
+  auto cancelled = [&settings] { return settings.cancel != nullptr && settings.cancel->load(); };
+  std::optional<PlanResult> kept;
+  int evaluations = 0;
+  double seconds = 0.0;
+  // Without the clearance term (the paper's formulation) the search is not asked to keep the
+  // links apart: its plan is the answer.
+  const int replans = scene.weights.k_clearance > 0.0 ? scene.options.replans : 0;
+  for (int round = 0; round <= replans; ++round) {
+    Scene seeded = scene;
+    seeded.options.seed = scene.options.seed + static_cast<unsigned>(round);
+    ProgressCallback tagged;
+    if (progress) {
+      tagged = [&progress, round](const PlanProgress& p) {
+        PlanProgress copy = p;
+        copy.round = round;
+        progress(copy);
+      };
+    }
+    PlanResult plan = Plan(seeded, settings, tagged);
+    for (auto& [evaluation, Q] : plan.solver.history) evaluation += evaluations;
+    evaluations += plan.solver.evaluations;
+    seconds += plan.solver.seconds;
+    if (cancelled()) return plan;
+    // The search's own answer when it finds no reachable placement: another seed would not
+    // reach what the criteria cannot (an unreachable trajectory, bases that overlap).
+    const bool searched_feasible = plan.status == PlanStatus::kFeasible;
+    VerifyIntoPlan(scene, &plan, world);
+    // The plan that executes the most trajectories, the earliest of equals.
+    const auto executed = [](const PlanResult& p) {
+      return p.verification ? p.verification->execution_rate : -1.0;
+    };
+    if (!kept || executed(plan) > executed(*kept)) kept = std::move(plan);
+    kept->solver.rounds = round + 1;
+    kept->solver.evaluations = evaluations;
+    kept->solver.seconds = seconds;
+    if (!searched_feasible || kept->status == PlanStatus::kFeasible) break;
+  }
+  return std::move(*kept);
 }
 
 TrajectoryCheck CheckTrajectory(const Scene& scene, const PlanResult& plan, int trajectory,

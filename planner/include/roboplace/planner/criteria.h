@@ -24,7 +24,6 @@ namespace roboplace::planner {
 /// singular). `characteristic_length` L in metres.
 double PoseConditionNumber(const KinematicState& state, double characteristic_length);
 
-
 /// k_i = ((q_i - mid_i) / half_range_i)^2 for the six joints (eq. 4); 0 at mid-range, 1 at a limit.
 JointVector JointLimitCoefficients(const Robot& robot, const JointVector& q);
 

@@ -47,6 +47,7 @@ struct PlanProgress {
   int evaluations = 0;    ///< Cost evaluations so far (all threads).
   double best_Q = 0.0;    ///< Best Q so far (+inf before the first start finished).
   bool feasible = false;  ///< Whether that best is feasible.
+  int round = 0;          ///< The search's round (PlanAndVerify's replans), from 0.
 };
 using ProgressCallback = std::function<void(const PlanProgress&)>;
 

@@ -62,6 +62,9 @@ struct CostBreakdown {
 struct SolverRecord {
   std::string name;
   int starts = 0;
+  unsigned seed = 0;  ///< The seed of the search that gave this plan.
+  /// Searches run (PlanAndVerify plans again while the execution check fails, options.replans).
+  int rounds = 1;
   int evaluations = 0;
   double seconds = 0.0;  ///< Wall time: the only non-deterministic field (under "timing").
   std::vector<std::pair<int, double>> history;  ///< (evaluation, best Q so far).

@@ -92,6 +92,10 @@ struct PlanOptions {
   int threads = 0;
   int insertion_samples = 0;   ///< Extra poses between entry and target in the criteria.
   int max_evaluations = 4000;  ///< Per local search.
+  /// Plans again, up to this many times, when the execution check fails a plan the search found
+  /// reachable: round r (0, 1, ...) plans with seed + r, and the first plan that passes is kept
+  /// (PlanAndVerify). 0, or weights.k_clearance 0: one plan, as the search gives it.
+  int replans = 3;
   /// How the clearance term of Q sees mesh links (key clearance_meshes): by their convex hulls
   /// (`hull`, the default: GJK on the hull, much faster, never more clearance than the meshes) or
   /// exactly (`exact`: a BVH of every triangle). The verification always measures the meshes.

@@ -61,9 +61,14 @@ VerificationResult VerifyPlan(const Scene& scene, const PlanResult& plan, Collis
 void VerifyIntoPlan(const Scene& scene, PlanResult* plan, CollisionWorld* world = nullptr);
 
 /// Plan() and then VerifyIntoPlan: the planning call for a plan to use. A plan whose execution
-/// check fails is never returned feasible. (A cancelled plan is returned unverified.)
+/// check fails is never returned feasible. When the search found every pose reachable but the
+/// check fails, plans again with seed + 1, + 2, ... up to scene.options.replans times and returns
+/// the first plan that passes, else the one that executes the most trajectories (the earliest of
+/// equals); not with weights.k_clearance 0, whose search does not see the links. solver.rounds
+/// counts the searches, solver.seed is the kept one's, and the evaluations and seconds are summed.
+/// (A cancelled plan is returned unverified.) `world`, when given, is VerifyIntoPlan's.
 PlanResult PlanAndVerify(const Scene& scene, const PlannerSettings& settings = {},
-                         const ProgressCallback& progress = {});
+                         const ProgressCallback& progress = {}, CollisionWorld* world = nullptr);
 
 /// The execution check of trajectory i alone (index into scene.trajectories).
 TrajectoryCheck CheckTrajectory(const Scene& scene, const PlanResult& plan, int trajectory,
