@@ -985,6 +985,71 @@ TEST(CollisionWorld, CopiesARobotPlacementWithTheDistancesMeasuredThere) {
   EXPECT_THROW(second.CopyRobotPlacement(0, stranger), std::invalid_argument);
 }
 
+// A mesh whose hull has many vertices carries a bounding polytope in an exact world (the bound
+// tier a mesh pair is measured on first): a copied placement moves it with the mesh, so pairs
+// below a threshold are the ones a world placed directly finds.
+TEST(CollisionWorld, CopiesARobotPlacementWithItsMeshesBoundingPolytopes) {
+  // A dented ball of 2000 vertices on the flange, beyond the hull size that gets a polytope.
+  auto ball = std::make_shared<TriangleMesh>();
+  {
+    TriangleMesh points;
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+      const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+      const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
+      points.vertices.push_back(0.06 * Vector3(r * std::cos(phi), r * std::sin(phi), z));
+    }
+    *ball = ConvexHull(points);
+    ball->vertices[0] *= 0.5;  // A dent: not its own hull, so measured as a BVH.
+    ball->source = "ball built in code";
+  }
+  ASSERT_GT(ball->vertices.size(), 256u);
+  ASSERT_FALSE(IsOwnConvexHull(*ball, ConvexHull(*ball)));
+  Tool tool = Kr6("guide_tube.yaml")->tool();
+  Shape shape;
+  shape.kind = ShapeKind::kMesh;
+  shape.mesh = ball;
+  tool.geometry.push_back(PlacedShape{shape, At(0.0, 0.0, 0.15)});
+  const auto balled = std::make_shared<const Robot>(Kr6("guide_tube.yaml")->WithTool(tool));
+  const Isometry3 X_WB0 = BaseAt(0.0, -0.6, kPi / 2);
+  JointVector q0 = JointVector::Zero();
+  q0[1] = -0.4, q0[2] = 0.3, q0[4] = 0.5;
+  KinematicState state;
+  ForwardKinematics(*balled, q0, &state);
+  const Vector3 p_WC = X_WB0 * (state.X_BF * Vector3(0.0, 0.0, 0.15));  // The ball's centre.
+
+  Scene scene;
+  scene.robots = {Member("guide", balled), Member("instrument", Kr6("drill.yaml"))};
+  // A block beside the ball, far from where the ball is before any placement.
+  scene.environment = {
+      Object("block", Box(0.1, 0.1, 0.1), At(p_WC.x() + 0.15, p_WC.y(), p_WC.z()))};
+  CollisionWorld first(scene);
+  CollisionWorld second = first.Clone();
+  CollisionWorld fresh = first.Clone();
+  first.SetConfiguration(0, X_WB0, q0);
+  first.SetConfiguration(1, BaseAt(1.2, 0.8, -kPi / 2), JointVector::Zero());
+  (void)first.ClearancesBelow(10.0);
+  const Isometry3 X_WB1 = BaseAt(1.1, 0.7, -kPi / 2);
+  second.CopyRobotPlacement(0, first);
+  second.SetConfiguration(1, X_WB1, JointVector::Zero());
+  fresh.SetConfiguration(0, X_WB0, q0);
+  fresh.SetConfiguration(1, X_WB1, JointVector::Zero());
+  // The block moved closer in both: its pair with the ball is measured again, on the bound tier
+  // first.
+  const Isometry3 X_WS = At(p_WC.x() + 0.13, p_WC.y(), p_WC.z());
+  second.SetObjectPose("block", X_WS);
+  fresh.SetObjectPose("block", X_WS);
+  const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(0.3);
+  bool ball_near_block = false;
+  for (const ClearanceRecord& record : measured) {
+    ball_near_block = ball_near_block ||
+                      (record.body_a == "guide/tool" && record.body_b == "block") ||
+                      (record.body_a == "block" && record.body_b == "guide/tool");
+  }
+  ASSERT_TRUE(ball_near_block);
+  ExpectSameRecords(second.ClearancesBelow(0.3), measured, "copied placement with a polytope");
+}
+
 TEST(CollisionWorld, PrunesALinkAboveABoxOnTheBoxsFaceNormalWithoutAnFclQuery) {
   // The upper arm 3 cm above a block: their bounding capsules overlap (the block's is 12 cm
   // round), the block's top face says 3 cm. Below a 2 cm threshold the pair needs no query.

@@ -242,6 +242,9 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
       if (b.shapes[k].bound_object) {
         b.shapes[k].bound_object->setTransform(a.shapes[k].object->getTransform());
       }
+      if (b.shapes[k].outer_object) {
+        b.shapes[k].outer_object->setTransform(a.shapes[k].object->getTransform());
+      }
       if (b.shapes[k].coarse_object) {
         b.shapes[k].coarse_object->setTransform(a.shapes[k].object->getTransform());
       }
