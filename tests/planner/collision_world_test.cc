@@ -894,6 +894,65 @@ TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves)
   EXPECT_GT(pruned, 0);     // and pairs outside it are pruned.
 }
 
+// Two blocks as one mesh, a gap between them: its hull spans the gap, so the hull's distance to
+// a body in the gap is no bound. The arm's tool sits in the gap, clear of both blocks; as it
+// creeps, the exact distance measured once (beyond the threshold asked) less the motion since
+// still clears the threshold, so the pair is not measured again, and every answer is the one a
+// fresh world gives.
+TEST(CollisionWorld, SkipsAMeshPairByItsLastExactDistanceWhereItsHullIsNoBound) {
+  JointVector q = JointVector::Zero();
+  q << 0.0, -0.6, 0.9, 0.0, 0.8, 0.0;
+  const auto robot = Kr6("drill.yaml");
+  KinematicState state;
+  ForwardKinematics(*robot, q, &state);
+  const Vector3 p_WF = state.X_BF.translation();  // Base at W's origin.
+  auto blocks = std::make_shared<TriangleMesh>();
+  for (const double side : {-1.0, 1.0}) {
+    const Shape block = MeshBox(Vector3(0.1, 0.1, 0.1));
+    const int first = static_cast<int>(blocks->vertices.size());
+    for (const Vector3& v : block.mesh->vertices) {
+      blocks->vertices.push_back(v + Vector3(0.0, side * 0.3, 0.0));
+    }
+    for (const auto& t : block.mesh->triangles) {
+      blocks->triangles.push_back({t[0] + first, t[1] + first, t[2] + first});
+    }
+  }
+  blocks->source = "two blocks built in code";
+  Shape gap;
+  gap.kind = ShapeKind::kMesh;
+  gap.mesh = blocks;
+  Scene scene;
+  scene.robots = {Member("arm", robot)};
+  scene.environment = {Object("blocks", gap, At(p_WF.x(), p_WF.y(), p_WF.z()))};
+  CollisionWorld walker(scene);
+  const CollisionWorld prototype = walker.Clone();
+  const double threshold = 0.02;
+  long walker_queries = 0, fresh_queries = 0;
+  for (int step = 0; step < 20; ++step) {
+    q[5] += 0.002;
+    q[3] += 0.001;
+    walker.SetConfiguration(0, Isometry3::Identity(), q);
+    CollisionWorld fresh = prototype.Clone();
+    fresh.SetConfiguration(0, Isometry3::Identity(), q);
+    const long walker_before = walker.statistics().fcl_queries;
+    const long fresh_before = fresh.statistics().fcl_queries;
+    const ClearanceRecord walked = walker.MinimumClearanceBelow(threshold);
+    const ClearanceRecord measured = fresh.MinimumClearanceBelow(threshold);
+    if (step > 0) walker_queries += walker.statistics().fcl_queries - walker_before;
+    fresh_queries += fresh.statistics().fcl_queries - fresh_before;
+    EXPECT_EQ(walked.body_a, measured.body_a) << "step " << step;
+    EXPECT_EQ(walked.distance, measured.distance) << "step " << step;
+    ExpectSameRecords(walker.ClearancesBelow(threshold), fresh.ClearancesBelow(threshold),
+                      "step " + std::to_string(step));
+  }
+  // The tool and the flange are in the gap, within its hull, clear of the blocks.
+  CollisionWorld placed = prototype.Clone();
+  placed.SetConfiguration(0, Isometry3::Identity(), q);
+  EXPECT_GT(placed.Distance("arm/tool", "blocks"), threshold);
+  EXPECT_GT(fresh_queries, 0);
+  EXPECT_LE(walker_queries, fresh_queries / 10);
+}
+
 // A query below a threshold measures pairs only up to it (a pair it finds farther is kept as
 // "at least the threshold"): later queries at a larger threshold and the minimum clearance must
 // still answer exactly what a fresh world answers.

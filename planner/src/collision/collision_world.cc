@@ -279,6 +279,12 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     b.R_WLb = a.R_WLb;
     b.has_axis = a.has_axis;
     b.axis = a.axis;
+    b.has_measured = a.has_measured;
+    b.measured_distance = a.measured_distance;
+    b.measured_p_WCa = a.measured_p_WCa;
+    b.measured_p_WCb = a.measured_p_WCb;
+    b.measured_R_WLa = a.measured_R_WLa;
+    b.measured_R_WLb = a.measured_R_WLb;
   }
 }
 

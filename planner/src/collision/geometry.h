@@ -41,6 +41,10 @@ constexpr std::size_t kMaxContacts = 16;
 // How far a convex pair's distance may lie above its certificate, the gap along the line through
 // the witness points (CertifiedDistance): the GJK tolerance and its effect on the direction.
 constexpr double kCertificateTolerance = 1e-4;
+// m: how far beyond the distance a query needs a mesh's triangles are measured, so that the
+// pair's next queries after small moves can be skipped on what was found (a BVH traversal capped
+// at the need finds nothing beyond it).
+constexpr double kMeasuredBeyond = 0.02;
 
 inline std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;

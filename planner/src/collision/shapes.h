@@ -309,6 +309,17 @@ struct CheckedPair {
   // after a small move, so it prunes most pairs between nearby poses without FCL.
   mutable bool has_axis = false;
   mutable Vector3 axis = Vector3::UnitX();
+  // A lower bound (> 0) of the exact clearance that a query measured, and where the bodies were
+  // then: the exact distance, or what a query capped below it found (every shape pair at least
+  // so far apart). Kept while the cache above holds weaker answers (a bound tier's hull
+  // distance, a threshold's at_least), it bounds the clearance after a move too
+  // (Impl::MeasuredLowerBound).
+  mutable bool has_measured = false;
+  mutable double measured_distance = 0.0;
+  mutable Vector3 measured_p_WCa = Vector3::Zero();
+  mutable Vector3 measured_p_WCb = Vector3::Zero();
+  mutable Matrix3 measured_R_WLa = Matrix3::Identity();
+  mutable Matrix3 measured_R_WLb = Matrix3::Identity();
 };
 
 // The smallest clearance found by a query: the pair, its distance, and whether that distance is

@@ -30,6 +30,9 @@ struct CollisionWorld::Impl {
   mutable bool has_witness = false;
   mutable Vector3 body_witness = Vector3::UnitX();
   mutable bool has_body_witness = false;
+  // What the last BodyDistance found the distance to be at least, beyond its cap too (it returns
+  // the cap then): RecordMeasured keeps it for the pair's later bounds.
+  mutable double body_at_least = 0.0;
 
   void AddBody(Body body) {
     if (body.shapes.empty()) return;
@@ -347,26 +350,47 @@ struct CollisionWorld::Impl {
     const Body& b = PlacedShapes(ib);
     double best = cap;
     has_body_witness = false;
+    // At least what each shape pair measured or was pruned at: a lower bound beyond the cap too.
+    double at_least = kInfinity;
     for (const ShapeEntry& sa : a.shapes) {
       for (const ShapeEntry& sb : b.shapes) {
-        if (ShapeLowerBound(sa, sb, best) >= best) continue;
-        if ((sa.coarse || sb.coarse) && best > 0.0 && CoarseDistance(sa, sb) >= best) continue;
+        const double spheres = ShapeLowerBound(sa, sb, best);
+        if (spheres >= best) {
+          at_least = std::min(at_least, spheres);
+          continue;
+        }
+        if ((sa.coarse || sb.coarse) && best > 0.0) {
+          const double coarse = CoarseDistance(sa, sb);
+          if (coarse >= best) {
+            at_least = std::min(at_least, coarse);
+            continue;
+          }
+        }
         has_witness = false;
         double d = 0.0;
         if (sa.is_mesh || sb.is_mesh) {
           const double hull = ShapeDistance(sa, sb, depth, /*bound=*/true);
-          d = bound || hull >= best ? hull : MeshShapeDistance(sa, sb, depth, hull, best);
+          // The triangles measured a little beyond the best: what they find there bounds the
+          // pair's next queries after small moves (RecordMeasured).
+          d = bound || hull >= best
+                  ? hull
+                  : MeshShapeDistance(sa, sb, depth, hull, best + kMeasuredBeyond);
         } else {
           d = ShapeDistance(sa, sb, depth, bound);
         }
+        at_least = std::min(at_least, d);
         if (d < best) {
           best = d;
           has_body_witness = has_witness;
           body_witness = last_witness;
         }
-        if (!depth && best <= 0.0) return 0.0;
+        if (!depth && best <= 0.0) {
+          body_at_least = 0.0;
+          return 0.0;
+        }
       }
     }
+    body_at_least = at_least;
     return best;
   }
 
@@ -389,6 +413,43 @@ struct CollisionWorld::Impl {
     const double moved = pair.distance - Motion(pair.a, pair.p_WCa, pair.R_WLa) -
                          Motion(pair.b, pair.p_WCb, pair.R_WLb);
     return moved > 0.0 ? std::max(spheres, moved) : spheres;
+  }
+
+  // The last measured lower bound of the pair's clearance less the least of two bounds of how far
+  // the bodies moved against each other since: each one's motion in W, or b's in a's frame (a
+  // distance does not change when both bodies move as one: the links of an arm whose joints
+  // between them barely turn); -inf without one.
+  double MeasuredLowerBound(const CheckedPair& pair) const {
+    if (!pair.has_measured) return -kInfinity;
+    const double apart =
+        std::min(Motion(pair.a, pair.measured_p_WCa, pair.measured_R_WLa) +
+                     Motion(pair.b, pair.measured_p_WCb, pair.measured_R_WLb),
+                 RelativeMotion(pair.a, pair.b, pair.measured_p_WCa, pair.measured_R_WLa,
+                                pair.measured_p_WCb, pair.measured_R_WLb));
+    return pair.measured_distance - apart;
+  }
+
+  // LowerBound or MeasuredLowerBound, the larger.
+  double ExactLowerBound(const CheckedPair& pair) const {
+    return std::max(LowerBound(pair), MeasuredLowerBound(pair));
+  }
+
+  // The most any point of body b moved in body a's frame (origin a's sphere centre) since they
+  // were at (p_WCa, R_WLa) and (p_WCb, R_WLb): the displacement of b's centre there plus b's
+  // radius times |R_ab - R_ab then| (spectral norm, as in Motion), and a rounding allowance.
+  double RelativeMotion(int ia, int ib, const Vector3& p_WCa, const Matrix3& R_WLa,
+                        const Vector3& p_WCb, const Matrix3& R_WLb) const {
+    const Body& a = bodies[ia];
+    const Body& b = bodies[ib];
+    if (a.version == 0 || b.version == 0) return kInfinity;
+    const Matrix3& R_now_a = Rotation(ia);
+    const Matrix3& R_now_b = Rotation(ib);
+    const Vector3 p_ab_now = R_now_a.transpose() * (b.p_WC - a.p_WC);
+    const Vector3 p_ab_then = R_WLa.transpose() * (p_WCb - p_WCa);
+    const Matrix3 R_ab_now = R_now_a.transpose() * R_now_b;
+    const Matrix3 R_ab_then = R_WLa.transpose() * R_WLb;
+    const double turned = (R_ab_now - R_ab_then).norm() * std::numbers::sqrt2 / 2.0;
+    return (p_ab_now - p_ab_then).norm() + b.radius * turned + 1e-12;
   }
 
   // The most any point of a body moved since it was at (sphere centre p_WC, rotation R_WL): the
@@ -454,11 +515,25 @@ struct CollisionWorld::Impl {
     pair.p_WCb = b.p_WC;
     pair.R_WLa = Rotation(pair.a);
     pair.R_WLb = Rotation(pair.b);
+    if (!pair.at_least) RecordMeasured(pair, distance);
     if (has_body_witness) {
       pair.axis = body_witness;
       pair.has_axis = true;
       has_body_witness = false;
     }
+  }
+
+  // Keeps `distance`, a lower bound of the pair's clearance where its bodies are now, when it
+  // beats what the last one kept still says there (MeasuredLowerBound).
+  void RecordMeasured(const CheckedPair& pair, double distance) const {
+    if (!(distance > 0.0) || !std::isfinite(distance)) return;
+    if (pair.has_measured && MeasuredLowerBound(pair) >= distance) return;
+    pair.has_measured = true;
+    pair.measured_distance = distance;
+    pair.measured_p_WCa = bodies[pair.a].p_WC;
+    pair.measured_p_WCb = bodies[pair.b].p_WC;
+    pair.measured_R_WLa = Rotation(pair.a);
+    pair.measured_R_WLb = Rotation(pair.b);
   }
 
   // The nearest checked pair and its distance; (-1, inf) when there is none. With `bound`, in the
@@ -477,7 +552,7 @@ struct CollisionWorld::Impl {
         ++statistics.cache_hits;
         if (pair.distance < best.distance) best = {p, pair.distance, !pair.at_least};
       } else {
-        candidates.emplace_back(LowerBound(pair), p);
+        candidates.emplace_back(ExactLowerBound(pair), p);
       }
     }
     // In increasing order of the bound (the pairs are distinct, so the order is the sorted one),
@@ -501,8 +576,11 @@ struct CollisionWorld::Impl {
       const bool inexact =
           bound && (bodies[pair.a].bound_is_lower || bodies[pair.b].bound_is_lower);
       // Measured only below the best so far: beyond it, a lower bound is all the search needs.
-      const double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
+      // (A hull's distance raised to the exact one's bound, both lower bounds of it.)
+      double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
+      if (inexact) d = std::max(d, lower);
       CachePair(pair, d, d >= best.distance, inexact);
+      RecordMeasured(pair, body_at_least);
       if (d < best.distance) best = {p, d, !inexact};
     }
     return best;
@@ -526,7 +604,8 @@ struct CollisionWorld::Impl {
       if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
+      } else if (ExactLowerBound(pair) >= threshold ||
+                 ShapesLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
       } else {
@@ -534,6 +613,7 @@ struct CollisionWorld::Impl {
         d = BodyDistance(pair.a, pair.b, depth, threshold);
         if (d >= threshold) {
           CachePair(pair, threshold, true);
+          RecordMeasured(pair, body_at_least);
         } else if (depth || d > 0.0) {
           CachePair(pair, d);
         }

@@ -421,11 +421,19 @@ class TrajectoryChecker {
     }
     // A lower bound first (meshes that are not convex as their hulls), exact when it is below
     // the margin: a sample whose bound clears the margin passes whatever its exact clearance.
+    // Below it, only the pairs that may come within the margin are measured exactly: when none
+    // does, the margin is a lower bound (tighter than the hulls'), refined later where the
+    // minimum needs it.
     bool exact = true;
     ClearanceRecord clearance = world_->MinimumClearanceBound(&exact);
     if (!exact && clearance.distance < options_.clearance_margin) {
-      clearance = world_->MinimumClearance();
-      exact = true;
+      const ClearanceRecord below = world_->MinimumClearanceBelow(options_.clearance_margin);
+      if (!below.body_a.empty()) {
+        clearance = below;
+        exact = true;
+      } else {
+        clearance.distance = options_.clearance_margin;
+      }
     }
     clearance.s = s;
     check_.clearance_profile.emplace_back(s, clearance.distance);
