@@ -202,6 +202,41 @@ BENCHMARK(BM_PlanAndVerify)
     ->UseRealTime()
     ->Iterations(3);
 
+// `roboplace plan` (PlanAndVerify: search, replans, verification, robustness) of the vendor-mesh
+// scenes written from docs/scene-format.md, both threads (tests/planner/data/vendor_*.yaml;
+// skipped without ../shared/vendor-urdf). Counters: feasible (0/1), the searches run, the
+// trajectories executed and the search's share of the time.
+void BM_VendorScene(benchmark::State& state) {
+  static const char* const kScenes[] = {
+      "vendor_single_kr6",    "vendor_kr6_ur5",     "vendor_dual_kr6_tilted",
+      "vendor_dual_kr6_high", "vendor_two_kr6_ur5", "vendor_two_kr6_ur5_per_trajectory"};
+  const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
+  if (!std::ifstream(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf")) {
+    state.SkipWithError("no ../shared/vendor-urdf");
+    return;
+  }
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  const std::string name = kScenes[state.range(0)];
+  const Scene scene =
+      LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/tests/planner/data/" + name + ".yaml");
+  PlanResult plan;
+  for (auto _ : state) {
+    plan = PlanAndVerify(scene);
+    benchmark::DoNotOptimize(plan.cost.Q);
+  }
+  state.counters["feasible"] = plan.status == PlanStatus::kFeasible ? 1 : 0;
+  state.counters["searches"] = plan.solver.rounds;
+  state.counters["executed"] =
+      plan.verification ? plan.verification->execution_rate * scene.trajectories.size() : 0.0;
+  state.counters["search_s"] = plan.solver.seconds;
+  state.SetLabel(name);
+}
+BENCHMARK(BM_VendorScene)
+    ->DenseRange(0, 5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
 // How a plan of the default scene grows with the trajectories: range(0) of them on the phantom,
 // generated (entries on the head's upper half, 25-100 mm deep, towards its centre), one thread.
 void BM_PlanScale(benchmark::State& state) {
