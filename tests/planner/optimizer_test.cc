@@ -18,6 +18,7 @@
 #include "roboplace/planner/cost.h"
 #include "roboplace/planner/plan.h"
 #include "search/local_search.h"
+#include "search/search_steps.h"
 #include "test_support.h"
 
 namespace roboplace::planner {
@@ -387,6 +388,30 @@ TEST(Plan, ScoresTheScenesStartAtItsBestGridRolls) {
   ASSERT_FALSE(plan.solver.history.empty());
   EXPECT_EQ(plan.solver.history.front().second, at_grid_rolls);
   EXPECT_LE(plan.cost.Q, at_grid_rolls);
+}
+
+// The hops of one roll per robot turn each robot's roll all the way round at its base: a plan
+// whose robot holds its tool half a turn off (its links in the way on every trajectory) gets back
+// to its plan's Q, which the +-24 degree turns at the grid's bases do not reach.
+TEST(HopRobots, TurnsARobotsRollAllTheWayRound) {
+  const Scene scene = LoadScene(testing::DataPath("scenes/clearance_demo.yaml"));
+  ASSERT_EQ(scene.options.roll, RollMode::kPerRobot);
+  const PlanResult plan = Plan(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  const CostModel model(scene, MakeClearanceTerm(scene));
+  CostModel::WorkspacePtr workspace = model.MakeWorkspace();
+  std::vector<double> x = Pack(plan.placement);
+  const double planned = model.Evaluate(x.data(), workspace.get());
+  const int n = static_cast<int>(scene.robots.size());
+  x[2 * n] += kPi;  // Robot 0's roll half a turn off.
+  double Q = model.Evaluate(x.data(), workspace.get());
+  ASSERT_GT(Q, 1.5 * planned);
+  int evaluations = 0;
+  bool cancelled = false;
+  search::HopRobots(model, &x, &Q, &evaluations, &cancelled, nullptr);
+  EXPECT_FALSE(cancelled);
+  EXPECT_LT(Q, planned * 1.01);
+  EXPECT_EQ(Q, model.Evaluate(x.data(), workspace.get()));
 }
 
 TEST(Plan, OptimisesOneRollPerTrajectory) {

@@ -565,6 +565,24 @@ TEST(PlanAndVerify, ReplansTheVendorMeshSceneWhoseFirstPlanFailsItsCheck) {
   EXPECT_GT(plan.verification->min_clearance.distance, scene.verification.clearance_margin);
 }
 
+// Three vendor robots (two KR6 R900, a UR5 guide) with their meshes free on the floor beside a
+// table, one roll per robot, the default weights: planned clear and verified
+// (tests/planner/data/vendor_two_kr6_ur5.yaml).
+TEST(PlanAndVerify, PlansThreeVendorRobotsWithOneRollEachCollisionFree) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  Scene scene =
+      LoadScene(roboplace::testing::SourcePath("tests/planner/data/vendor_two_kr6_ur5.yaml"));
+  ASSERT_EQ(scene.robots.size(), 3u);
+  scene.verification.robustness_samples = 0;
+  const PlanResult plan = PlanAndVerify(scene);
+  ASSERT_EQ(plan.status, PlanStatus::kFeasible) << plan.reason;
+  ASSERT_TRUE(plan.verification.has_value());
+  EXPECT_TRUE(plan.verification->all_pass());
+  EXPECT_GT(plan.verification->min_clearance.distance, scene.verification.clearance_margin);
+}
+
 // A plan that fails at the nominal patient pose is not re-checked under perturbed poses.
 TEST(VerifyPlan, SkipsTheRobustnessSamplesOfAPlanThatFailsNominally) {
   Scene j5_only = DemoScene();

@@ -234,7 +234,9 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
       Q = polished.Q;
       plan.solver.history.emplace_back(evaluations, Q);
     }
-    if (per_robot_auto && !cancelled) {
+    // The hops again from where they led, while they lead somewhere (a robot's hop opens room
+    // for another's).
+    for (int round = 0; per_robot_auto && !cancelled && round < kHopRounds; ++round) {
       report("hop");
       const double before = Q;
       HopRobots(model, &x, &Q, &evaluations, &cancelled, settings.cancel);
@@ -246,7 +248,8 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
         if (hopped.Q < Q) x = hopped.x, Q = hopped.Q;
         cancelled = cancelled || hopped.cancelled;
       }
-      if (Q < before) plan.solver.history.emplace_back(evaluations, Q);
+      if (!(Q < before)) break;
+      plan.solver.history.emplace_back(evaluations, Q);
     }
   }
 

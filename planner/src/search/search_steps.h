@@ -56,6 +56,10 @@ constexpr int kRaceEvaluations = 60;
 constexpr int kHopGrid = 7;
 constexpr int kHopRollOffsets = 2;
 constexpr double kHopRollStep = 12.0 * kPi / 180.0;
+/// ... and then at its own base with its roll at each of kHopRollTurns around the circle.
+constexpr int kHopRollTurns = 24;
+/// The hops run again while the last round moved the plan, at most this many rounds.
+constexpr int kHopRounds = 3;
 constexpr int kHopEvaluations = 250;
 
 /// auto, per-trajectory rolls: the polish's Nelder-Mead over the bases (RunBaseSearch), its
@@ -391,6 +395,17 @@ inline void HopRobots(const CostModel& model, std::vector<double>* x, double* Q,
           if (trial_Q < best_Q) best_Q = trial_Q, best = trial;
         }
       }
+    }
+    // The robot where it is, its roll turned all the way round: another roll may suit every
+    // trajectory where this one leaves a link against the patient or the table.
+    for (int k = 0; k < kHopRollTurns; ++k) {
+      trial = *x;
+      for (int t = 0; t < rolls_per_robot; ++t) {
+        trial[2 * n + r * rolls_per_robot + t] = -kPi + 2.0 * kPi * k / kHopRollTurns;
+      }
+      const double trial_Q = model.Evaluate(trial.data(), workspace.get());
+      ++*evaluations;
+      if (trial_Q < best_Q) best_Q = trial_Q, best = trial;
     }
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) *cancelled = true;
     if (!(best_Q < *Q) || *cancelled) continue;
