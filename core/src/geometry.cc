@@ -4,10 +4,14 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
+#include <unordered_map>
+#include <vector>
 
 namespace roboplace {
 namespace {
@@ -37,6 +41,35 @@ void AppendNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X_p
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
     AppendNode(scene, *node.mChildren[c], X, scale, mesh);
   }
+}
+
+// Joins the vertices of `mesh` at the same position (an STL file repeats each corner once per
+// triangle round it), first seen first: a hash of the coordinates, not assimp's
+// JoinIdenticalVertices, which took most of a vendor robot's load.
+void JoinIdenticalVertices(TriangleMesh* mesh) {
+  struct Hash {
+    std::size_t operator()(const std::array<double, 3>& p) const {
+      std::size_t h = 0;
+      for (const double c : p) h = h * 1000003u ^ std::hash<double>()(c);
+      return h;
+    }
+  };
+  std::unordered_map<std::array<double, 3>, int, Hash> index;
+  index.reserve(mesh->vertices.size());
+  std::vector<Vector3> joined;
+  std::vector<int> to(mesh->vertices.size());
+  for (std::size_t v = 0; v < mesh->vertices.size(); ++v) {
+    const Vector3& p = mesh->vertices[v];
+    // (+ 0.0: -0 and 0 are one position.)
+    const auto [it, added] =
+        index.try_emplace({p.x() + 0.0, p.y() + 0.0, p.z() + 0.0}, static_cast<int>(joined.size()));
+    if (added) joined.push_back(p);
+    to[v] = it->second;
+  }
+  for (std::array<int, 3>& t : mesh->triangles) {
+    for (int& i : t) i = to[i];
+  }
+  mesh->vertices = std::move(joined);
 }
 
 }  // namespace
@@ -70,8 +103,7 @@ TriangleMesh LoadTriangleMesh(const std::string& path, const Vector3& scale) {
     throw std::runtime_error(path + ": mesh scale must be finite and non-zero");
   }
   Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw std::runtime_error(path + ": cannot read mesh: " + importer.GetErrorString());
   }
@@ -81,6 +113,7 @@ TriangleMesh LoadTriangleMesh(const std::string& path, const Vector3& scale) {
   if (mesh.triangles.empty()) {
     throw std::runtime_error(path + ": mesh has no triangles");
   }
+  JoinIdenticalVertices(&mesh);
   for (const Vector3& v : mesh.vertices) {
     if (!v.allFinite()) {
       throw std::runtime_error(path + ": mesh has a non-finite vertex");
