@@ -37,10 +37,11 @@ int ReplSession::Impl::RunShowScene() {
   o << fmt::format("weights: k1 {}, k2 {}, k3 {} (k_clearance {}, clearance margin {} m)\n",
                    s.weights.k1, s.weights.k2, s.weights.k3, s.weights.k_clearance,
                    s.weights.clearance_margin);
-  o << fmt::format("options: solver {}, starts {}, seed {}, roll {}, threads {}",
+  o << fmt::format("options: solver {}, starts {}, seed {}, roll {}, threads {}, replans {}",
                    planner::ToString(s.options.solver), s.options.starts, s.options.seed,
                    planner::ToString(s.options.roll),
-                   s.options.threads == 0 ? "auto" : std::to_string(s.options.threads));
+                   s.options.threads == 0 ? "auto" : std::to_string(s.options.threads),
+                   s.options.replans);
   if (s.options.planning_joint_margin) {
     o << fmt::format(", planning joint margin {:.1f} deg (the check asks {:.1f})",
                      RadToDeg(*s.options.planning_joint_margin),
