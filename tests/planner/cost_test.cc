@@ -436,6 +436,48 @@ TEST(CostModel, CannotReachOnlyWhereNoRollReachesEveryTrajectory) {
   }
 }
 
+// ShortfallEverywhere names a trajectory no base of the floor region reaches: CannotReach then
+// holds at every base of the region, and the shortfall is a lower bound of each one's. It names
+// none of a shipped scene's, which all have placements.
+TEST(CostModel, ShortfallEverywhereOnlyWhereNoBaseOfTheRegionReaches) {
+  Scene scene = LoadScene(testing::DataPath("scenes/phantom_dual_kr6.yaml"));
+  {
+    const CostModel model(scene);
+    for (int r = 0; r < model.num_robots(); ++r) {
+      for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
+        EXPECT_EQ(model.ShortfallEverywhere(r, i), 0.0) << scene.trajectories[i].name;
+      }
+    }
+  }
+  // A trajectory 2.5 m out along the patient's x: beyond both arms from their floor regions.
+  scene.trajectories.push_back({"FAR", Vector3(2.5, 0.0, 0.5), Vector3(2.5, 0.0, 0.45)});
+  const CostModel model(scene);
+  const int far = static_cast<int>(scene.trajectories.size()) - 1;
+  std::mt19937 rng{3};
+  for (int r = 0; r < model.num_robots(); ++r) {
+    const double shortfall = model.ShortfallEverywhere(r, far);
+    EXPECT_GT(shortfall, 0.5) << "robot " << r;
+    EXPECT_EQ(model.ShortfallEverywhere(r, 0), 0.0);
+    const Bounds& b = scene.RobotBounds(r);
+    std::uniform_real_distribution<double> x(b.x_min, b.x_max), y(b.y_min, b.y_max);
+    for (int trial = 0; trial < 50; ++trial) {
+      std::vector<double> v(model.num_variables(), 0.0);
+      for (int k = 0; k < model.num_robots(); ++k) {
+        const Bounds& bk = scene.RobotBounds(k);
+        v[2 * k] = 0.5 * (bk.x_min + bk.x_max), v[2 * k + 1] = 0.5 * (bk.y_min + bk.y_max);
+      }
+      v[2 * r] = x(rng), v[2 * r + 1] = y(rng);
+      EXPECT_TRUE(model.CannotReach(v.data(), r)) << "base " << v[2 * r] << ", " << v[2 * r + 1];
+    }
+  }
+  // The plan's reason names it first.
+  scene.options.starts = 2;
+  const PlanResult plan = Plan(scene);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_THAT(plan.reason, ::testing::StartsWith("trajectory FAR: out of reach of robot 'guide' "
+                                                 "from anywhere in its floor region"));
+}
+
 class ConstantClearance : public ClearanceTerm {
  public:
   double Penalty(const ClearanceQuery& query, Scratch*) const override {

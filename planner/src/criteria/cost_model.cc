@@ -233,6 +233,39 @@ bool CostModel::CannotReach(const double* x, int robot) const {
   return false;
 }
 
+double CostModel::ShortfallEverywhere(int robot, int trajectory) const {
+  const RobotModel& m = robots_[robot];
+  if (!m.wrist_centre_fixed) return 0.0;
+  // Joint 1's axis vertical in W: the shoulder's distance from a point then depends on the base
+  // through the horizontal distance of the point from the axis only.
+  const Vector3 axis_W = m.R_BW.transpose() * m.axis;
+  if (std::abs(std::abs(axis_W.z()) - 1.0) > 1e-9) return 0.0;
+  constexpr double kMargin = 0.02;  // As CannotReach's.
+  const Bounds& bounds = scene_->RobotBounds(robot);
+  const Vector3 p_W_axis = m.R_BW.transpose() * m.axis_point;  // Axis point from the base, in W.
+  const double along = m.p_TJ5.z();
+  const double rho = std::hypot(m.p_TJ5.x(), m.p_TJ5.y());
+  const int T = static_cast<int>(p_WE_.size());
+  const SlotModel& slot = slots_[robot * T + trajectory];
+  double least = std::numeric_limits<double>::infinity();
+  for (const double s : slot.s) {
+    const Vector3 p_WC =
+        p_WE_[trajectory] + s * (p_WG_[trajectory] - p_WE_[trajectory]) + along * d_W_[trajectory];
+    // The point's nearest horizontal distance from joint 1's axis over the floor region.
+    const double px = p_WC.x() - p_W_axis.x(), py = p_WC.y() - p_W_axis.y();
+    const double dx = std::max({bounds.x_min - px, 0.0, px - bounds.x_max});
+    const double dy = std::max({bounds.y_min - py, 0.0, py - bounds.y_max});
+    const double horizontal = std::hypot(dx, dy);
+    const double h = axis_W.z() * (p_WC.z() - m.z - p_W_axis.z());
+    const double front =
+        std::hypot(std::max(0.0, horizontal - m.shoulder_radius), h - m.shoulder_height);
+    const double shortfall = front - rho - m.shell_max - kMargin;
+    if (!(shortfall > 0.0)) return 0.0;
+    least = std::min(least, shortfall);
+  }
+  return least;
+}
+
 void CostModel::PlaceBases(const double* x, Workspace* ws) const {
   for (size_t r = 0; r < robots_.size(); ++r) {
     ws->X_WB[r].linear() = robots_[r].R_BW.transpose();

@@ -258,6 +258,21 @@ PlanResult Plan(const Scene& scene, const PlannerSettings& settings,
   plan.cost = model.Evaluate(plan.placement, &plan.trajectories);
   plan.status = plan.cost.feasible ? PlanStatus::kFeasible : PlanStatus::kInfeasible;
   plan.reason = plan.cost.feasible ? "" : plan.cost.infeasible_reason;
+  if (!plan.cost.feasible) {
+    // Named first: trajectories no base in the floor regions reaches, whatever the search did.
+    std::string everywhere;
+    for (int i = 0; i < static_cast<int>(scene.trajectories.size()); ++i) {
+      for (int r = 0; r < n_robots; ++r) {
+        const double shortfall = model.ShortfallEverywhere(r, i);
+        if (!(shortfall > 0.0)) continue;
+        everywhere += fmt::format(
+            "trajectory {}: out of reach of robot '{}' from anywhere in its floor region (its "
+            "wrist centre would stay at least {:.3f} m beyond its reach); ",
+            scene.trajectories[i].name, scene.robots[r].name, shortfall);
+      }
+    }
+    plan.reason = everywhere + plan.reason;
+  }
   if (cancelled) {
     plan.status = PlanStatus::kInfeasible;
     plan.reason = "cancelled";

@@ -91,6 +91,11 @@ class CostModel {
   /// infeasible at x whatever the rolls and the other bases are. False when unsure (always for
   /// robots whose wrist centre moves in the TCP frame). Cheap: no IK.
   bool CannotReach(const double* x, int robot) const;
+  /// When `robot` cannot reach some point of `trajectory` from any base in its floor region at
+  /// any tool roll (CannotReach's test over the whole region: the base's yaw fixed, joint 1
+  /// vertical), how far its wrist centre stays beyond its reach at the least (m, > 0); else 0
+  /// (also when unsure).
+  double ShortfallEverywhere(int robot, int trajectory) const;
   /// Q and its terms after an Evaluate() with this workspace.
   const CostBreakdown& LastBreakdown(const Workspace& workspace) const;
   /// Everything for reporting: the terms, every pose and every trajectory record, with the
