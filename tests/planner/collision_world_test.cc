@@ -1224,6 +1224,37 @@ TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   EXPECT_GT(colliding, 0);  // The bounded path met contacts.
 }
 
+// With three robots, the pairs between robots split into those of each pair of robots.
+TEST(ClearancePenalty, SplitsThePairsBetweenRobotsIntoEachPairOfRobots) {
+  Scene scene = TwoArmsAtAHeadAndTable();
+  scene.robots.push_back(Member("assistant", Kr6("guide_tube.yaml")));
+  CollisionWorld world(scene);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> spread(-0.15, 0.15);
+  const double margin = 0.3;
+  using Kind = ClearancePairs::Kind;
+  int close = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    world.SetConfiguration(0, BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
+    world.SetConfiguration(1, BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2),
+                           roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+    world.SetConfiguration(2, BaseAt(0.1 + spread(rng), 0.1 + spread(rng), 0.0),
+                           roboplace::testing::RandomJoints(*scene.robots[2].robot, rng));
+    const double between =
+        ClearancePenalty(world, margin, kInfinityForTest, {Kind::kBetweenRobots, -1});
+    double sum = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      for (int b = a + 1; b < 3; ++b) {
+        sum += ClearancePenalty(world, margin, kInfinityForTest, {Kind::kBetween, a, b});
+      }
+    }
+    EXPECT_NEAR(sum, between, 1e-12 * (1.0 + between)) << "trial " << trial;
+    close += between > 0.0;
+  }
+  EXPECT_GT(close, 0);
+}
+
 TEST(TouchingClearancePenalty, IsALowerBoundExactWithoutContactAndFlagsContacts) {
   const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);

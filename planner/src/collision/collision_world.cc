@@ -89,11 +89,13 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
     }
   }
   w.own_pairs.resize(w.robots.size());
+  w.between_two.resize(w.robots.size() * w.robots.size());
   for (int p = 0; p < static_cast<int>(w.pairs.size()); ++p) {
     w.all_pairs.push_back(p);
     const int ra = w.bodies[w.pairs[p].a].robot, rb = w.bodies[w.pairs[p].b].robot;
     if (ra >= 0 && rb >= 0 && ra != rb) {
       w.between_pairs.push_back(p);
+      w.between_two[std::min(ra, rb) * w.robots.size() + std::max(ra, rb)].push_back(p);
     } else {
       w.own_pairs[ra >= 0 ? ra : rb].push_back(p);
     }
@@ -173,6 +175,7 @@ CollisionWorld CollisionWorld::Clone() const {
   copy->all_pairs = w.all_pairs;
   copy->own_pairs = w.own_pairs;
   copy->between_pairs = w.between_pairs;
+  copy->between_two = w.between_two;
   for (const CheckedPair& pair : w.pairs) {
     CheckedPair& twin = copy->pairs.emplace_back();
     twin.a = pair.a;

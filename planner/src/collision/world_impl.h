@@ -18,6 +18,8 @@ struct CollisionWorld::Impl {
   std::vector<int> all_pairs;
   std::vector<std::vector<int>> own_pairs;
   std::vector<int> between_pairs;
+  /// [a * robots + b] (a < b): those between bodies of robots a and b.
+  std::vector<std::vector<int>> between_two;
   std::set<std::pair<int, int>> checked;  // (a < b) of `pairs`, for IsPairChecked.
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
@@ -636,6 +638,9 @@ struct CollisionWorld::Impl {
         return own_pairs.at(selection.robot);
       case ClearancePairs::Kind::kBetweenRobots:
         return between_pairs;
+      case ClearancePairs::Kind::kBetween:
+        return between_two.at(static_cast<std::size_t>(selection.robot) * robots.size() +
+                              selection.other);
     }
     return all_pairs;
   }

@@ -219,8 +219,11 @@ class CostModel::Workspace {
   std::vector<double> robot_own;                            ///< [robot * grid + k] (per robot)
   std::vector<std::pair<double, int>> combinations;         ///< (Q without clearance, code)
   std::vector<std::pair<double, int>> deferred;             ///< (lower bound of Q, code)
-  std::vector<int> digits;                                  ///< [robot] grid index
-  std::vector<double> combo_c, combo_phi;                   ///< [robot]
+  /// Three robots or more, one trajectory's combinations: the penalty of the pairs between
+  /// robots a < b at their grid rolls, [((a * n + b) * grid + k_a) * grid + k_b], -1 until known.
+  std::vector<double> between_two;
+  std::vector<int> digits;                 ///< [robot] grid index
+  std::vector<double> combo_c, combo_phi;  ///< [robot]
   int max_points = 1;
 };
 

@@ -213,10 +213,34 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   };
   // The pairs between robots for the combination in ws->digits, exact when the score can still
   // beat `best` (`rest`: the score without them).
+  // With three robots or more and a roll per trajectory, a combination's pairs between robots are
+  // the sum over the robot pairs, each of which depends on two digits only: measured once per
+  // trajectory and pair of rolls (ws->between_two), which most combinations share.
+  const bool by_robot_pair = !per_robot && n >= 3;
+  if (by_robot_pair) ws->between_two.resize(static_cast<std::size_t>(n) * n * grid * grid);
   auto between_robots = [&](int i, double own, double rest, double best) {
     if (n < 2) return 0.0;
+    if (!by_robot_pair) {
+      const double limit = (best - rest) / (w.k_clearance * scale) - own;
+      return TablePenalty(i, limit, ClearancePairs{ClearancePairs::Kind::kBetweenRobots, -1}, ws);
+    }
+    // (Above the limit the combination cannot win: the rest is not needed.)
     const double limit = (best - rest) / (w.k_clearance * scale) - own;
-    return TablePenalty(i, limit, ClearancePairs{ClearancePairs::Kind::kBetweenRobots, -1}, ws);
+    double sum = 0.0;
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        double& known =
+            ws->between_two[((static_cast<std::size_t>(a) * n + b) * grid + ws->digits[a]) * grid +
+                            ws->digits[b]];
+        if (known < 0.0) {
+          known =
+              TablePenalty(i, kNoLimit, ClearancePairs{ClearancePairs::Kind::kBetween, a, b}, ws);
+        }
+        sum += known;
+        if (sum > limit) return sum;
+      }
+    }
+    return sum;
   };
   // Sum of the robots' own penalties for the combination in ws->digits.
   auto combination_own = [&](int i) {
@@ -245,6 +269,7 @@ double CostModel::SelectGridRolls(double* x, int grid, Workspace* ws) const {
   // Best combination for trajectory i (or all): exhaustive, or coordinate sweeps when too many.
   // Leaves it in ws->digits; returns its score.
   auto best_combination = [&](int i) {
+    if (by_robot_pair) std::fill(ws->between_two.begin(), ws->between_two.end(), -1.0);
     double best_Q = std::numeric_limits<double>::infinity();
     long best_code = 0;
     bool feasible = false;

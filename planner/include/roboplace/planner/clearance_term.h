@@ -28,9 +28,11 @@ struct ClearancePairs {
     kAll,
     kOwn,            ///< Robot `robot` with itself and with the environment.
     kBetweenRobots,  ///< Bodies of two different robots.
+    kBetween,        ///< Bodies of robot `robot` with bodies of robot `other` (robot < other).
   };
   Kind kind = Kind::kAll;
   int robot = -1;
+  int other = -1;
 };
 
 /// What a clearance term sees of one evaluation.
