@@ -127,6 +127,18 @@ void BM_Plan(benchmark::State& state) {
 }
 BENCHMARK(BM_Plan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
+// The folder of the vendor URDFs (../shared/vendor-urdf), with ROS_PACKAGE_PATH set to it for
+// their package:// meshes; "" with the benchmark skipped when it is absent.
+std::string VendorUrdfDir(benchmark::State& state) {
+  const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
+  if (!std::ifstream(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf")) {
+    state.SkipWithError("no ../shared/vendor-urdf");
+    return "";
+  }
+  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  return vendor;
+}
+
 // Verification of the default plan: every trajectory, insertion sampled at 1 mm, full-link FCL
 // clearance. Range(0): 0 = without the registration-error samples, 1 = with the scene's 32.
 // Range(1): 0 = the shipped primitive geometry, 1 = the vendor's KR6 R900 collision meshes
@@ -136,12 +148,9 @@ void BM_Verify(benchmark::State& state) {
   const PlanResult& plan = PlanOf("default", ShippedScene("phantom_dual_kr6"));
   if (state.range(0) == 0) scene.verification.robustness_samples = 0;
   if (state.range(1) == 1) {
-    const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
+    const std::string vendor = VendorUrdfDir(state);
+    if (vendor.empty()) return;
     const std::string urdf = vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf";
-    if (!std::ifstream(urdf)) {
-      state.SkipWithError("no ../shared/vendor-urdf");
-      return;
-    }
     for (SceneRobot& robot : scene.robots) {
       RobotLoadOptions options;
       options.package_paths = {vendor};
@@ -175,12 +184,7 @@ void BM_PlanAndVerify(benchmark::State& state) {
   if (state.range(0) == 0) {
     scene = LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/data/scenes/phantom_dual_kr6.yaml");
   } else {
-    const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
-    if (!std::ifstream(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf")) {
-      state.SkipWithError("no ../shared/vendor-urdf");
-      return;
-    }
-    setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+    if (VendorUrdfDir(state).empty()) return;
     scene =
         LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/tests/planner/data/vendor_dual_kr6.yaml");
   }
@@ -210,12 +214,7 @@ void BM_VendorScene(benchmark::State& state) {
   static const char* const kScenes[] = {
       "vendor_single_kr6",    "vendor_kr6_ur5",     "vendor_dual_kr6_tilted",
       "vendor_dual_kr6_high", "vendor_two_kr6_ur5", "vendor_two_kr6_ur5_per_trajectory"};
-  const std::string vendor = std::string(ROBOPLACE_SOURCE_DIR) + "/../shared/vendor-urdf";
-  if (!std::ifstream(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf")) {
-    state.SkipWithError("no ../shared/vendor-urdf");
-    return;
-  }
-  setenv("ROS_PACKAGE_PATH", vendor.c_str(), 1);
+  if (VendorUrdfDir(state).empty()) return;
   const std::string name = kScenes[state.range(0)];
   const Scene scene =
       LoadScene(std::string(ROBOPLACE_SOURCE_DIR) + "/tests/planner/data/" + name + ".yaml");

@@ -299,7 +299,7 @@ struct CheckedPair {
   mutable double distance = 0.0;
   // Where the two bodies were when `distance` was measured (bounding-sphere centres and
   // rotations in W): after they move, `distance` less the most any of their points moved is
-  // still a lower bound (Impl::LowerBound), which skips most pairs between nearby poses.
+  // still a lower bound (Impl::CacheLowerBound), which skips most pairs between nearby poses.
   mutable Vector3 p_WCa = Vector3::Zero();
   mutable Vector3 p_WCb = Vector3::Zero();
   mutable Matrix3 R_WLa = Matrix3::Identity();

@@ -403,9 +403,9 @@ struct CollisionWorld::Impl {
   }
   bool CachedExactly(const CheckedPair& pair) const { return Cached(pair) && !pair.at_least; }
 
-  // Cheap lower bound of an uncached pair's distance: the bounding spheres, or the last distance
+  // Cheap lower bound of an uncached pair's distance: the bounding spheres, or the cached distance
   // less how far the bodies moved since, when that is larger.
-  double LowerBound(const CheckedPair& pair) const {
+  double CacheLowerBound(const CheckedPair& pair) const {
     const Body& a = bodies[pair.a];
     const Body& b = bodies[pair.b];
     const double spheres = (a.p_WC - b.p_WC).norm() - a.radius - b.radius;
@@ -431,9 +431,10 @@ struct CollisionWorld::Impl {
     return pair.measured_distance - apart;
   }
 
-  // LowerBound or MeasuredLowerBound, the larger.
-  double ExactLowerBound(const CheckedPair& pair) const {
-    return std::max(LowerBound(pair), MeasuredLowerBound(pair));
+  // A lower bound of an uncached pair's clearance: CacheLowerBound or MeasuredLowerBound, the
+  // larger.
+  double LowerBound(const CheckedPair& pair) const {
+    return std::max(CacheLowerBound(pair), MeasuredLowerBound(pair));
   }
 
   // The most any point of body b moved in body a's frame (origin a's sphere centre) since they
@@ -554,7 +555,7 @@ struct CollisionWorld::Impl {
         ++statistics.cache_hits;
         if (pair.distance < best.distance) best = {p, pair.distance, !pair.at_least};
       } else {
-        candidates.emplace_back(ExactLowerBound(pair), p);
+        candidates.emplace_back(LowerBound(pair), p);
       }
     }
     // In increasing order of the bound (the pairs are distinct, so the order is the sorted one),
@@ -606,8 +607,7 @@ struct CollisionWorld::Impl {
       if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (ExactLowerBound(pair) >= threshold ||
-                 ShapesLowerBound(pair, threshold) >= threshold) {
+      } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
       } else {
