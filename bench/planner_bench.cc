@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "collision/geometry.h"
 #include "roboplace/core/random.h"
 #include "roboplace/core/urdf_loader.h"
 #include "roboplace/planner/collision_world.h"
@@ -142,7 +143,9 @@ std::string VendorUrdfDir(benchmark::State& state) {
 // Verification of the default plan: every trajectory, insertion sampled at 1 mm, full-link FCL
 // clearance. Range(0): 0 = without the registration-error samples, 1 = with the scene's 32.
 // Range(1): 0 = the shipped primitive geometry, 1 = the vendor's KR6 R900 collision meshes
-// (ROS-Industrial kuka_kr6_support, from ../shared/vendor-urdf; skipped when absent).
+// (ROS-Industrial kuka_kr6_support, from ../shared/vendor-urdf; skipped when absent), their
+// hulls, polytopes and BVHs made before the loop (once per process: BM_PrepareMeshes); the
+// collision world is built in each iteration.
 void BM_Verify(benchmark::State& state) {
   Scene scene = ShippedScene("phantom_dual_kr6");
   const PlanResult& plan = PlanOf("default", ShippedScene("phantom_dual_kr6"));
@@ -159,6 +162,10 @@ void BM_Verify(benchmark::State& state) {
     }
   }
   double execution_rate = 0.0;
+  if (state.range(1) == 1) {
+    const CollisionWorld prepared(scene);
+    benchmark::DoNotOptimize(prepared.num_bodies());
+  }
   for (auto _ : state) {
     execution_rate = VerifyPlan(scene, plan).execution_rate;
     benchmark::DoNotOptimize(execution_rate);
@@ -173,6 +180,37 @@ BENCHMARK(BM_Verify)
     ->Args({0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// What a process does once per mesh before its first world: the hull, its coarse hull and
+// adjacency, the bounding polytope (MakeMeshGeometry), and the BVH of a mesh that is not its own
+// hull, for the KR6 R900's collision meshes (skipped without ../shared/vendor-urdf).
+void BM_PrepareMeshes(benchmark::State& state) {
+  const std::string vendor = VendorUrdfDir(state);
+  if (vendor.empty()) return;
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  const Robot robot =
+      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options);
+  std::vector<std::shared_ptr<const TriangleMesh>> meshes;
+  long vertices = 0;
+  for (const ChainLink& link : robot.links()) {
+    for (const PlacedShape& placed : link.collision) {
+      if (placed.shape.kind != ShapeKind::kMesh || !placed.shape.mesh) continue;
+      meshes.push_back(placed.shape.mesh);
+      vertices += static_cast<long>(placed.shape.mesh->vertices.size());
+    }
+  }
+  for (auto _ : state) {
+    for (const auto& mesh : meshes) {
+      const collision::MeshGeometryCache made = collision::MakeMeshGeometry(mesh);
+      benchmark::DoNotOptimize(made.hull.get());
+      if (!made.convex) benchmark::DoNotOptimize(collision::MakeMesh(*mesh).get());
+    }
+  }
+  state.counters["meshes"] = static_cast<double>(meshes.size());
+  state.counters["vertices"] = static_cast<double>(vertices);
+}
+BENCHMARK(BM_PrepareMeshes)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The whole `roboplace plan` job, search and verification with the scene's 32 robustness samples,
 // on both threads. Range(0): 0 = the shipped default scene (primitive robots), 1 = the same

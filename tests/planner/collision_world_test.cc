@@ -599,6 +599,39 @@ TEST(CollisionWorld, BoundsTheSmallestClearanceFromBelowExactlyWhereNoConcaveMes
   EXPECT_GT(inexact, 0);
 }
 
+// Where no pair comes below the cap, the query still says what it found the pairs to be at least:
+// never above the exact clearance, never below the cap, and the exact clearance where the closest
+// pair was measured (its triangles are measured 20 mm past the cap).
+TEST(CollisionWorld, SaysWhatThePairsAreAtLeastWhereNoneComesBelowTheCap) {
+  const Scene scene = RobotBesideConcaveMesh();
+  CollisionWorld world(scene);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  int above_cap = 0, exactly = 0;
+  for (int k = 0; k < 200; ++k) {
+    JointVector q;
+    for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+    world.SetConfiguration(0, Isometry3::Identity(), q);
+    CollisionWorld fresh(scene);
+    fresh.SetConfiguration(0, Isometry3::Identity(), q);
+    const double truth = fresh.MinimumClearance().distance;
+    for (const double cap : {0.01, 0.03, 0.08}) {
+      double at_least = -1.0;
+      const ClearanceRecord below = world.MinimumClearanceBelow(cap, &at_least);
+      if (!below.body_a.empty()) {
+        EXPECT_EQ(at_least, below.distance) << k;
+        continue;
+      }
+      EXPECT_GE(at_least, cap) << k;
+      ASSERT_LE(at_least, truth + 1e-9) << k << " cap " << cap;
+      if (at_least > cap) ++above_cap;
+      if (std::abs(at_least - truth) <= 1e-9) ++exactly;
+    }
+  }
+  EXPECT_GT(above_cap, 0);
+  EXPECT_GT(exactly, 0);
+}
+
 // A world that has measured many nearby poses answers as a fresh one does: the bounds that skip
 // pairs after small moves (last distance less the motion, the last closest-point direction) are
 // certified.

@@ -301,8 +301,8 @@ void CollisionWorld::SetObjectPose(const std::string& name, const Isometry3& X_W
 
 ClearanceRecord CollisionWorld::MinimumClearance() const { return impl_->Record(impl_->Nearest()); }
 
-ClearanceRecord CollisionWorld::MinimumClearanceBelow(double cap) const {
-  return impl_->Record(impl_->Nearest(/*bound=*/false, cap));
+ClearanceRecord CollisionWorld::MinimumClearanceBelow(double cap, double* at_least) const {
+  return impl_->Record(impl_->Nearest(/*bound=*/false, cap, at_least));
 }
 
 ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact) const {

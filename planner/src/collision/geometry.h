@@ -186,6 +186,10 @@ inline double DistanceToConvex(const TriangleMesh& hull, const Vector3& p) {
     }
   }
   if (!outside) return 0.0;
+  // The closest point of a convex solid to a point outside lies on a face that the point sees
+  // (p - q is in the normal cone at q, so some face through q has n . (p - q) > 0): only those
+  // are measured, with a nanometre's allowance for rounding.
+  constexpr double kSeesAllowance = 1e-9;
   double best = kInfinity;
   for (const auto& t : hull.triangles) {
     // Closest point of the triangle (Ericson 5.1.5), through the segment distance of its edges
@@ -195,6 +199,7 @@ inline double DistanceToConvex(const TriangleMesh& hull, const Vector3& p) {
     const Vector3& c = hull.vertices[t[2]];
     const Vector3 n = (b - a).cross(c - a);
     const double area2 = n.squaredNorm();
+    if (area2 > 0.0 && n.dot(p - a) <= -kSeesAllowance * std::sqrt(area2)) continue;
     double d = kInfinity;
     if (area2 > 0.0) {
       const Vector3 q = p - n * (n.dot(p - a) / area2);

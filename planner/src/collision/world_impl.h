@@ -542,17 +542,23 @@ struct CollisionWorld::Impl {
   // The nearest checked pair and its distance; (-1, inf) when there is none. With `bound`, in the
   // bound tier: the distance is a lower bound of the exact smallest clearance (exact unless a BVH
   // mesh's hull gave it), for a caller that only needs the exact value below some threshold.
-  // With a `cap`, only a pair closer than it is sought: (-1, cap) when there is none.
-  NearestPair Nearest(bool bound = false, double cap = kInfinity) const {
+  // With a `cap`, only a pair closer than it is sought: (-1, cap) when there is none, and then
+  // *at_least (when given) is what the search found every pair to be at least: a lower bound of
+  // the smallest clearance, at least `cap` (BodyDistance measures the triangles kMeasuredBeyond
+  // past it, so often that clearance itself).
+  NearestPair Nearest(bool bound = false, double cap = kInfinity,
+                      double* at_least = nullptr) const {
     statistics.pair_queries += static_cast<long>(pairs.size());
     NearestPair best;
     best.distance = cap;
+    double least = kInfinity;
     candidates.clear();
     for (int p = 0; p < static_cast<int>(pairs.size()); ++p) {
       const CheckedPair& pair = pairs[p];
       const bool cached = Cached(pair);
       if (cached && (!pair.at_least || (bound && pair.bound_tier))) {
         ++statistics.cache_hits;
+        least = std::min(least, pair.distance);
         if (pair.distance < best.distance) best = {p, pair.distance, !pair.at_least};
       } else {
         candidates.emplace_back(LowerBound(pair), p);
@@ -569,11 +575,14 @@ struct CollisionWorld::Impl {
       candidates.pop_back();
       if (lower >= best.distance) {
         statistics.pruned += static_cast<long>(candidates.size() + 1);
+        least = std::min(least, lower);  // (The least bound of the pairs left.)
         break;
       }
       const CheckedPair& pair = pairs[p];
-      if (ShapesLowerBound(pair, best.distance) >= best.distance) {
+      const double shapes = ShapesLowerBound(pair, best.distance);
+      if (shapes >= best.distance) {
         ++statistics.pruned;
+        least = std::min(least, shapes);
         continue;
       }
       const bool inexact =
@@ -584,8 +593,10 @@ struct CollisionWorld::Impl {
       if (inexact) d = std::max(d, lower);
       CachePair(pair, d, d >= best.distance, inexact);
       RecordMeasured(pair, body_at_least);
+      least = std::min(least, inexact ? d : std::max(d, body_at_least));
       if (d < best.distance) best = {p, d, !inexact};
     }
+    if (at_least != nullptr) *at_least = best.pair < 0 ? std::max(least, cap) : best.distance;
     return best;
   }
 

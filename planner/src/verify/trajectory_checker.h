@@ -422,17 +422,19 @@ class TrajectoryChecker {
     // A lower bound first (meshes that are not convex as their hulls), exact when it is below
     // the margin: a sample whose bound clears the margin passes whatever its exact clearance.
     // Below it, only the pairs that may come within the margin are measured exactly: when none
-    // does, the margin is a lower bound (tighter than the hulls'), refined later where the
-    // minimum needs it.
+    // does, what they were found to be at least is a lower bound (tighter than the hulls', often
+    // the clearance itself), refined later where the minimum needs it.
     bool exact = true;
     ClearanceRecord clearance = world_->MinimumClearanceBound(&exact);
     if (!exact && clearance.distance < options_.clearance_margin) {
-      const ClearanceRecord below = world_->MinimumClearanceBelow(options_.clearance_margin);
+      double at_least = options_.clearance_margin;
+      const ClearanceRecord below =
+          world_->MinimumClearanceBelow(options_.clearance_margin, &at_least);
       if (!below.body_a.empty()) {
         clearance = below;
         exact = true;
       } else {
-        clearance.distance = options_.clearance_margin;
+        clearance.distance = at_least;
       }
     }
     clearance.s = s;

@@ -121,8 +121,11 @@ class CollisionWorld {
   ClearanceRecord MinimumClearance() const;
   /// MinimumClearance() where it is below `cap`; otherwise distance `cap` and empty names (no
   /// pair comes closer). Pairs and BVH traversals that cannot come below `cap` are skipped: for
-  /// a caller that only needs to know whether a pose beats a clearance it has.
-  ClearanceRecord MinimumClearanceBelow(double cap) const;
+  /// a caller that only needs to know whether a pose beats a clearance it has. Then *at_least
+  /// (when given) is a lower bound of MinimumClearance(), at least `cap`: what the skipped pairs
+  /// were found to be at least (mesh triangles are measured 20 mm past the cap, so a clearance
+  /// less than 20 mm above it is usually found exactly); below the cap, the clearance itself.
+  ClearanceRecord MinimumClearanceBelow(double cap, double* at_least = nullptr) const;
   /// A lower bound of MinimumClearance() for the price of a convex query per close pair: a mesh
   /// that is not its own convex hull is measured as that hull, a hull of many vertices as a
   /// polytope of few that contains it. *exact (when given) says whether the value is
