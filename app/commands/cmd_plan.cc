@@ -147,7 +147,8 @@ void PrintPlanSummary(const Scene& scene, const PlanResult& plan, std::ostream& 
           : "");
   for (const planner::PairLimit& limit : plan.cost.clearance_limits) {
     out << fmt::format(
-        "clearance  {} - {} counted below {} only (never farther apart: the arm's build)\n",
+        "clearance  {} - {} counted below {} only (the arm's build keeps them within the "
+        "margin)\n",
         limit.body_a, limit.body_b, Millimetres(limit.distance));
   }
   if (plan.verification) {

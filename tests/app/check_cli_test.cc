@@ -44,12 +44,12 @@ TEST(PlanCli, NamesThePairsTheArmsBuildKeepsWithinTheClearanceMargin) {
   const auto plan = RunRoboplace("plan '" + scene + "' -o '" + dir + "/plan.json'");
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   EXPECT_THAT(plan.out, HasSubstr("clearance  instrument/base_link - instrument/upper_arm_link "
-                                  "counted below 10."));
+                                  "counted below 7.5"));
   const nlohmann::json limits =
       nlohmann::json::parse(ReadFile(dir + "/plan.json")).at("cost").at("clearance_limits");
   ASSERT_EQ(limits.size(), 1u);
   EXPECT_EQ(limits[0].at("body_a"), "instrument/base_link");
-  EXPECT_NEAR(limits[0].at("distance").get<double>(), 0.010, 1e-3);
+  EXPECT_NEAR(limits[0].at("distance").get<double>(), 0.0075, 1e-4);
   const auto check = RunRoboplace("check '" + scene + "' '" + dir + "/plan.json'");
   EXPECT_EQ(check.exit_code, 0) << check.err;
 }

@@ -1191,8 +1191,9 @@ TEST(ClearancePenalty, IsZeroBeyondTheMarginAndAQuadraticHingeInside) {
 }
 
 // The UR5's base and upper arm are 10 mm apart at every q: the penalty stops counting them
-// against a 20 mm margin once LimitStructuralPairs has found that; the KR6 has no such pair.
-// Distances and every other pair are unchanged.
+// against a 20 mm margin once LimitStructuralPairs has found that, and counts them only below
+// halfway between the check's 5 mm and those 10 mm; the KR6 has no such pair. Distances and every
+// other pair are unchanged.
 TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
   RobotLoadOptions options;
   options.tool_file = roboplace::testing::DataPath("tools/drill.yaml");
@@ -1209,15 +1210,22 @@ TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
   ASSERT_NEAR(base_to_arm, 0.010, 1e-3);
   ASSERT_GT(before, 0.0);
 
-  const std::vector<PairLimit> limited = world.LimitStructuralPairs(margin, 256);
+  // A check margin at or above the most the pair is apart leaves that most.
+  for (const double check_margin : {0.012, 0.0}) {
+    CollisionWorld other = world.Clone();
+    const std::vector<PairLimit> at = other.LimitStructuralPairs(margin, check_margin, 256);
+    ASSERT_EQ(at.size(), 1u);
+    EXPECT_NEAR(at[0].distance, check_margin > base_to_arm ? base_to_arm : 0.5 * base_to_arm, 1e-4);
+  }
+  const std::vector<PairLimit> limited = world.LimitStructuralPairs(margin, 0.005, 256);
   ASSERT_EQ(limited.size(), 1u);
   EXPECT_EQ(limited[0].body_a + " " + limited[0].body_b, "ur5/base_link ur5/upper_arm_link");
-  EXPECT_NEAR(limited[0].distance, base_to_arm, 1e-4);
+  EXPECT_NEAR(limited[0].distance, 0.5 * (0.005 + base_to_arm), 1e-4);
   const double after = ClearancePenalty(&world, X_WB, {q, q}, margin);
   EXPECT_EQ(world.Distance("ur5/base_link", "ur5/upper_arm_link"), base_to_arm);
-  // What the pair contributed before is gone (within its shortfall of the sampled maximum).
+  // What the pair contributed before is gone.
   const double pair_before = std::pow((margin - base_to_arm) / margin, 2);
-  EXPECT_NEAR(before - after, pair_before, 0.01);
+  EXPECT_NEAR(before - after, pair_before, 1e-9);
   EXPECT_GE(after, 0.0);
   // A clone penalises the same way.
   CollisionWorld clone = world.Clone();

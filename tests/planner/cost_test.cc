@@ -237,13 +237,13 @@ TEST(CostModel, EqualsAnIndependentRecomputationFromItsPoses) {
     EXPECT_NEAR(plan.cost.e, e, 1e-10 * e);
     Q += scene.weights.k3 * e;
     if (scene.weights.k_clearance > 0.0) {
-      // The UR5 (instrument here) keeps its base and upper arm 10 mm apart; the KR6 has no such
-      // pair.
+      // The UR5 (instrument here) keeps its base and upper arm 10 mm apart, counted below
+      // halfway between the check's 5 mm and those 10 mm; the KR6 has no such pair.
       if (path.find("kr6_ur5") != std::string::npos) {
         ASSERT_EQ(plan.cost.clearance_limits.size(), 1u);
         EXPECT_EQ(plan.cost.clearance_limits[0].body_a, "instrument/base_link");
         EXPECT_EQ(plan.cost.clearance_limits[0].body_b, "instrument/upper_arm_link");
-        EXPECT_NEAR(plan.cost.clearance_limits[0].distance, 0.010, 1e-3);
+        EXPECT_NEAR(plan.cost.clearance_limits[0].distance, 0.0075, 1e-4);
       } else if (path.find("dual_kr6") != std::string::npos) {
         EXPECT_TRUE(plan.cost.clearance_limits.empty());
       }

@@ -73,8 +73,9 @@ class FclClearanceTerm final : public ClearanceTerm {
   explicit FclClearanceTerm(const Scene& scene)
       : prototype_(scene, scene.options.clearance_exact_meshes ? MeshGeometry::kExact
                                                                : MeshGeometry::kConvexHull) {
-    limits_ =
-        prototype_.LimitStructuralPairs(scene.weights.clearance_margin, kStructuralConfigurations);
+    limits_ = prototype_.LimitStructuralPairs(scene.weights.clearance_margin,
+                                              scene.verification.clearance_margin,
+                                              kStructuralConfigurations);
   }
 
   std::vector<PairLimit> Limits() const override { return limits_; }

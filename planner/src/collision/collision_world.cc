@@ -321,7 +321,8 @@ std::vector<ClearanceRecord> CollisionWorld::ClearancesBelow(double threshold) c
   return records;
 }
 
-std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, int configurations) {
+std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, double check_margin,
+                                                            int configurations) {
   Impl& w = *impl_;
   std::vector<PairLimit> limited;
   if (!(margin > 0.0) || configurations < 1) return limited;
@@ -355,7 +356,8 @@ std::vector<PairLimit> CollisionWorld::LimitStructuralPairs(double margin, int c
     for (size_t j = 0; j < mine.size(); ++j) {
       CheckedPair& pair = w.pairs[mine[j]];
       if (most[j] >= margin) continue;
-      pair.reach = std::max(most[j], 0.0);
+      const double most_apart = std::max(most[j], 0.0);
+      pair.reach = most_apart > check_margin ? 0.5 * (check_margin + most_apart) : most_apart;
       limited.push_back(PairLimit{w.bodies[pair.a].name, w.bodies[pair.b].name, pair.reach});
     }
   }

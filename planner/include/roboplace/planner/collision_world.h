@@ -140,11 +140,16 @@ class CollisionWorld {
 
   /// For the clearance penalty: the most each pair of one robot's own bodies is ever apart,
   /// over `configurations` joint positions spread inside the limits (a fixed sequence, at
-  /// W's origin); a pair kept closer than `margin` everywhere (the UR5's base and upper arm, 10 mm
-  /// at every q) is from then on penalised only below that distance: it is the arm's build, not
-  /// a clearance a placement can improve. Returns those pairs with that distance. Leaves every
-  /// robot at W's origin with q = 0; distances and verification are not affected.
-  std::vector<PairLimit> LimitStructuralPairs(double margin, int configurations);
+  /// W's origin). A pair kept closer than `margin` everywhere (the UR5's base and upper arm, 10 mm
+  /// at every q) is the arm's build, not a clearance a placement can improve: from then on it is
+  /// penalised only below halfway between `check_margin` (the verification's clearance margin)
+  /// and that most, or below that most when it is not above `check_margin`. A pair the build
+  /// holds near its most (the UR5's wrists, 13.9 to 14.9 mm) then never counts; one the arm can
+  /// fold into contact still does, before the check would fail it. Returns those pairs with the
+  /// distance they are penalised below. Leaves every robot at W's origin with q = 0; distances
+  /// and verification are not affected.
+  std::vector<PairLimit> LimitStructuralPairs(double margin, double check_margin,
+                                              int configurations);
 
   const CollisionStatistics& statistics() const;
 
