@@ -1232,6 +1232,57 @@ TEST(ClearancePenalty, LeavesOutWhatTheArmsOwnBuildKeepsWithinTheMargin) {
   EXPECT_EQ(ClearancePenalty(&clone, X_WB, {q, q}, margin), after);
 }
 
+// Worlds sharing an own-pair memo penalise exactly as fresh worlds do, at other bases and joint
+// angles near those measured in another world, and measure fewer of each robot's own pairs: a
+// pair two joints apart depends on those two joints alone.
+TEST(ClearancePenalty, SkipsOwnPairsByWhatAnotherWorldOfTheMemoMeasuredAtNearbyAngles) {
+  const Scene scene = TwoArmsAtAHeadAndTable();
+  const CollisionWorld prototype(scene, MeshGeometry::kConvexHull);
+  const std::shared_ptr<OwnPairMemo> memo = CollisionWorld::MakeOwnPairMemo();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> spread(-0.2, 0.2), nudge(-0.01, 0.01);
+  const double margin = 0.015;  // Some own pairs of the KR6 come within it, most do not.
+  long shared_queries = 0, fresh_queries = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const JointVector q0 = roboplace::testing::RandomJoints(*scene.robots[0].robot, rng);
+    const JointVector q1 = roboplace::testing::RandomJoints(*scene.robots[1].robot, rng);
+    // The first world measures; the second, elsewhere on the floor at angles a little off.
+    CollisionWorld first = prototype.Clone(), second = prototype.Clone();
+    first.ShareOwnPairMemo(memo);
+    second.ShareOwnPairMemo(memo);
+    first.SetConfiguration(0, BaseAt(spread(rng), -0.6, kPi / 2), q0);
+    first.SetConfiguration(1, BaseAt(1.0, 0.6 + spread(rng), -kPi / 2), q1);
+    for (const int r : {0, 1}) {
+      ClearancePenalty(first, margin, kInfinityForTest, {ClearancePairs::Kind::kOwn, r});
+    }
+    JointVector p0 = q0, p1 = q1;
+    for (int i = 0; i < kNumJoints; ++i) {
+      p0[i] += nudge(rng);
+      p1[i] += nudge(rng);
+    }
+    const Isometry3 X_WB0 = BaseAt(spread(rng), -0.7, kPi / 3);
+    const Isometry3 X_WB1 = BaseAt(1.1, 0.5 + spread(rng), -kPi / 3);
+    second.SetConfiguration(0, X_WB0, p0);
+    second.SetConfiguration(1, X_WB1, p1);
+    CollisionWorld fresh = prototype.Clone();
+    fresh.SetConfiguration(0, X_WB0, p0);
+    fresh.SetConfiguration(1, X_WB1, p1);
+    const long second_before = second.statistics().fcl_queries;
+    const long fresh_before = fresh.statistics().fcl_queries;
+    for (const ClearancePairs pairs : {ClearancePairs{ClearancePairs::Kind::kOwn, 0},
+                                       ClearancePairs{ClearancePairs::Kind::kOwn, 1}}) {
+      ASSERT_EQ(ClearancePenalty(second, margin, kInfinityForTest, pairs),
+                ClearancePenalty(fresh, margin, kInfinityForTest, pairs))
+          << "trial " << trial;
+    }
+    shared_queries += second.statistics().fcl_queries - second_before;
+    fresh_queries += fresh.statistics().fcl_queries - fresh_before;
+    ASSERT_EQ(ClearancePenalty(second, margin), ClearancePenalty(fresh, margin)) << trial;
+  }
+  EXPECT_GT(fresh_queries, 0);
+  EXPECT_LT(shared_queries, fresh_queries);
+}
+
 TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);

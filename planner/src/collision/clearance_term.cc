@@ -86,6 +86,8 @@ class FclClearanceTerm final : public ClearanceTerm {
     std::vector<std::vector<const PoseSolution*>> poses;  // [trajectory], reused.
     std::vector<double> samples;                          // Reused.
     std::vector<const PoseSolution*> held;                // [robot] its pose in the first world.
+    // What this thread's worlds measured between one robot's own bodies (ShareOwnPairMemo).
+    std::shared_ptr<OwnPairMemo> memo = CollisionWorld::MakeOwnPairMemo();
   };
 
   std::unique_ptr<Scratch> MakeScratch() const override { return std::make_unique<Worlds>(); }
@@ -161,7 +163,9 @@ class FclClearanceTerm final : public ClearanceTerm {
     for (auto& [at, world] : list) {
       if (at == s) return world;
     }
-    return list.emplace_back(s, prototype_.Clone()).second;
+    CollisionWorld& world = list.emplace_back(s, prototype_.Clone()).second;
+    world.ShareOwnPairMemo(worlds->memo);
+    return world;
   }
 
   CollisionWorld prototype_;

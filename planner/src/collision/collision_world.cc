@@ -370,4 +370,12 @@ double CollisionWorld::Distance(const std::string& body_a, const std::string& bo
 
 const CollisionStatistics& CollisionWorld::statistics() const { return impl_->statistics; }
 
+std::shared_ptr<OwnPairMemo> CollisionWorld::MakeOwnPairMemo() {
+  return std::make_shared<OwnPairMemo>();
+}
+
+void CollisionWorld::ShareOwnPairMemo(std::shared_ptr<OwnPairMemo> memo) {
+  impl_->own_pair_memo = std::move(memo);
+}
+
 }  // namespace roboplace::planner

@@ -2,6 +2,8 @@
 // support functions and lower bounds between shapes, bodies, checked pairs and robots.
 #pragma once
 
+#include <unordered_map>
+
 #include "collision/geometry.h"
 
 namespace roboplace::planner::collision {
@@ -358,6 +360,31 @@ inline bool PointInsideMesh(const TriangleMesh& mesh, const Vector3& p_S) {
   }
   return inside >= 2;
 }
+
+}  // namespace roboplace::planner::collision
+
+namespace roboplace::planner {
+
+// What the cost's worlds of one thread measured between one robot's own bodies whose frames are
+// two joints apart (link 2 and link 4, link 4 and the tool), by those two joint angles in cells
+// of kOwnPairMemoCell: such a distance depends on the bodies' relative pose alone, so what one
+// world measured (another trajectory's pose, another evaluation) bounds it in another at nearby
+// angles: that distance less how far b moved in a's frame between the two relative poses.
+struct OwnPairMemo {
+  struct Entry {
+    double distance = 0.0;  // A lower bound (> 0) of the pair's clearance at this relative pose.
+    Vector3 p_ab = Vector3::Zero();      // b's sphere centre from a's, in a's frame.
+    Matrix3 R_ab = Matrix3::Identity();  // b's rotation in a's frame.
+  };
+  std::unordered_map<uint64_t, Entry> entries;
+};
+
+}  // namespace roboplace::planner
+
+namespace roboplace::planner::collision {
+
+// The memo's cell of a joint angle (rad): 1 degree.
+constexpr double kOwnPairMemoCell = std::numbers::pi / 180.0;
 
 struct RobotEntry {
   std::shared_ptr<const Robot> robot;

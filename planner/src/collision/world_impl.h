@@ -24,6 +24,8 @@ struct CollisionWorld::Impl {
   std::map<std::string, int> body_index;
   MeshGeometry mesh_geometry = MeshGeometry::kExact;
   mutable CollisionStatistics statistics;
+  // Shared by the worlds of one thread (ShareOwnPairMemo); null: none.
+  std::shared_ptr<OwnPairMemo> own_pair_memo;
   // Scratch of MinimumClearance: (lower bound, pair index) of the uncached pairs.
   mutable std::vector<std::pair<double, int>> candidates;
   // The direction between the witness points of the last convex distance FCL measured, and of
@@ -618,7 +620,8 @@ struct CollisionWorld::Impl {
       if (Cached(pair) && (!pair.at_least || pair.distance >= threshold)) {
         ++statistics.cache_hits;
         d = pair.distance;
-      } else if (LowerBound(pair) >= threshold || ShapesLowerBound(pair, threshold) >= threshold) {
+      } else if (LowerBound(pair) >= threshold || MemoLowerBound(pair, threshold) >= threshold ||
+                 ShapesLowerBound(pair, threshold) >= threshold) {
         ++statistics.pruned;
         continue;
       } else {
@@ -627,8 +630,10 @@ struct CollisionWorld::Impl {
         if (d >= threshold) {
           CachePair(pair, threshold, true);
           RecordMeasured(pair, body_at_least);
+          Memorize(pair, body_at_least);
         } else if (depth || d > 0.0) {
           CachePair(pair, d);
+          Memorize(pair, d);
         }
       }
       if (d >= threshold) continue;
@@ -638,6 +643,73 @@ struct CollisionWorld::Impl {
         visit(p, d);
       }
     }
+  }
+
+  // The memo's key of a pair of one robot's own bodies whose frames are two joints apart, at
+  // their current joint angles; false for any other pair, or without a memo.
+  bool OwnPairKey(int p, uint64_t* key) const {
+    if (!own_pair_memo) return false;
+    const CheckedPair& pair = pairs[p];
+    const Body& a = bodies[pair.a];
+    const Body& b = bodies[pair.b];
+    if (a.robot < 0 || a.robot != b.robot || std::abs(a.frame - b.frame) != 2) return false;
+    const JointVector& q = robots[a.robot].q;
+    const int first = std::min(a.frame, b.frame);
+    // Cells offset to stay positive; 20 bits each hold +-9 turns.
+    const auto cell = [&](int joint) {
+      return static_cast<uint64_t>(static_cast<int64_t>(std::floor(q[joint] / kOwnPairMemoCell)) +
+                                   (1 << 19)) &
+             0xfffff;
+    };
+    *key = (static_cast<uint64_t>(p) << 40) | (cell(first) << 20) | cell(first + 1);
+    return true;
+  }
+
+  // b's sphere centre from a's and b's rotation, both in a's frame, where the bodies are now.
+  void RelativePose(const CheckedPair& pair, Vector3* p_ab, Matrix3* R_ab) const {
+    const Matrix3& R_WLa = Rotation(pair.a);
+    *p_ab = R_WLa.transpose() * (bodies[pair.b].p_WC - bodies[pair.a].p_WC);
+    *R_ab = R_WLa.transpose() * Rotation(pair.b);
+  }
+
+  // A lower bound of the pair's clearance from the memo's entries in its cell and the eight
+  // around it: each entry's distance less the most any point of b moved in a's frame since
+  // (RelativeMotion's bound); -inf without one. Returns once one reaches `threshold`.
+  double MemoLowerBound(const CheckedPair& pair, double threshold) const {
+    uint64_t key = 0;
+    if (!OwnPairKey(static_cast<int>(&pair - pairs.data()), &key)) return -kInfinity;
+    Vector3 p_ab;
+    Matrix3 R_ab;
+    RelativePose(pair, &p_ab, &R_ab);
+    const double radius = bodies[pair.b].radius;
+    double best = -kInfinity;
+    for (const uint64_t di : {0ULL, 1ULL, 0xfffffULL}) {
+      for (const uint64_t dj : {0ULL, 1ULL, 0xfffffULL}) {
+        // (Cell arithmetic modulo 2^20, as OwnPairKey's.)
+        const uint64_t i = (((key >> 20) & 0xfffff) + di) & 0xfffff;
+        const uint64_t j = ((key & 0xfffff) + dj) & 0xfffff;
+        const auto it = own_pair_memo->entries.find((key & ~0xffffffffffULL) | (i << 20) | j);
+        if (it == own_pair_memo->entries.end()) continue;
+        const OwnPairMemo::Entry& entry = it->second;
+        const double moved = (p_ab - entry.p_ab).norm() +
+                             radius * (R_ab - entry.R_ab).norm() * std::numbers::sqrt2 / 2.0 +
+                             1e-12;
+        best = std::max(best, entry.distance - moved);
+        if (best >= threshold) return best;
+      }
+    }
+    return best;
+  }
+
+  // Keeps `distance`, a lower bound of the pair's clearance where its bodies are now, in the
+  // memo's cell of their joint angles (the latest in a cell replaces the one before).
+  void Memorize(const CheckedPair& pair, double distance) const {
+    if (!(distance > 0.0) || !std::isfinite(distance)) return;
+    uint64_t key = 0;
+    if (!OwnPairKey(static_cast<int>(&pair - pairs.data()), &key)) return;
+    OwnPairMemo::Entry& entry = own_pair_memo->entries[key];
+    entry.distance = distance;
+    RelativePose(pair, &entry.p_ab, &entry.R_ab);
   }
 
   // The pairs of a selection, in index order.

@@ -51,6 +51,10 @@ namespace roboplace::planner {
 /// entry and the bad name, with the names that would have been valid.
 void ValidateAllowedContacts(const Scene& scene);
 
+/// What the cost's worlds of one thread share of their measurements between one robot's own
+/// bodies (opaque; CollisionWorld::ShareOwnPairMemo).
+struct OwnPairMemo;
+
 /// Counters of the work done by queries, to check and tune the broad phase.
 struct CollisionStatistics {
   long pair_queries = 0;  ///< Body pairs considered by the queries.
@@ -152,6 +156,17 @@ class CollisionWorld {
                                               int configurations);
 
   const CollisionStatistics& statistics() const;
+
+  /// A memo for ShareOwnPairMemo, empty.
+  static std::shared_ptr<OwnPairMemo> MakeOwnPairMemo();
+  /// From now on the clearance penalty (ClearancePenalty, TouchingClearancePenalty) of this world
+  /// also skips a pair of one robot's own bodies whose frames are two joints apart (link 2 and
+  /// link 4, link 4 and the tool) where what any world sharing `memo` measured at nearby joint
+  /// angles proves it clear: the distance depends on the pair's relative pose alone, and that
+  /// measurement less how far the bodies moved against each other since is a lower bound. The
+  /// penalty is the same; only FCL calls are saved. The worlds sharing a memo must be clones of
+  /// one world, used by one thread. Null: none (the default).
+  void ShareOwnPairMemo(std::shared_ptr<OwnPairMemo> memo);
 
  private:
   friend double ClearancePenalty(const CollisionWorld& world, double margin, double limit,
