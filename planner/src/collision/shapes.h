@@ -383,8 +383,10 @@ struct OwnPairMemo {
 
 namespace roboplace::planner::collision {
 
-// The memo's cell of a joint angle (rad): 1 degree.
+// The memo's cell of a joint angle (rad): 1 degree; and the entries a memo holds at most (about
+// 40 MB; a plan of two vendor KR6 makes some 40 thousand).
 constexpr double kOwnPairMemoCell = std::numbers::pi / 180.0;
+constexpr std::size_t kOwnPairMemoEntries = std::size_t{1} << 18;
 
 struct RobotEntry {
   std::shared_ptr<const Robot> robot;

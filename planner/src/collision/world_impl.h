@@ -702,11 +702,13 @@ struct CollisionWorld::Impl {
   }
 
   // Keeps `distance`, a lower bound of the pair's clearance where its bodies are now, in the
-  // memo's cell of their joint angles (the latest in a cell replaces the one before).
+  // memo's cell of their joint angles (the latest in a cell replaces the one before). A memo
+  // that has grown to kOwnPairMemoEntries starts again empty.
   void Memorize(const CheckedPair& pair, double distance) const {
     if (!(distance > 0.0) || !std::isfinite(distance)) return;
     uint64_t key = 0;
     if (!OwnPairKey(static_cast<int>(&pair - pairs.data()), &key)) return;
+    if (own_pair_memo->entries.size() >= kOwnPairMemoEntries) own_pair_memo->entries.clear();
     OwnPairMemo::Entry& entry = own_pair_memo->entries[key];
     entry.distance = distance;
     RelativePose(pair, &entry.p_ab, &entry.R_ab);
