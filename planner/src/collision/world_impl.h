@@ -655,7 +655,7 @@ struct CollisionWorld::Impl {
     if (a.robot < 0 || a.robot != b.robot || std::abs(a.frame - b.frame) != 2) return false;
     const JointVector& q = robots[a.robot].q;
     const int first = std::min(a.frame, b.frame);
-    // Cells offset to stay positive; 20 bits each hold +-9 turns.
+    // Cells offset to stay positive; 20 bits each hold +-1456 turns.
     const auto cell = [&](int joint) {
       return static_cast<uint64_t>(static_cast<int64_t>(std::floor(q[joint] / kOwnPairMemoCell)) +
                                    (1 << 19)) &
