@@ -1283,6 +1283,17 @@ TEST(ClearancePenalty, SkipsOwnPairsByWhatAnotherWorldOfTheMemoMeasuredAtNearbyA
   EXPECT_LT(shared_queries, fresh_queries);
 }
 
+// The guide (robot 0) and the instrument (robot 1) of TwoArmsAtAHeadAndTable facing each other
+// across the table, their bases `spread` off their places, at random joint positions.
+void PlaceGuideAndInstrumentAtRandom(const Scene& scene,
+                                     std::uniform_real_distribution<double>& spread,
+                                     std::mt19937& rng, CollisionWorld* world) {
+  world->SetConfiguration(0, BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2),
+                          roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
+  world->SetConfiguration(1, BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2),
+                          roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+}
+
 TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   const Scene scene = TwoArmsAtAHeadAndTable();
   CollisionWorld world(scene);
@@ -1292,10 +1303,7 @@ TEST(ClearancePenalty, SplitsIntoEachRobotsOwnPairsAndThePairsBetweenRobots) {
   using Kind = ClearancePairs::Kind;
   int colliding = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    world.SetConfiguration(0, BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2),
-                           roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
-    world.SetConfiguration(1, BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2),
-                           roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+    PlaceGuideAndInstrumentAtRandom(scene, spread, rng, &world);
     const double all = ClearancePenalty(world, margin);
     const double own0 = ClearancePenalty(world, margin, kInfinityForTest, {Kind::kOwn, 0});
     const double own1 = ClearancePenalty(world, margin, kInfinityForTest, {Kind::kOwn, 1});
@@ -1327,10 +1335,7 @@ TEST(ClearancePenalty, SplitsThePairsBetweenRobotsIntoEachPairOfRobots) {
   using Kind = ClearancePairs::Kind;
   int close = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    world.SetConfiguration(0, BaseAt(spread(rng), -0.5 + spread(rng), kPi / 2),
-                           roboplace::testing::RandomJoints(*scene.robots[0].robot, rng));
-    world.SetConfiguration(1, BaseAt(0.6 + spread(rng), 0.5 + spread(rng), -kPi / 2),
-                           roboplace::testing::RandomJoints(*scene.robots[1].robot, rng));
+    PlaceGuideAndInstrumentAtRandom(scene, spread, rng, &world);
     world.SetConfiguration(2, BaseAt(0.1 + spread(rng), 0.1 + spread(rng), 0.0),
                            roboplace::testing::RandomJoints(*scene.robots[2].robot, rng));
     const double between =
