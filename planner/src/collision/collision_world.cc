@@ -110,6 +110,68 @@ CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
 CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
 CollisionWorld::CollisionWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
+namespace {
+
+// A shape of a clone (CollisionWorld::Clone): its immutable geometry shared, its FCL objects new.
+ShapeEntry CloneShape(const ShapeEntry& shape) {
+  ShapeEntry shape_twin;
+  shape_twin.geometry = shape.geometry;
+  shape_twin.object =
+      std::make_unique<fcl::CollisionObjectd>(shape.geometry, shape.object->getTransform());
+  shape_twin.is_mesh = shape.is_mesh;
+  shape_twin.hull_vertices = shape.hull_vertices;
+  shape_twin.mesh = shape.mesh;
+  shape_twin.bound_geometry = shape.bound_geometry;
+  shape_twin.bound_vertices = shape.bound_vertices;
+  shape_twin.adjacency = shape.adjacency;
+  shape_twin.coarse = shape.coarse;
+  if (shape.coarse) {
+    shape_twin.coarse_object =
+        std::make_unique<fcl::CollisionObjectd>(shape.coarse->convex, shape.object->getTransform());
+  }
+  if (shape.bound_geometry) {
+    shape_twin.bound_object =
+        std::make_unique<fcl::CollisionObjectd>(shape.bound_geometry, shape.object->getTransform());
+  }
+  shape_twin.outer_geometry = shape.outer_geometry;
+  if (shape.outer_geometry) {
+    shape_twin.outer_object =
+        std::make_unique<fcl::CollisionObjectd>(shape.outer_geometry, shape.object->getTransform());
+  }
+  shape_twin.X_LS = shape.X_LS;
+  shape_twin.p_LC = shape.p_LC;
+  shape_twin.radius = shape.radius;
+  shape_twin.capsule = shape.capsule;
+  shape_twin.p_WC = shape.p_WC;
+  shape_twin.p_WA = shape.p_WA;
+  shape_twin.p_WB = shape.p_WB;
+  shape_twin.kind = shape.kind;
+  shape_twin.half = shape.half;
+  shape_twin.R_WS = shape.R_WS;
+  shape_twin.p_WS = shape.p_WS;
+  for (const ShapeEntry& piece : shape.pieces) shape_twin.pieces.push_back(CloneShape(piece));
+  return shape_twin;
+}
+
+// Places `to` (a clone of `from`) where `from` is, its cover's pieces too.
+void CopyShapePlacement(const ShapeEntry& from, ShapeEntry* to) {
+  const fcl::Transform3d& X_WS = from.object->getTransform();
+  to->object->setTransform(X_WS);
+  if (to->bound_object) to->bound_object->setTransform(X_WS);
+  if (to->outer_object) to->outer_object->setTransform(X_WS);
+  if (to->coarse_object) to->coarse_object->setTransform(X_WS);
+  to->p_WC = from.p_WC;
+  to->p_WA = from.p_WA;
+  to->p_WB = from.p_WB;
+  to->R_WS = from.R_WS;
+  to->p_WS = from.p_WS;
+  for (std::size_t k = 0; k < from.pieces.size(); ++k) {
+    CopyShapePlacement(from.pieces[k], &to->pieces[k]);
+  }
+}
+
+}  // namespace
+
 CollisionWorld CollisionWorld::Clone() const {
   auto copy = std::make_unique<Impl>();
   const Impl& w = *impl_;
@@ -130,43 +192,7 @@ CollisionWorld CollisionWorld::Clone() const {
     twin.bound_is_lower = body.bound_is_lower;
     twin.R_WL = body.R_WL;
     twin.rotation_version = body.rotation_version;
-    for (const ShapeEntry& shape : body.shapes) {
-      ShapeEntry& shape_twin = twin.shapes.emplace_back();
-      shape_twin.geometry = shape.geometry;
-      shape_twin.object =
-          std::make_unique<fcl::CollisionObjectd>(shape.geometry, shape.object->getTransform());
-      shape_twin.is_mesh = shape.is_mesh;
-      shape_twin.hull_vertices = shape.hull_vertices;
-      shape_twin.mesh = shape.mesh;
-      shape_twin.bound_geometry = shape.bound_geometry;
-      shape_twin.bound_vertices = shape.bound_vertices;
-      shape_twin.adjacency = shape.adjacency;
-      shape_twin.coarse = shape.coarse;
-      if (shape.coarse) {
-        shape_twin.coarse_object = std::make_unique<fcl::CollisionObjectd>(
-            shape.coarse->convex, shape.object->getTransform());
-      }
-      if (shape.bound_geometry) {
-        shape_twin.bound_object = std::make_unique<fcl::CollisionObjectd>(
-            shape.bound_geometry, shape.object->getTransform());
-      }
-      shape_twin.outer_geometry = shape.outer_geometry;
-      if (shape.outer_geometry) {
-        shape_twin.outer_object = std::make_unique<fcl::CollisionObjectd>(
-            shape.outer_geometry, shape.object->getTransform());
-      }
-      shape_twin.X_LS = shape.X_LS;
-      shape_twin.p_LC = shape.p_LC;
-      shape_twin.radius = shape.radius;
-      shape_twin.capsule = shape.capsule;
-      shape_twin.p_WC = shape.p_WC;
-      shape_twin.p_WA = shape.p_WA;
-      shape_twin.p_WB = shape.p_WB;
-      shape_twin.kind = shape.kind;
-      shape_twin.half = shape.half;
-      shape_twin.R_WS = shape.R_WS;
-      shape_twin.p_WS = shape.p_WS;
-    }
+    for (const ShapeEntry& shape : body.shapes) twin.shapes.push_back(CloneShape(shape));
   }
   copy->robots = w.robots;
   copy->body_index = w.body_index;
@@ -241,21 +267,7 @@ void CollisionWorld::CopyRobotPlacement(int robot, const CollisionWorld& from) {
     const Body& a = source.bodies[i];
     Body& b = to.bodies[i];
     for (size_t k = 0; a.shapes_placed && k < a.shapes.size(); ++k) {
-      b.shapes[k].object->setTransform(a.shapes[k].object->getTransform());
-      if (b.shapes[k].bound_object) {
-        b.shapes[k].bound_object->setTransform(a.shapes[k].object->getTransform());
-      }
-      if (b.shapes[k].outer_object) {
-        b.shapes[k].outer_object->setTransform(a.shapes[k].object->getTransform());
-      }
-      if (b.shapes[k].coarse_object) {
-        b.shapes[k].coarse_object->setTransform(a.shapes[k].object->getTransform());
-      }
-      b.shapes[k].p_WC = a.shapes[k].p_WC;
-      b.shapes[k].p_WA = a.shapes[k].p_WA;
-      b.shapes[k].p_WB = a.shapes[k].p_WB;
-      b.shapes[k].R_WS = a.shapes[k].R_WS;
-      b.shapes[k].p_WS = a.shapes[k].p_WS;
+      CopyShapePlacement(a.shapes[k], &b.shapes[k]);
     }
     b.p_WC = a.p_WC;
     b.X_BA = a.X_BA;

@@ -18,6 +18,7 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <span>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -272,6 +273,22 @@ constexpr std::size_t kBoundingPolytopeAbove = 256;
 constexpr double kBoundingPolytopeTolerance = 1e-3;
 constexpr int kBoundingPolytopeDirections = 120;
 
+// A mesh that is not convex is bounded in the verification's bound tier by a cover of convex
+// pieces (MakeConvexCover) where its hull lies farther off it than kCoverTolerance: at most
+// kCoverPieces, each within kCoverTolerance of the surface where that many do it.
+constexpr double kCoverTolerance = 2e-3;
+constexpr int kCoverPieces = 8;
+
+// One piece of a mesh's convex cover, in the mesh's frame: its hull as FCL's convex shape, the
+// hull's search helpers, and its bounding sphere.
+struct CoverPiece {
+  std::shared_ptr<fcl::Convexd> hull;
+  std::shared_ptr<const HullAdjacency> adjacency;
+  std::shared_ptr<const CoarseHull> coarse;  // Null for a hull of few vertices.
+  Vector3 p_SC = Vector3::Zero();
+  double radius = 0.0;
+};
+
 struct MeshGeometryCache {
   std::weak_ptr<const TriangleMesh> mesh;
   std::shared_ptr<fcl::Convexd> hull;
@@ -281,6 +298,8 @@ struct MeshGeometryCache {
   std::shared_ptr<fcl::Convexd> outer;
   bool convex = false;
   std::shared_ptr<fcl::CollisionGeometryd> bvh;
+  // The convex cover of a mesh that is not convex, when it is tighter than the hull; else empty.
+  std::vector<CoverPiece> pieces;
 };
 
 inline std::mutex& MeshCacheMutex() {
@@ -311,6 +330,26 @@ inline MeshGeometryCache MakeMeshGeometry(const std::shared_ptr<const TriangleMe
     if (!outer.polytope.triangles.empty() &&
         outer.polytope.vertices.size() < hull.vertices.size()) {
       entry.outer = MakeConvexHull(outer.polytope);
+    }
+  }
+  if (!entry.convex) {
+    const ConvexCover cover = MakeConvexCover(*mesh, kCoverTolerance, kCoverPieces);
+    for (const TriangleMesh& piece : cover.pieces) {
+      if (cover.pieces.size() < 2) break;
+      CoverPiece& made = entry.pieces.emplace_back();
+      made.hull = MakeConvexHull(piece);
+      made.adjacency = std::make_shared<const HullAdjacency>(MakeAdjacency(piece));
+      if (std::optional<CoarseHull> coarse = MakeCoarseHull(piece)) {
+        made.coarse = std::make_shared<const CoarseHull>(std::move(*coarse));
+      }
+      Vector3 lo = Vector3::Constant(kInfinity), hi = Vector3::Constant(-kInfinity);
+      for (const Vector3& v : piece.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      made.p_SC = 0.5 * (lo + hi);
+      for (const Vector3& v : piece.vertices)
+        made.radius = std::max(made.radius, (v - made.p_SC).norm());
     }
   }
   return entry;

@@ -3,6 +3,8 @@
 // measures them with GJK on the hull's vertices instead of a BVH traversal of every triangle.
 #pragma once
 
+#include <vector>
+
 #include "roboplace/core/geometry.h"
 
 namespace roboplace::planner {
@@ -32,5 +34,20 @@ struct BoundingPolytope {
 };
 BoundingPolytope MakeBoundingPolytope(const TriangleMesh& hull, double tolerance,
                                       int max_directions);
+
+/// Convex pieces whose union covers the surface of `mesh`: the hulls of its triangles clipped to
+/// the cells of a few cutting planes, each cell's cut where its hull lies farthest off the
+/// surface, until every hull lies within `tolerance` of it or there are `max_pieces`.
+/// `looseness` is how far the loosest lies off the surface: the farthest centroid of a hull face
+/// not on a cutting plane (those pass through the solid, where nothing outside it comes closer
+/// than to the surface). A point outside the solid is as far from the surface as from the
+/// nearest piece at least, so the nearest piece's distance is a lower bound of a mesh's distance
+/// that is tighter than its hull's; it does not see a shape wholly inside the solid (a caller
+/// tests for that). No pieces for a mesh without a non-degenerate triangle; one for a convex mesh.
+struct ConvexCover {
+  std::vector<TriangleMesh> pieces;
+  double looseness = 0.0;
+};
+ConvexCover MakeConvexCover(const TriangleMesh& mesh, double tolerance, int max_pieces);
 
 }  // namespace roboplace::planner

@@ -49,6 +49,9 @@ struct ShapeEntry {
   // contains the hull (distances to it are lower bounds), with its vertices. Null otherwise.
   std::shared_ptr<fcl::Convexd> outer_geometry;
   std::unique_ptr<fcl::CollisionObjectd> outer_object;
+  // A BVH mesh's convex cover (CoverPiece), placed with it: convex shapes in the mesh's frame
+  // whose union covers its surface, for a bound tighter than the hull's. Empty otherwise.
+  std::vector<ShapeEntry> pieces;
 
   // The object FCL measures in the bound tier: the hull of a BVH mesh, else the shape itself.
   fcl::CollisionObjectd* convex_object() const {

@@ -61,6 +61,7 @@ struct CollisionWorld::Impl {
   ShapeEntry MakeShape(const PlacedShape& placed, const std::string& owner) {
     ShapeEntry entry;
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
+    std::vector<CoverPiece> pieces;
     if (placed.shape.kind == ShapeKind::kMesh) {
       if (!placed.shape.mesh || placed.shape.mesh->triangles.empty()) {
         throw std::runtime_error(owner + ": mesh shape without triangles");
@@ -87,6 +88,7 @@ struct CollisionWorld::Impl {
         entry.bound_geometry = cached.hull;
         entry.bound_object = std::make_unique<fcl::CollisionObjectd>(entry.bound_geometry);
         entry.bound_vertices = &cached.hull->getVertices();
+        pieces = cached.pieces;
       }
       if (!polytope) {  // The hull's search helpers, and its polytope for the bound tier.
         entry.adjacency = cached.adjacency;
@@ -114,6 +116,20 @@ struct CollisionWorld::Impl {
     }
     entry.capsule.p_A = placed.X_LS * entry.capsule.p_A;
     entry.capsule.p_B = placed.X_LS * entry.capsule.p_B;
+    for (const CoverPiece& piece : pieces) {
+      ShapeEntry& part = entry.pieces.emplace_back();
+      part.geometry = piece.hull;
+      part.object = std::make_unique<fcl::CollisionObjectd>(part.geometry);
+      part.hull_vertices = &piece.hull->getVertices();
+      part.adjacency = piece.adjacency;
+      part.coarse = piece.coarse;
+      if (part.coarse)
+        part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
+      part.X_LS = placed.X_LS;
+      part.p_LC = placed.X_LS * piece.p_SC;
+      part.radius = piece.radius;
+      part.capsule = {part.p_LC, part.p_LC, piece.radius};
+    }
     return entry;
   }
 
@@ -132,21 +148,25 @@ struct CollisionWorld::Impl {
     if (body.robot >= 0) {
       body.X_WL = Compose(Compose(robots[body.robot].X_WB, body.X_BA), body.X_AL);
     }
-    const Isometry3& X_WL = body.X_WL;
     for (const ShapeEntry& shape : body.shapes) {
-      const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
-      shape.object->setTransform(X_WS);
-      if (shape.bound_object) shape.bound_object->setTransform(X_WS);
-      if (shape.outer_object) shape.outer_object->setTransform(X_WS);
-      if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
-      shape.R_WS = X_WS.linear();
-      shape.p_WS = X_WS.translation();
-      shape.p_WC = X_WL * shape.p_LC;
-      shape.p_WA = X_WL * shape.capsule.p_A;
-      shape.p_WB = X_WL * shape.capsule.p_B;
+      PlaceShape(shape, body.X_WL);
+      for (const ShapeEntry& piece : shape.pieces) PlaceShape(piece, body.X_WL);
     }
     body.shapes_placed = true;
     return body;
+  }
+
+  static void PlaceShape(const ShapeEntry& shape, const Isometry3& X_WL) {
+    const Isometry3 X_WS = Compose(X_WL, shape.X_LS);
+    shape.object->setTransform(X_WS);
+    if (shape.bound_object) shape.bound_object->setTransform(X_WS);
+    if (shape.outer_object) shape.outer_object->setTransform(X_WS);
+    if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
+    shape.R_WS = X_WS.linear();
+    shape.p_WS = X_WS.translation();
+    shape.p_WC = X_WL * shape.p_LC;
+    shape.p_WA = X_WL * shape.capsule.p_A;
+    shape.p_WB = X_WL * shape.capsule.p_B;
   }
 
   void PlaceRobot(int r, const Isometry3& X_WB, const KinematicState& state) {
@@ -279,6 +299,39 @@ struct CollisionWorld::Impl {
     return with_depth ? -distance : 0.0;
   }
 
+  // The bound tier's distance of a shape pair with a BVH mesh: the least over the pieces of the
+  // meshes' convex covers (a shape without one as itself) when they are apart and neither shape
+  // lies wholly inside the other's mesh (a cover bounds the surface only), else the hulls'.
+  // `apart`: the shapes are known apart, so neither is inside the other.
+  double MeshBoundDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
+                           bool apart) const {
+    if (a.pieces.empty() && b.pieces.empty()) return ShapeDistance(a, b, with_depth, true);
+    const auto parts = [](const ShapeEntry& shape) {
+      return shape.pieces.empty() ? std::span<const ShapeEntry>(&shape, 1)
+                                  : std::span<const ShapeEntry>(shape.pieces);
+    };
+    double least = kInfinity;
+    bool witness = false;
+    Vector3 direction = Vector3::UnitX();
+    for (const ShapeEntry& pa : parts(a)) {
+      for (const ShapeEntry& pb : parts(b)) {
+        if (ShapeLowerBound(pa, pb, least) >= least) continue;
+        has_witness = false;
+        const double d = ShapeDistance(pa, pb, /*with_depth=*/false, /*bound=*/true);
+        if (d < least) {
+          least = d;
+          witness = has_witness;
+          direction = last_witness;
+        }
+        if (least <= kContactDistance) return ShapeDistance(a, b, with_depth, true);
+      }
+    }
+    if (!apart && (Inside(a, b) || Inside(b, a))) return ShapeDistance(a, b, with_depth, true);
+    has_witness = witness;
+    last_witness = direction;
+    return least;
+  }
+
   // Whether a point of `shape` lies inside `other`, when `other` is a BVH mesh (a solid shape
   // enclosing another is a contact to FCL already).
   static bool Inside(const ShapeEntry& shape, const ShapeEntry& other) {
@@ -287,6 +340,7 @@ struct CollisionWorld::Impl {
     if (const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices()) {
       p_WQ = shape.R_WS * (*vertices)[0] + shape.p_WS;
     }
+    if ((p_WQ - other.p_WC).norm() > other.radius) return false;  // Outside its bounding sphere.
     return PointInsideMesh(*other.mesh, other.R_WS.transpose() * (p_WQ - other.p_WS));
   }
 
@@ -348,8 +402,10 @@ struct CollisionWorld::Impl {
   // With `bound`, the bound tier: BVH meshes as their hulls (a lower bound; exact for bodies
   // without BVH meshes). Exactly, a pair with a BVH mesh is measured on the hulls first and on the
   // triangles only when the hulls come within the best so far.
-  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity,
-                      bool bound = false) const {
+  // With `apart`, the caller knows the bodies apart (a certified lower bound above 0): neither
+  // lies inside the other.
+  double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity, bool bound = false,
+                      bool apart = false) const {
     const Body& a = PlacedShapes(ia);
     const Body& b = PlacedShapes(ib);
     double best = cap;
@@ -373,7 +429,7 @@ struct CollisionWorld::Impl {
         has_witness = false;
         double d = 0.0;
         if (sa.is_mesh || sb.is_mesh) {
-          const double hull = ShapeDistance(sa, sb, depth, /*bound=*/true);
+          const double hull = MeshBoundDistance(sa, sb, depth, apart);
           // The triangles measured a little beyond the best: what they find there bounds the
           // pair's next queries after small moves (RecordMeasured).
           d = bound || hull >= best
@@ -573,25 +629,48 @@ struct CollisionWorld::Impl {
     std::make_heap(candidates.begin(), candidates.end(), later);
     while (!candidates.empty()) {
       std::pop_heap(candidates.begin(), candidates.end(), later);
-      const auto [lower, p] = candidates.back();
+      const auto [lower, entry] = candidates.back();
       candidates.pop_back();
       if (lower >= best.distance) {
         statistics.pruned += static_cast<long>(candidates.size() + 1);
         least = std::min(least, lower);  // (The least bound of the pairs left.)
         break;
       }
+      // (An entry below 0 is a pair back in the heap with its bound tier's distance.)
+      const bool tier_known = entry < 0;
+      const int p = tier_known ? -entry - 1 : entry;
       const CheckedPair& pair = pairs[p];
-      const double shapes = ShapesLowerBound(pair, best.distance);
-      if (shapes >= best.distance) {
-        ++statistics.pruned;
-        least = std::min(least, shapes);
-        continue;
+      const bool lower_tier = bodies[pair.a].bound_is_lower || bodies[pair.b].bound_is_lower;
+      if (!tier_known) {
+        const double shapes = ShapesLowerBound(pair, best.distance);
+        if (shapes >= best.distance) {
+          ++statistics.pruned;
+          least = std::min(least, shapes);
+          continue;
+        }
+        // Exactly, a pair whose bound tier is a lower bound goes back into the heap at that
+        // bound: measured exactly only when no other pair's bound is below it then.
+        if (!bound && lower_tier) {
+          // (Beyond the best so far, what its shape pairs were found to be at least.)
+          const double measured = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, true,
+                                               /*apart=*/lower > kContactDistance);
+          const double tier = std::max(lower, measured >= best.distance ? body_at_least : measured);
+          CachePair(pair, tier, /*at_least=*/true, /*bound_tier=*/true);
+          if (tier >= best.distance) {
+            ++statistics.pruned;
+            least = std::min(least, tier);
+            continue;
+          }
+          candidates.emplace_back(tier, -p - 1);
+          std::push_heap(candidates.begin(), candidates.end(), later);
+          continue;
+        }
       }
-      const bool inexact =
-          bound && (bodies[pair.a].bound_is_lower || bodies[pair.b].bound_is_lower);
+      const bool inexact = bound && lower_tier;
       // Measured only below the best so far: beyond it, a lower bound is all the search needs.
       // (A hull's distance raised to the exact one's bound, both lower bounds of it.)
-      double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact);
+      double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact,
+                              /*apart=*/lower > kContactDistance);
       if (inexact) d = std::max(d, lower);
       CachePair(pair, d, d >= best.distance, inexact);
       RecordMeasured(pair, body_at_least);
