@@ -541,6 +541,92 @@ TEST(BoundingPolytope, ContainsEveryVendorCollisionMeshHullWithFewVertices) {
   EXPECT_GT(meshes, 10);
 }
 
+// How far p lies outside the convex hull `hull` (its face planes but slivers'; negative inside).
+double OutsideHull(const TriangleMesh& hull, const Vector3& p) {
+  double most = -std::numeric_limits<double>::infinity();
+  for (const auto& t : hull.triangles) {
+    const Vector3& a = hull.vertices[t[0]];
+    const Vector3 n = (hull.vertices[t[1]] - a).cross(hull.vertices[t[2]] - a);
+    // (A sliver's normal is rounding: its plane says nothing.)
+    if (n.norm() > 1e-8) most = std::max(most, n.normalized().dot(p - a));
+  }
+  return most;
+}
+
+// Whether every triangle of `mesh` (its corners, edge midpoints and centroid) lies in a piece.
+::testing::AssertionResult Covers(const std::vector<TriangleMesh>& pieces,
+                                  const TriangleMesh& mesh) {
+  for (const auto& t : mesh.triangles) {
+    const Vector3& a = mesh.vertices[t[0]];
+    const Vector3& b = mesh.vertices[t[1]];
+    const Vector3& c = mesh.vertices[t[2]];
+    for (const Vector3& p : {a, b, c, Vector3(0.5 * (a + b)), Vector3(0.5 * (b + c)),
+                             Vector3(0.5 * (c + a)), Vector3((a + b + c) / 3.0)}) {
+      double least = std::numeric_limits<double>::infinity();
+      for (const TriangleMesh& piece : pieces) least = std::min(least, OutsideHull(piece, p));
+      if (least > 1e-9) {
+        return ::testing::AssertionFailure()
+               << "(" << p.transpose() << ") lies " << least << " m outside every piece";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(ConvexCover, OfTwoBoxesIsTheTwoBoxes) {
+  TriangleMesh blocks;
+  for (const double side : {-1.0, 1.0}) {
+    const Shape block = MeshBox(Vector3(0.1, 0.1, 0.1));
+    const int first = static_cast<int>(blocks.vertices.size());
+    for (const Vector3& v : block.mesh->vertices) {
+      blocks.vertices.push_back(v + Vector3(0.0, side * 0.3, 0.0));
+    }
+    for (const auto& t : block.mesh->triangles) {
+      blocks.triangles.push_back({t[0] + first, t[1] + first, t[2] + first});
+    }
+  }
+  // The hull spans the 0.5 m gap: its faces there lie 5 cm and more off the boxes.
+  const ConvexCover hull = MakeConvexCover(blocks, 1e-3, 1);
+  ASSERT_EQ(hull.pieces.size(), 1u);
+  EXPECT_GT(hull.looseness, 0.04);
+  const ConvexCover cover = MakeConvexCover(blocks, 1e-3, 8);
+  ASSERT_EQ(cover.pieces.size(), 2u);
+  EXPECT_LT(cover.looseness, 1e-9);
+  EXPECT_TRUE(Covers(cover.pieces, blocks));
+  for (const TriangleMesh& piece : cover.pieces) EXPECT_EQ(piece.vertices.size(), 8u);
+}
+
+TEST(ConvexCover, CoversEveryVendorMeshThatIsNotConvexAndLiesCloserThanItsHull) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  int meshes = 0;
+  for (const char* urdf :
+       {"/kuka_kr6_support/urdf/kr6r900sixx.urdf", "/ur_description/urdf/ur5.urdf"}) {
+    const Robot robot = LoadRobotFromUrdf(vendor + urdf, options);
+    for (const ChainLink& link : robot.links()) {
+      for (const PlacedShape& placed : link.collision) {
+        const TriangleMesh& mesh = *placed.shape.mesh;
+        if (IsOwnConvexHull(mesh, ConvexHull(mesh))) continue;
+        const ConvexCover hull = MakeConvexCover(mesh, 5e-3, 1);
+        const ConvexCover cover = MakeConvexCover(mesh, 5e-3, 8);
+        ASSERT_FALSE(cover.pieces.empty()) << mesh.source;
+        EXPECT_LE(cover.pieces.size(), 8u) << mesh.source;
+        EXPECT_TRUE(Covers(cover.pieces, mesh)) << mesh.source;
+        EXPECT_LE(cover.looseness, hull.looseness) << mesh.source;
+        // The loose hulls of the KR6's link 2 (49 mm) and the UR5's arms (35-37 mm) come within
+        // about a centimetre.
+        if (hull.looseness > 0.03) {
+          EXPECT_LT(cover.looseness, 0.4 * hull.looseness) << mesh.source;
+        }
+        ++meshes;
+      }
+    }
+  }
+  EXPECT_GE(meshes, 9);
+}
+
 TEST(CollisionWorld, MeasuresAConvexMeshAsASolidAndFindsABodyWhollyInsideAConcaveOne) {
   Scene scene;
   // The concave pair of 10 cm boxes (x from -0.05 to 0.35, a gap from 0.05 to 0.15), a convex

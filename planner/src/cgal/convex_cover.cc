@@ -25,6 +25,8 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, TreePrimitive>>;
 
 using Polygon = std::vector<Vector3>;
 
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
 // How far off a cutting plane a point still lies on it (m).
 constexpr double kOnPlane = 1e-9;
 
@@ -48,7 +50,11 @@ Polygon Clip(const Polygon& polygon, const Vector3& n, double c) {
     const double dp = n.dot(p) - c, dq = n.dot(q) - c;
     if (dp <= 0.0) kept.push_back(p);
     if ((dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0)) {
-      kept.push_back(p + (dp / (dp - dq)) * (q - p));
+      // From the lesser end: the triangles on either side of an edge cut it at the same point,
+      // to the bit (near-duplicate points would cost the hull exact arithmetic).
+      const bool forward =
+          std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
+      kept.push_back(forward ? p + (dp / (dp - dq)) * (q - p) : q + (dq / (dq - dp)) * (p - q));
     }
   }
   return kept;
@@ -83,8 +89,10 @@ class CoverMaker {
 
   // The piece's hull and its looseness: the farthest centroid of a hull face from the surface,
   // over the faces not wholly on a cutting plane (those cross the solid's inside, where nothing
-  // outside the mesh can come closer than to the surface). False when the hull has no volume.
-  bool Evaluate(Piece* piece) const {
+  // outside the mesh can come closer than to the surface); measured only up to `limit` (a
+  // looseness of at least that is all a caller needs to know then). False when the hull has no
+  // volume.
+  bool Evaluate(Piece* piece, double limit = kInfinity) const {
     TriangleMesh points;
     for (const Polygon& polygon : piece->polygons) {
       points.vertices.insert(points.vertices.end(), polygon.begin(), polygon.end());
@@ -101,12 +109,15 @@ class CoverMaker {
       const Vector3 m = (a + b + c) / 3.0;
       const double d2 = tree_.squared_distance(Point3(m.x(), m.y(), m.z()));
       piece->looseness = std::max(piece->looseness, std::sqrt(d2));
+      if (piece->looseness >= limit) break;
     }
     return true;
   }
 
-  // The piece cut in two by the plane n . x = c; false when either side has no volume.
-  bool Split(const Piece& piece, const Vector3& n, double c, Piece* below, Piece* above) const {
+  // The piece cut in two by the plane n . x = c, each side's looseness measured up to `limit`;
+  // false when either side has no volume or is at least that loose.
+  bool Split(const Piece& piece, const Vector3& n, double c, double limit, Piece* below,
+             Piece* above) const {
     *below = Piece{};
     *above = Piece{};
     below->cuts = piece.cuts;
@@ -119,7 +130,8 @@ class CoverMaker {
       Polygon upper = Clip(polygon, -n, -c);
       if (upper.size() >= 3) above->polygons.push_back(std::move(upper));
     }
-    return Evaluate(below) && Evaluate(above);
+    return Evaluate(below, limit) && below->looseness < limit && Evaluate(above, limit) &&
+           above->looseness < limit;
   }
 
   // The best of a few cuts across the piece's principal axes (at a quarter, half and three
@@ -155,7 +167,7 @@ class CoverMaker {
           axis == 2 ? std::vector<double>{0.25, 0.5, 0.75} : std::vector<double>{0.5};
       for (const double f : fractions) {
         Piece lower, upper;
-        if (!Split(piece, n, lo + f * (hi - lo), &lower, &upper)) continue;
+        if (!Split(piece, n, lo + f * (hi - lo), best, &lower, &upper)) continue;
         const double worse = std::max(lower.looseness, upper.looseness);
         if (worse < best) {
           best = worse;
@@ -169,7 +181,6 @@ class CoverMaker {
   }
 
  private:
-  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
   std::vector<Triangle3> triangles_;
   Tree tree_;
 };

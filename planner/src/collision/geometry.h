@@ -276,7 +276,7 @@ constexpr int kBoundingPolytopeDirections = 120;
 // A mesh that is not convex is bounded in the verification's bound tier by a cover of convex
 // pieces (MakeConvexCover) where its hull lies farther off it than kCoverTolerance: at most
 // kCoverPieces, each within kCoverTolerance of the surface where that many do it.
-constexpr double kCoverTolerance = 2e-3;
+constexpr double kCoverTolerance = 5e-3;
 constexpr int kCoverPieces = 8;
 
 // One piece of a mesh's convex cover, in the mesh's frame: its hull as FCL's convex shape, the
