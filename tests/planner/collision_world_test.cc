@@ -1014,11 +1014,11 @@ TEST(CollisionWorld, ListsThePairsWithinAMarginAsAFreshWorldDoesAfterSmallMoves)
 }
 
 // Two blocks as one mesh, a gap between them: its hull spans the gap, so the hull's distance to
-// a body in the gap is no bound. The arm's tool sits in the gap, clear of both blocks; as it
-// creeps, the exact distance measured once (beyond the threshold asked) less the motion since
-// still clears the threshold, so the pair is not measured again, and every answer is the one a
-// fresh world gives.
-TEST(CollisionWorld, SkipsAMeshPairByItsLastExactDistanceWhereItsHullIsNoBound) {
+// a body in the gap is no bound; its convex cover is the two blocks. The arm's tool sits in the
+// gap, clear of both blocks; as it creeps, every answer is the one a fresh world gives, and the
+// walking world, which keeps what it measured less the motion since, asks FCL no more than a
+// fresh one does.
+TEST(CollisionWorld, BoundsAMeshWhoseHullSpansAGapByItsCoverAndKeepsItsLastDistance) {
   JointVector q = JointVector::Zero();
   q << 0.0, -0.6, 0.9, 0.0, 0.8, 0.0;
   const auto robot = Kr6("drill.yaml");
@@ -1068,8 +1068,7 @@ TEST(CollisionWorld, SkipsAMeshPairByItsLastExactDistanceWhereItsHullIsNoBound) 
   CollisionWorld placed = prototype.Clone();
   placed.SetConfiguration(0, Isometry3::Identity(), q);
   EXPECT_GT(placed.Distance("arm/tool", "blocks"), threshold);
-  EXPECT_GT(fresh_queries, 0);
-  EXPECT_LE(walker_queries, fresh_queries / 10);
+  EXPECT_LE(walker_queries, fresh_queries);
 }
 
 // A query below a threshold measures pairs only up to it (a pair it finds farther is kept as

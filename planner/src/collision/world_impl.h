@@ -302,34 +302,56 @@ struct CollisionWorld::Impl {
   // The bound tier's distance of a shape pair with a BVH mesh: the least over the pieces of the
   // meshes' convex covers (a shape without one as itself) when they are apart and neither shape
   // lies wholly inside the other's mesh (a cover bounds the surface only), else the hulls'.
-  // `apart`: the shapes are known apart, so neither is inside the other.
-  double MeshBoundDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth,
-                           bool apart) const {
+  // `apart`: the shapes are known apart, so neither is inside the other. Piece pairs bounded at
+  // `cap` or more are not measured: a distance of at least `cap` may then be such a bound.
+  double MeshBoundDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, bool apart,
+                           double cap = kInfinity) const {
     if (a.pieces.empty() && b.pieces.empty()) return ShapeDistance(a, b, with_depth, true);
     const auto parts = [](const ShapeEntry& shape) {
       return shape.pieces.empty() ? std::span<const ShapeEntry>(&shape, 1)
                                   : std::span<const ShapeEntry>(shape.pieces);
     };
-    double least = kInfinity;
-    bool witness = false;
-    Vector3 direction = Vector3::UnitX();
+    // The piece pairs nearest first by their bounding spheres: the rest is mostly pruned.
+    std::array<std::pair<double, std::pair<const ShapeEntry*, const ShapeEntry*>>,
+               kCoverPieces * kCoverPieces>
+        order;
+    std::size_t count = 0;
     for (const ShapeEntry& pa : parts(a)) {
       for (const ShapeEntry& pb : parts(b)) {
-        if (ShapeLowerBound(pa, pb, least) >= least) continue;
-        has_witness = false;
-        const double d = ShapeDistance(pa, pb, /*with_depth=*/false, /*bound=*/true);
-        if (d < least) {
-          least = d;
-          witness = has_witness;
-          direction = last_witness;
-        }
-        if (least <= kContactDistance) return ShapeDistance(a, b, with_depth, true);
+        order[count++] = {(pa.p_WC - pb.p_WC).norm() - pa.radius - pb.radius, {&pa, &pb}};
       }
+    }
+    std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(count),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    double least = kInfinity;
+    double skipped = kInfinity;  // The least bound of the piece pairs not measured.
+    bool witness = false;
+    Vector3 direction = Vector3::UnitX();
+    for (std::size_t k = 0; k < count; ++k) {
+      const double limit = std::min(least, cap);
+      if (order[k].first >= limit) {  // (And so are the rest.)
+        skipped = std::min(skipped, order[k].first);
+        break;
+      }
+      const auto [pa, pb] = order[k].second;
+      const double shapes = ShapeLowerBound(*pa, *pb, limit);
+      if (shapes >= limit) {
+        skipped = std::min(skipped, shapes);
+        continue;
+      }
+      has_witness = false;
+      const double d = ShapeDistance(*pa, *pb, /*with_depth=*/false, /*bound=*/true);
+      if (d < least) {
+        least = d;
+        witness = has_witness;
+        direction = last_witness;
+      }
+      if (least <= kContactDistance) return ShapeDistance(a, b, with_depth, true);
     }
     if (!apart && (Inside(a, b) || Inside(b, a))) return ShapeDistance(a, b, with_depth, true);
     has_witness = witness;
     last_witness = direction;
-    return least;
+    return std::min(least, skipped);
   }
 
   // Whether a point of `shape` lies inside `other`, when `other` is a BVH mesh (a solid shape
@@ -341,6 +363,10 @@ struct CollisionWorld::Impl {
       p_WQ = shape.R_WS * (*vertices)[0] + shape.p_WS;
     }
     if ((p_WQ - other.p_WC).norm() > other.radius) return false;  // Outside its bounding sphere.
+    // Reaching beyond the mesh's hull along the line between their centres: not inside it.
+    const Vector3 d = shape.p_WC - other.p_WC;
+    const Vector3 u = d.norm() > 0.0 ? Vector3(d.normalized()) : Vector3::UnitX();
+    if (ExactSupportAlong(shape, u) > ExactSupportAlong(other, u)) return false;
     return PointInsideMesh(*other.mesh, other.R_WS.transpose() * (p_WQ - other.p_WS));
   }
 
@@ -404,8 +430,9 @@ struct CollisionWorld::Impl {
   // triangles only when the hulls come within the best so far.
   // With `apart`, the caller knows the bodies apart (a certified lower bound above 0): neither
   // lies inside the other.
+  // Without `cover`, a BVH mesh's bound tier is its hull (one convex query, looser).
   double BodyDistance(int ia, int ib, bool depth = true, double cap = kInfinity, bool bound = false,
-                      bool apart = false) const {
+                      bool apart = false, bool cover = true) const {
     const Body& a = PlacedShapes(ia);
     const Body& b = PlacedShapes(ib);
     double best = cap;
@@ -429,7 +456,8 @@ struct CollisionWorld::Impl {
         has_witness = false;
         double d = 0.0;
         if (sa.is_mesh || sb.is_mesh) {
-          const double hull = MeshBoundDistance(sa, sb, depth, apart);
+          const double hull = cover ? MeshBoundDistance(sa, sb, depth, apart, best)
+                                    : ShapeDistance(sa, sb, depth, /*bound=*/true);
           // The triangles measured a little beyond the best: what they find there bounds the
           // pair's next queries after small moves (RecordMeasured).
           d = bound || hull >= best
@@ -669,8 +697,9 @@ struct CollisionWorld::Impl {
       const bool inexact = bound && lower_tier;
       // Measured only below the best so far: beyond it, a lower bound is all the search needs.
       // (A hull's distance raised to the exact one's bound, both lower bounds of it.)
+      // (The bound tier's bound is the hull's: a caller that needs better asks exactly.)
       double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact,
-                              /*apart=*/lower > kContactDistance);
+                              /*apart=*/lower > kContactDistance, /*cover=*/!bound);
       if (inexact) d = std::max(d, lower);
       CachePair(pair, d, d >= best.distance, inexact);
       RecordMeasured(pair, body_at_least);
