@@ -354,8 +354,10 @@ struct CollisionWorld::Impl {
     return std::min(least, skipped);
   }
 
-  // Whether a point of `shape` lies inside `other`, when `other` is a BVH mesh (a solid shape
-  // enclosing another is a contact to FCL already).
+  // Whether `shape` may lie wholly inside `other`, when `other` is a BVH mesh (a solid shape
+  // enclosing another is a contact to FCL already): not when a point of it lies outside the
+  // mesh's bounding sphere or the shape reaches beyond the mesh's hull along the line between
+  // their centres; else whether that point lies inside the mesh.
   static bool Inside(const ShapeEntry& shape, const ShapeEntry& other) {
     if (!other.is_mesh) return false;
     Vector3 p_WQ = shape.p_WS;  // A primitive's centre.
@@ -425,9 +427,9 @@ struct CollisionWorld::Impl {
   // shape pairs whose bounds cannot beat the best so far. Measured up to `cap`: a distance of at
   // least `cap` returns `cap` (shape pairs bounded beyond it are not measured), a smaller one is
   // exact. Without `depth`, bodies in contact give 0 at the first shape pair found touching.
-  // With `bound`, the bound tier: BVH meshes as their hulls (a lower bound; exact for bodies
-  // without BVH meshes). Exactly, a pair with a BVH mesh is measured on the hulls first and on the
-  // triangles only when the hulls come within the best so far.
+  // With `bound`, the bound tier: BVH meshes as their covers or hulls (a lower bound; exact for
+  // bodies without BVH meshes). Exactly, a pair with a BVH mesh is measured on its cover first
+  // (MeshBoundDistance) and on the triangles only when that comes within the best so far.
   // With `apart`, the caller knows the bodies apart (a certified lower bound above 0): neither
   // lies inside the other.
   // Without `cover`, a BVH mesh's bound tier is its hull (one convex query, looser).
