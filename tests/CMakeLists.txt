@@ -10,7 +10,7 @@ set(ROBOPLACE_TEST_DEFINITIONS
 # One test binary per module: tests/<module>/*_test.cc, linked against that module only, so the
 # core tests build without the planner, and only the app tests wait for the executable.
 set(ROBOPLACE_TEST_LIBS_core roboplace::core)
-set(ROBOPLACE_TEST_LIBS_planner roboplace::planner NLopt::nlopt)
+set(ROBOPLACE_TEST_LIBS_planner roboplace::planner NLopt::nlopt fcl)
 set(ROBOPLACE_TEST_LIBS_report roboplace::report)
 set(ROBOPLACE_TEST_LIBS_app roboplace_app)
 foreach(module core planner report app)

@@ -1,5 +1,6 @@
 #include "roboplace/planner/collision_world.h"
 
+#include <fcl/fcl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -1541,6 +1542,105 @@ TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelow
       EXPECT_NEAR(bound.distance, truth.distance, 1e-9) << k;
     }
   }
+}
+
+// The distance of every checked pair of two vendor KR6 R900 (own pairs and between them), as the
+// world measures it through its bounds, caches and convex covers, against FCL's own distance of
+// the two meshes' triangles (BVH against BVH, nothing skipped) at the same poses: a bound that
+// skipped a closer pair would show as a distance above the triangles'.
+TEST(CollisionWorld, VendorMeshDistancesAgreeWithFclsOnTheTrianglesAlone) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  auto robot = std::make_shared<const Robot>(
+      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  Scene scene;
+  scene.robots = {Member("a", robot), Member("b", robot)};
+  CollisionWorld world(scene);
+  // Each link's mesh as FCL's BVH, in the link frame.
+  std::map<std::string, std::pair<int, std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>>> links;
+  std::map<std::string, Isometry3> X_LS;
+  for (int i = 0; i < static_cast<int>(robot->links().size()); ++i) {
+    const ChainLink& link = robot->links()[i];
+    if (link.collision.empty()) continue;
+    ASSERT_EQ(link.collision.size(), 1u) << link.name;
+    const TriangleMesh& mesh = *link.collision[0].shape.mesh;
+    auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+    std::vector<fcl::Vector3d> vertices(mesh.vertices.begin(), mesh.vertices.end());
+    std::vector<fcl::Triangle> triangles;
+    for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+    model->beginModel();
+    model->addSubModel(vertices, triangles);
+    model->endModel();
+    links[link.name] = {i, model};
+    X_LS[link.name] = link.collision[0].X_LS;
+  }
+  std::mt19937 rng(11);
+  const std::array<Isometry3, 2> X_WB = {Isometry3::Identity(),
+                                         At(0.9, 0.1, 0.0, Vector3(0, 0, 3.0))};
+  int compared = 0, nearest_compared = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::array<KinematicState, 2> states;
+    for (int r = 0; r < 2; ++r) {
+      ForwardKinematics(*robot, roboplace::testing::RandomJoints(*robot, rng), &states[r]);
+      world.SetConfiguration(r, X_WB[r], states[r]);
+    }
+    const auto pose = [&](const std::string& body) {
+      const int r = body.starts_with("a/") ? 0 : 1;
+      const std::string name = body.substr(2);
+      const Isometry3 X_WS = X_WB[r] * states[r].X_BL[links.at(name).first] * X_LS.at(name);
+      return fcl::CollisionObjectd(links.at(name).second, X_WS.linear(), X_WS.translation());
+    };
+    // Below a threshold (ForEachBelow: bounds and covers prune at it) and the nearest pair
+    // (Nearest: pairs back in its queue at their cover's bound).
+    const double threshold = 0.25;
+    std::map<std::pair<std::string, std::string>, double> below;
+    for (const ClearanceRecord& record : world.ClearancesBelow(threshold)) {
+      below[{record.body_a, record.body_b}] = record.distance;
+    }
+    const ClearanceRecord nearest = world.MinimumClearance();
+    double least = std::numeric_limits<double>::infinity();
+    bool all_links = true;  // Every pair a link pair and apart: the nearest is comparable.
+    for (const auto& [a, b] : world.CheckedPairs()) {
+      if (!links.contains(a.substr(2)) || !links.contains(b.substr(2))) {  // (Tools.)
+        all_links = false;
+        continue;
+      }
+      fcl::DistanceRequestd request;
+      fcl::DistanceResultd result;
+      const fcl::CollisionObjectd object_a = pose(a), object_b = pose(b);
+      fcl::distance(&object_a, &object_b, request, result);
+      const double truth = result.min_distance;
+      if (!(truth > 1e-6)) {  // Touching: FCL's BVH distance has no depth.
+        all_links = false;
+        continue;
+      }
+      least = std::min(least, truth);
+      const std::string where = a + " - " + b + ", trial " + std::to_string(trial);
+      // A convex mesh's distance is GJK's on its hull, certified within 0.1 mm above the truth
+      // (CertifiedDistance); a BVH mesh's is FCL's own: never below the triangles' distance.
+      const double measured = world.Distance(a, b);
+      EXPECT_GE(measured, truth - 1e-9) << where;
+      EXPECT_LE(measured, truth + 1e-4) << where;
+      const auto it = below.find({a, b});
+      if (truth < threshold - 1e-4) {
+        ASSERT_NE(it, below.end())
+            << where << ": " << truth << " m, not listed below " << threshold;
+        EXPECT_NEAR(it->second, measured, 1e-9) << where;
+      } else if (truth > threshold + 1e-4) {
+        EXPECT_EQ(it, below.end()) << where;
+      }
+      ++compared;
+    }
+    if (all_links) {
+      ++nearest_compared;
+      EXPECT_GE(nearest.distance, least - 1e-9) << "trial " << trial;
+      EXPECT_LE(nearest.distance, least + 1e-4) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(compared, 50);
+  EXPECT_GT(nearest_compared, 0);
 }
 
 }  // namespace
