@@ -1474,14 +1474,21 @@ TEST(TouchingClearancePenalty, IsALowerBoundExactWithoutContactAndFlagsContacts)
 
 // --- The vendor meshes. ------------------------------------------------------------------------
 
+// The ROS-Industrial KR6 R900 with its collision meshes from `vendor`, with `tool_file` (none
+// when empty).
+std::shared_ptr<const Robot> VendorKr6(const std::string& vendor,
+                                       const std::string& tool_file = "") {
+  RobotLoadOptions options;
+  options.package_paths = {vendor};
+  options.tool_file = tool_file;
+  return std::make_shared<const Robot>(
+      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+}
+
 TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
-  RobotLoadOptions options;
-  options.package_paths = {vendor};
-  options.tool_file = roboplace::testing::DataPath("tools/guide_tube.yaml");
-  auto robot = std::make_shared<const Robot>(
-      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  auto robot = VendorKr6(vendor, roboplace::testing::DataPath("tools/guide_tube.yaml"));
   Scene scene;
   scene.robots = {Member("guide", robot)};
   scene.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.24 - 0.05))};
@@ -1508,10 +1515,7 @@ TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
 TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelowThem) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
-  RobotLoadOptions options;
-  options.package_paths = {vendor};
-  auto robot = std::make_shared<const Robot>(
-      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  auto robot = VendorKr6(vendor);
   Scene scene;
   scene.robots = {Member("a", robot), Member("b", robot)};
   scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
@@ -1551,10 +1555,7 @@ TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelow
 TEST(CollisionWorld, VendorMeshDistancesAgreeWithFclsOnTheTrianglesAlone) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
-  RobotLoadOptions options;
-  options.package_paths = {vendor};
-  auto robot = std::make_shared<const Robot>(
-      LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
+  auto robot = VendorKr6(vendor);
   Scene scene;
   scene.robots = {Member("a", robot), Member("b", robot)};
   CollisionWorld world(scene);
