@@ -1054,12 +1054,12 @@ TEST(CollisionWorld, BoundsAMeshWhoseHullSpansAGapByItsCoverAndKeepsItsLastDista
     walker.SetConfiguration(0, Isometry3::Identity(), q);
     CollisionWorld fresh = prototype.Clone();
     fresh.SetConfiguration(0, Isometry3::Identity(), q);
-    const long walker_before = walker.statistics().fcl_queries;
-    const long fresh_before = fresh.statistics().fcl_queries;
+    const long walker_before = walker.statistics().shape_queries;
+    const long fresh_before = fresh.statistics().shape_queries;
     const ClearanceRecord walked = walker.MinimumClearanceBelow(threshold);
     const ClearanceRecord measured = fresh.MinimumClearanceBelow(threshold);
-    if (step > 0) walker_queries += walker.statistics().fcl_queries - walker_before;
-    fresh_queries += fresh.statistics().fcl_queries - fresh_before;
+    if (step > 0) walker_queries += walker.statistics().shape_queries - walker_before;
+    fresh_queries += fresh.statistics().shape_queries - fresh_before;
     EXPECT_EQ(walked.body_a, measured.body_a) << "step " << step;
     EXPECT_EQ(walked.distance, measured.distance) << "step " << step;
     ExpectSameRecords(walker.ClearancesBelow(threshold), fresh.ClearancesBelow(threshold),
@@ -1112,15 +1112,15 @@ TEST(CollisionWorld, QueriesAgainOnlyThePairsOfBodiesThatMoved) {
   CollisionWorld world(scene);
   world.SetConfiguration(1, BaseAt(0.3, 0.9, -kPi / 2), JointVector::Zero());
   (void)world.ClearancesBelow(10.0);  // Every pair computed and cached.
-  const long fcl_before = world.statistics().fcl_queries;
+  const long fcl_before = world.statistics().shape_queries;
   (void)world.ClearancesBelow(10.0);
-  EXPECT_EQ(world.statistics().fcl_queries, fcl_before);  // Nothing moved: all from the cache.
+  EXPECT_EQ(world.statistics().shape_queries, fcl_before);  // Nothing moved: all from the cache.
   JointVector q = JointVector::Zero();
   q[0] = 0.2;
   world.SetConfiguration(1, BaseAt(0.3, 0.9, -kPi / 2), q);
   const std::vector<ClearanceRecord> moved = world.ClearancesBelow(10.0);
   // Guide self pairs (15) stay cached; the instrument's base_link stays put too.
-  EXPECT_GT(world.statistics().fcl_queries, fcl_before);
+  EXPECT_GT(world.statistics().shape_queries, fcl_before);
   EXPECT_EQ(moved.size(), static_cast<std::size_t>(world.num_checked_pairs()));
   // The cached answers are the true distances.
   for (const ClearanceRecord& record : moved) {
@@ -1147,14 +1147,14 @@ TEST(CollisionWorld, CopiesARobotPlacementWithTheDistancesMeasuredThere) {
   second.SetConfiguration(1, X_WB1, q1);
   fresh.SetConfiguration(0, X_WB0, q0);
   fresh.SetConfiguration(1, X_WB1, q1);
-  const long second_before = second.statistics().fcl_queries;
-  const long fresh_before = fresh.statistics().fcl_queries;
+  const long second_before = second.statistics().shape_queries;
+  const long fresh_before = fresh.statistics().shape_queries;
   const std::vector<ClearanceRecord> copied = second.ClearancesBelow(10.0);
   const std::vector<ClearanceRecord> measured = fresh.ClearancesBelow(10.0);
   // The same answers, the guide's own pairs not measured again.
   ExpectSameRecords(copied, measured, "copied placement");
-  EXPECT_LT(second.statistics().fcl_queries - second_before,
-            fresh.statistics().fcl_queries - fresh_before);
+  EXPECT_LT(second.statistics().shape_queries - second_before,
+            fresh.statistics().shape_queries - fresh_before);
   // Placed again the same way: nothing to do; a world of another scene is refused.
   second.CopyRobotPlacement(0, first);
   Scene other = scene;
@@ -1237,11 +1237,11 @@ TEST(CollisionWorld, PrunesALinkAboveABoxOnTheBoxsFaceNormalWithoutAnFclQuery) {
   with_block.environment = {Object("block", Box(0.2, 0.2, 0.14), At(0.3, 0, 0.27 - 0.04))};
   CollisionWorld world(with_block), alone(bare);
   ASSERT_NEAR(world.Distance("guide/link_2", "block"), 0.03, 1e-4);
-  const long with_before = world.statistics().fcl_queries;
-  const long alone_before = alone.statistics().fcl_queries;
+  const long with_before = world.statistics().shape_queries;
+  const long alone_before = alone.statistics().shape_queries;
   EXPECT_EQ(ClearancePenalty(world, 0.02), ClearancePenalty(alone, 0.02));
-  EXPECT_EQ(world.statistics().fcl_queries - with_before,
-            alone.statistics().fcl_queries - alone_before);
+  EXPECT_EQ(world.statistics().shape_queries - with_before,
+            alone.statistics().shape_queries - alone_before);
   // At a 5 cm threshold it is measured, and found.
   bool found = false;
   for (const ClearanceRecord& record : world.ClearancesBelow(0.05)) {
@@ -1353,16 +1353,16 @@ TEST(ClearancePenalty, SkipsOwnPairsByWhatAnotherWorldOfTheMemoMeasuredAtNearbyA
     CollisionWorld fresh = prototype.Clone();
     fresh.SetConfiguration(0, X_WB0, p0);
     fresh.SetConfiguration(1, X_WB1, p1);
-    const long second_before = second.statistics().fcl_queries;
-    const long fresh_before = fresh.statistics().fcl_queries;
+    const long second_before = second.statistics().shape_queries;
+    const long fresh_before = fresh.statistics().shape_queries;
     for (const ClearancePairs pairs : {ClearancePairs{ClearancePairs::Kind::kOwn, 0},
                                        ClearancePairs{ClearancePairs::Kind::kOwn, 1}}) {
       ASSERT_EQ(ClearancePenalty(second, margin, kInfinityForTest, pairs),
                 ClearancePenalty(fresh, margin, kInfinityForTest, pairs))
           << "trial " << trial;
     }
-    shared_queries += second.statistics().fcl_queries - second_before;
-    fresh_queries += fresh.statistics().fcl_queries - fresh_before;
+    shared_queries += second.statistics().shape_queries - second_before;
+    fresh_queries += fresh.statistics().shape_queries - fresh_before;
     ASSERT_EQ(ClearancePenalty(second, margin), ClearancePenalty(fresh, margin)) << trial;
   }
   EXPECT_GT(fresh_queries, 0);

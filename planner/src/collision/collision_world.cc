@@ -134,6 +134,7 @@ ShapeEntry CloneShape(const ShapeEntry& shape) {
         std::make_unique<fcl::CollisionObjectd>(shape.bound_geometry, shape.object->getTransform());
   }
   shape_twin.outer_geometry = shape.outer_geometry;
+  shape_twin.outer_adjacency = shape.outer_adjacency;
   if (shape.outer_geometry) {
     shape_twin.outer_object =
         std::make_unique<fcl::CollisionObjectd>(shape.outer_geometry, shape.object->getTransform());

@@ -23,6 +23,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "collision/gjk.h"
 #include "collision/mesh_hull.h"
 #include "parallel.h"
 #include "roboplace/core/random.h"
@@ -137,13 +138,6 @@ inline std::shared_ptr<fcl::CollisionGeometryd> MakeMesh(const TriangleMesh& mes
 // What FCL needs of one mesh, made once per process (a plan builds several worlds of one scene,
 // and a robot's meshes are shared by every scene that loads it): its hull, whether the mesh is
 // that hull's surface (then the hull is the mesh, exactly), and its BVH, made on first use.
-// The vertex neighbours of a convex hull (compressed rows: those of vertex i are
-// neighbours[offsets[i] .. offsets[i + 1])), for the support search by hill climbing.
-struct HullAdjacency {
-  std::vector<int> offsets;
-  std::vector<int> neighbours;
-};
-
 inline HullAdjacency MakeAdjacency(const TriangleMesh& hull) {
   std::vector<std::vector<int>> lists(hull.vertices.size());
   for (const auto& t : hull.triangles) {
@@ -159,6 +153,22 @@ inline HullAdjacency MakeAdjacency(const TriangleMesh& hull) {
     list.erase(std::unique(list.begin(), list.end()), list.end());
     adjacency.neighbours.insert(adjacency.neighbours.end(), list.begin(), list.end());
     adjacency.offsets.push_back(static_cast<int>(adjacency.neighbours.size()));
+  }
+  for (int x = -1; x <= 1; ++x) {
+    for (int y = -1; y <= 1; ++y) {
+      for (int z = -1; z <= 1; ++z) {
+        const int nonzero = (x != 0) + (y != 0) + (z != 0);
+        if (nonzero != 1 && nonzero != 3) continue;  // The 6 axes and 8 diagonals.
+        const Vector3 u(x, y, z);
+        int best = 0;
+        for (int i = 1; i < static_cast<int>(hull.vertices.size()); ++i) {
+          if (u.dot(hull.vertices[i]) > u.dot(hull.vertices[best])) best = i;
+        }
+        if (std::find(adjacency.starts.begin(), adjacency.starts.end(), best) ==
+            adjacency.starts.end())
+          adjacency.starts.push_back(best);
+      }
+    }
   }
   return adjacency;
 }
@@ -296,6 +306,7 @@ struct MeshGeometryCache {
   std::shared_ptr<const CoarseHull> coarse;  // Null for a hull of few vertices.
   // A polytope of few vertices containing a hull of many (MakeBoundingPolytope), null otherwise.
   std::shared_ptr<fcl::Convexd> outer;
+  std::shared_ptr<const HullAdjacency> outer_adjacency;  // Its vertices' neighbours.
   bool convex = false;
   std::shared_ptr<fcl::CollisionGeometryd> bvh;
   // The convex cover of a mesh that is not convex, when it is tighter than the hull; else empty.
@@ -330,6 +341,7 @@ inline MeshGeometryCache MakeMeshGeometry(const std::shared_ptr<const TriangleMe
     if (!outer.polytope.triangles.empty() &&
         outer.polytope.vertices.size() < hull.vertices.size()) {
       entry.outer = MakeConvexHull(outer.polytope);
+      entry.outer_adjacency = std::make_shared<const HullAdjacency>(MakeAdjacency(outer.polytope));
     }
   }
   if (!entry.convex) {

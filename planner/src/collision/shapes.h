@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "collision/geometry.h"
+#include "collision/gjk.h"
 
 namespace roboplace::planner::collision {
 
@@ -49,6 +50,7 @@ struct ShapeEntry {
   // contains the hull (distances to it are lower bounds), with its vertices. Null otherwise.
   std::shared_ptr<fcl::Convexd> outer_geometry;
   std::unique_ptr<fcl::CollisionObjectd> outer_object;
+  std::shared_ptr<const HullAdjacency> outer_adjacency;  // Its vertices' neighbours.
   // A BVH mesh's convex cover (CoverPiece), placed with it: convex shapes in the mesh's frame
   // whose union covers its surface, for a bound tighter than the hull's. Empty otherwise.
   std::vector<ShapeEntry> pieces;
@@ -97,48 +99,80 @@ inline double GapAlong(const ShapeEntry& a, const ShapeEntry& b, const Vector3& 
   return -SupportAlong(b, -u) - SupportAlong(a, u);
 }
 
-// SupportAlong, exact for convex hulls too (a pass over the hull's vertices); for a BVH mesh,
-// its hull's support (the mesh's own: the hull's vertices are the mesh's extreme points).
-// A hull's vertices are searched by hill climbing over its edges, from the extreme vertex of its
-// coarse hull (CoarseHull) when it has one: a vertex no neighbour of which is further along u is
-// the furthest of a convex polytope, and the coarse one lies close to it.
+// SupportAlong, exact for convex hulls too; for a BVH mesh, its hull's support (the mesh's own:
+// the hull's vertices are the mesh's extreme points). A hull's vertices are searched by hill
+// climbing over its edges (FurthestVertex), from the extreme vertex of its coarse hull
+// (CoarseHull) when it has one, which lies close to the furthest.
 // With `bound`, in the bound tier: a shape with a bounding polytope by its vertices.
 inline double ExactSupportAlong(const ShapeEntry& shape, const Vector3& u, bool bound = false) {
   const Vector3 u_S = shape.R_WS.transpose() * u;
-  double most = -kInfinity;
   if (bound && shape.outer_geometry) {
-    for (const fcl::Vector3d& v : shape.outer_geometry->getVertices())
-      most = std::max(most, u_S.dot(v));
-    return u.dot(shape.p_WS) + most;
+    const std::vector<fcl::Vector3d>& vertices = shape.outer_geometry->getVertices();
+    return u.dot(shape.p_WS) +
+           u_S.dot(vertices[FurthestVertex(vertices, shape.outer_adjacency.get(), nullptr, u_S)]);
   }
   const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices();
   if (vertices == nullptr) return SupportAlong(shape, u);
-  if (shape.coarse == nullptr || shape.adjacency == nullptr) {
-    for (const fcl::Vector3d& v : *vertices) most = std::max(most, u_S.dot(v));
-    return u.dot(shape.p_WS) + most;
-  }
-  int at = 0;
-  for (const int i : shape.coarse->hull_index) {
-    const double value = u_S.dot((*vertices)[i]);
-    if (value > most) {
-      most = value;
-      at = i;
+  const std::vector<int>* starts = shape.coarse ? &shape.coarse->hull_index : nullptr;
+  return u.dot(shape.p_WS) +
+         u_S.dot((*vertices)[FurthestVertex(*vertices, shape.adjacency.get(), starts, u_S)]);
+}
+
+// The shape as GJK measures it in the tier FCL would (FclShapeDistance): with `bound`, a BVH
+// mesh as its bounding polytope or hull; a primitive as itself (a sphere as its centre and a
+// capsule as its segment, with their radii as the margin). Null `vertices` of a mesh shape that
+// has none in that tier (a BVH mesh measured exactly): GJK cannot measure it.
+inline ConvexCore CoreOf(const ShapeEntry& shape, bool bound) {
+  ConvexCore core;
+  core.R_WS = shape.R_WS;
+  core.p_WS = shape.p_WS;
+  if (bound && shape.outer_geometry) {
+    core.kind = ConvexCore::Kind::kVertices;
+    core.vertices = &shape.outer_geometry->getVertices();
+    core.adjacency = shape.outer_adjacency.get();
+  } else if (const std::vector<fcl::Vector3d>* vertices = shape.convex_vertices()) {
+    core.kind = ConvexCore::Kind::kVertices;
+    core.vertices = vertices;
+    core.adjacency = shape.adjacency.get();
+    if (shape.coarse) core.starts = &shape.coarse->hull_index;
+  } else {
+    switch (shape.kind) {
+      case ShapeKind::kBox:
+        core.kind = ConvexCore::Kind::kBox;
+        core.half = shape.half;
+        break;
+      case ShapeKind::kCylinder:
+        core.kind = ConvexCore::Kind::kCylinder;
+        core.half = shape.half;
+        break;
+      case ShapeKind::kCapsule:
+        core.kind = ConvexCore::Kind::kSegment;
+        core.half = Vector3(0.0, 0.0, shape.half.z());
+        core.margin = shape.half.x();
+        break;
+      case ShapeKind::kSphere:
+        core.kind = ConvexCore::Kind::kPoint;
+        core.margin = shape.half.x();
+        break;
+      case ShapeKind::kMesh:
+        core.kind = ConvexCore::Kind::kVertices;
+        break;
     }
   }
-  const HullAdjacency& adjacency = *shape.adjacency;
-  for (bool moved = true; moved;) {
-    moved = false;
-    for (int k = adjacency.offsets[at]; k < adjacency.offsets[at + 1]; ++k) {
-      const int next = adjacency.neighbours[k];
-      const double value = u_S.dot((*vertices)[next]);
-      if (value > most) {
-        most = value;
-        at = next;
-        moved = true;
-      }
-    }
-  }
-  return u.dot(shape.p_WS) + most;
+  return core;
+}
+
+// A shape's coarse hull (CoarseHull) for GJK, its margin the coarse hull's; a shape without one
+// as CoreOf (outside the bound tier).
+inline ConvexCore CoarseCoreOf(const ShapeEntry& shape) {
+  if (shape.coarse == nullptr) return CoreOf(shape, /*bound=*/false);
+  ConvexCore core;
+  core.kind = ConvexCore::Kind::kVertices;
+  core.R_WS = shape.R_WS;
+  core.p_WS = shape.p_WS;
+  core.vertices = &shape.coarse->convex->getVertices();
+  core.margin = shape.coarse->margin;
+  return core;
 }
 
 // At least ExactSupportAlong, cheaper for big hulls: their coarse hull's support plus its margin.

@@ -77,6 +77,7 @@ struct CollisionWorld::Impl {
       if (polytope) {
         geometry = cached.outer;
         entry.hull_vertices = &cached.outer->getVertices();
+        entry.adjacency = cached.outer_adjacency;
       } else if (hull) {
         geometry = cached.hull;
         entry.hull_vertices = &cached.hull->getVertices();
@@ -97,6 +98,7 @@ struct CollisionWorld::Impl {
           entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
         if (cached.outer) {
           entry.outer_geometry = cached.outer;
+          entry.outer_adjacency = cached.outer_adjacency;
           entry.outer_object = std::make_unique<fcl::CollisionObjectd>(entry.outer_geometry);
         }
       }
@@ -228,12 +230,29 @@ struct CollisionWorld::Impl {
 
   double FclShapeDistance(const ShapeEntry& a, const ShapeEntry& b, bool with_depth, bool bound,
                           double cap) const {
-    ++statistics.fcl_queries;
-    // The unsigned distance (analytic for many primitive pairs); the depth only for contacts.
+    ++statistics.shape_queries;
+    const bool convex = bound || (!a.is_mesh && !b.is_mesh);
+    // Two convex shapes apart: GJK's own certified answer, where it has one.
+    if (convex) {
+      const ConvexCore core_a = CoreOf(a, bound), core_b = CoreOf(b, bound);
+      if (core_a.Measurable() && core_b.Measurable()) {
+        const ConvexDistance gjk = GjkDistance(core_a, core_b, b.p_WC - a.p_WC);
+        if (gjk.separated && gjk.upper > kContactDistance &&
+            gjk.upper - gjk.lower <= kCertificateTolerance) {
+          ++statistics.gjk_answers;
+          const Vector3 d = gjk.p_WB - gjk.p_WA;
+          if (d.squaredNorm() > 0.0) {
+            last_witness = d.normalized();
+            has_witness = true;
+          }
+          return gjk.upper;
+        }
+      }
+    }
+    // FCL: the unsigned distance (analytic for many primitive pairs); the depth only for contacts.
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     ClearWitnesses(&result);
-    const bool convex = bound || (!a.is_mesh && !b.is_mesh);
     request.enable_nearest_points = convex;
     // FCL's BVH traversal starts from the result's distance and prunes every node not closer.
     if (!convex && cap < kInfinity) result.min_distance = cap;
@@ -259,25 +278,12 @@ struct CollisionWorld::Impl {
   // A lower bound of the bound tier's distance of two shapes, from their coarse hulls (a shape
   // without one as it is in the bound tier) less the coarse margins; -inf in contact.
   double CoarseDistance(const ShapeEntry& a, const ShapeEntry& b) const {
-    ++statistics.fcl_queries;
-    fcl::DistanceRequestd request;
-    fcl::DistanceResultd result;
-    ClearWitnesses(&result);
-    fcl::CollisionObjectd* object_a = a.coarse_object ? a.coarse_object.get() : a.convex_object();
-    fcl::CollisionObjectd* object_b = b.coarse_object ? b.coarse_object.get() : b.convex_object();
-    request.enable_nearest_points = true;
-    try {
-      fcl::distance(object_a, object_b, request, result);
-    } catch (const std::exception&) {
-      return -kInfinity;
-    }
-    if (!(result.min_distance > kContactDistance)) return -kInfinity;
-    // FCL's GJK may stop short (CertifiedDistance): its answer is an upper bound; the gap along
-    // the line through its witness points is the lower bound, and SupportBound adds the margins.
-    const Vector3 d = result.nearest_points[1] - result.nearest_points[0];
-    const double norm = d.norm();
-    if (!(norm > 0.0) || !std::isfinite(norm)) return -kInfinity;
-    return GapBoundAlong(a, b, d / norm);
+    ++statistics.shape_queries;
+    const ConvexCore core_a = CoarseCoreOf(a), core_b = CoarseCoreOf(b);
+    if (!core_a.Measurable() || !core_b.Measurable()) return -kInfinity;
+    // GJK's lower bound holds wherever it stops: to a micrometre is enough.
+    const ConvexDistance gjk = GjkDistance(core_a, core_b, b.p_WC - a.p_WC, 1e-6);
+    return gjk.separated ? gjk.lower : -kInfinity;
   }
 
   static fcl::CollisionObjectd* Object(const ShapeEntry& shape, bool bound) {

@@ -57,10 +57,12 @@ struct OwnPairMemo;
 
 /// Counters of the work done by queries, to check and tune the broad phase.
 struct CollisionStatistics {
-  long pair_queries = 0;  ///< Body pairs considered by the queries.
-  long pruned = 0;        ///< Skipped by the bounding spheres.
-  long cache_hits = 0;    ///< Answered from the cache (neither body moved).
-  long fcl_queries = 0;   ///< Shape-pair distance calls into FCL.
+  long pair_queries = 0;   ///< Body pairs considered by the queries.
+  long pruned = 0;         ///< Skipped by the bounding spheres.
+  long cache_hits = 0;     ///< Answered from the cache (neither body moved).
+  long shape_queries = 0;  ///< Shape-pair distance queries.
+  /// Of those, convex pairs apart answered by the world's own GJK (certified), without FCL.
+  long gjk_answers = 0;
   /// Convex pairs whose first distance its witness points did not certify, so FCL's other GJK
   /// solver was asked (CertifiedDistance in collision_world.cc), and those neither certified.
   long second_solver = 0;
