@@ -8,6 +8,7 @@
 
 #include "collision/geometry.h"
 #include "collision/mesh_hull.h"
+#include "collision/shapes.h"
 
 namespace roboplace::planner::collision {
 namespace {
@@ -209,6 +210,76 @@ TEST(Gjk, MeasuresBoxesSpheresCapsulesAndCylindersAsTheirClosedForms) {
   sphere.margin = 0.06;
   sphere.p_WS = Vector3(0.15, 0.0, 0.0);
   EXPECT_FALSE(GjkDistance(box, sphere, sphere.p_WS).separated);
+}
+
+// A mesh that is not convex: an L of two boxes' surfaces (0.3 x 0.1 x 0.1 and 0.1 x 0.1 x 0.3).
+TriangleMesh LMesh() {
+  TriangleMesh mesh;
+  const auto add_box = [&mesh](const Vector3& lo, const Vector3& hi) {
+    const int first = static_cast<int>(mesh.vertices.size());
+    for (int k = 0; k < 8; ++k) {
+      mesh.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(),
+                                 k & 4 ? hi.z() : lo.z());
+    }
+    constexpr std::array<std::array<int, 3>, 12> kFaces = {{{0, 2, 1},
+                                                            {1, 2, 3},
+                                                            {4, 5, 6},
+                                                            {5, 7, 6},
+                                                            {0, 1, 4},
+                                                            {1, 5, 4},
+                                                            {2, 6, 3},
+                                                            {3, 6, 7},
+                                                            {0, 4, 2},
+                                                            {2, 4, 6},
+                                                            {1, 3, 5},
+                                                            {3, 7, 5}}};
+    for (const auto& f : kFaces)
+      mesh.triangles.push_back({first + f[0], first + f[1], first + f[2]});
+  };
+  add_box(Vector3(0.0, 0.0, 0.0), Vector3(0.3, 0.1, 0.1));
+  add_box(Vector3(0.0, 0.0, 0.1), Vector3(0.1, 0.1, 0.4));
+  return mesh;
+}
+
+// A BVH mesh against a convex shape with the triangles measured by GJK, against FCL measuring
+// the same mesh against the shape's own surface as a second BVH (exact triangle pairs): equal
+// where they are apart.
+TEST(TriangleGjkSolver, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
+  std::mt19937 random(17);
+  std::uniform_real_distribution<double> offset(-0.45, 0.45);
+  const TriangleMesh l_mesh = LMesh();
+  const std::shared_ptr<fcl::CollisionGeometryd> bvh = MakeMesh(l_mesh);
+  int apart = 0;
+  for (int k = 0; k < 60; ++k) {
+    const TriangleMesh hull = RandomHull(&random, 50, Vector3(0.08, 0.05, 0.12));
+    const std::shared_ptr<fcl::Convexd> convex = MakeConvexHull(hull);
+    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
+    const std::vector<fcl::Vector3d> vertices(hull.vertices.begin(), hull.vertices.end());
+    const HullAdjacency adjacency = MakeAdjacency(hull);
+    fcl::Transform3d X_WM = fcl::Transform3d::Identity();
+    X_WM.linear() = RandomRotation(&random);
+    fcl::Transform3d X_WS = fcl::Transform3d::Identity();
+    X_WS.linear() = RandomRotation(&random);
+    X_WS.translation() = Vector3(offset(random), offset(random), offset(random));
+
+    TriangleGjkSolver solver;
+    solver.shape.kind = ConvexCore::Kind::kVertices;
+    solver.shape.vertices = &vertices;
+    solver.shape.adjacency = &adjacency;
+    solver.shape.R_WS = X_WS.linear();
+    solver.shape.p_WS = X_WS.translation();
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd ours;
+    TraverseMeshAgainstConvex<fcl::Convexd>(*bvh, X_WM, *convex, X_WS, solver, request, &ours);
+
+    fcl::CollisionObjectd mesh_object(bvh, X_WM), surface_object(hull_surface, X_WS);
+    fcl::DistanceResultd theirs;
+    fcl::distance(&mesh_object, &surface_object, request, theirs);
+    if (theirs.min_distance <= 1e-6) continue;  // Touching, or the hull inside the L's box.
+    ++apart;
+    EXPECT_NEAR(ours.min_distance, theirs.min_distance, 1e-8) << k;
+  }
+  EXPECT_GT(apart, 20);
 }
 
 }  // namespace

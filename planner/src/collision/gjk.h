@@ -76,7 +76,7 @@ inline int FurthestVertex(const std::vector<fcl::Vector3d>& vertices,
 // A convex shape as GJK sees it, placed in W: a core and a margin (every point within `margin`
 // of the core belongs to the shape).
 struct ConvexCore {
-  enum class Kind { kPoint, kSegment, kBox, kCylinder, kVertices };
+  enum class Kind { kPoint, kSegment, kBox, kCylinder, kVertices, kTriangle };
   Kind kind = Kind::kPoint;
   Matrix3 R_WS = Matrix3::Identity();
   Vector3 p_WS = Vector3::Zero();
@@ -88,6 +88,8 @@ struct ConvexCore {
   const std::vector<fcl::Vector3d>* vertices = nullptr;
   const HullAdjacency* adjacency = nullptr;
   const std::vector<int>* starts = nullptr;
+  // kTriangle: its corners in W (R_WS and p_WS are not used).
+  std::array<Vector3, 3> corners{Vector3::Zero(), Vector3::Zero(), Vector3::Zero()};
   double margin = 0.0;
   // The vertex the last support search ended at: the next starts there (GJK's successive
   // directions are close). Local to one distance query, so answers do not depend on history.
@@ -98,6 +100,10 @@ struct ConvexCore {
 
   // A point of the core furthest along d (in W).
   Vector3 Support(const Vector3& d) const {
+    if (kind == Kind::kTriangle) {
+      const double d0 = d.dot(corners[0]), d1 = d.dot(corners[1]), d2 = d.dot(corners[2]);
+      return d0 >= d1 ? (d0 >= d2 ? corners[0] : corners[2]) : (d1 >= d2 ? corners[1] : corners[2]);
+    }
     const Vector3 d_S = R_WS.transpose() * d;
     Vector3 x_S = Vector3::Zero();
     switch (kind) {
@@ -122,6 +128,8 @@ struct ConvexCore {
       case Kind::kVertices:
         at = FurthestVertex(*vertices, adjacency, starts, d_S, at);
         x_S = (*vertices)[at];
+        break;
+      case Kind::kTriangle:
         break;
     }
     return R_WS * x_S + p_WS;

@@ -162,6 +162,53 @@ inline ConvexCore CoreOf(const ShapeEntry& shape, bool bound) {
   return core;
 }
 
+// FCL's narrow phase at the leaves of a BVH mesh's traversal against one convex shape: each
+// triangle against `shape` (the shape as CoreOf, placed where FCL's transform puts it) by
+// GjkDistance, and by FCL's own libccd where that finds them touching or does not converge (its
+// answer is then FCL's). The traversal asks nothing else of it.
+struct TriangleGjkSolver {
+  ConvexCore shape;
+  fcl::detail::GJKSolver_libccd<double> fallback;
+
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& s, const fcl::Transform3d& X_WS, const fcl::Vector3d& P1,
+                             const fcl::Vector3d& P2, const fcl::Vector3d& P3,
+                             const fcl::Transform3d& X_WM, double* dist, fcl::Vector3d* p1,
+                             fcl::Vector3d* p2) const {
+    ConvexCore triangle;
+    triangle.kind = ConvexCore::Kind::kTriangle;
+    triangle.corners = {X_WM * P1, X_WM * P2, X_WM * P3};
+    const Vector3 centroid =
+        (triangle.corners[0] + triangle.corners[1] + triangle.corners[2]) / 3.0;
+    const ConvexDistance gjk = GjkDistance(shape, triangle, centroid - shape.p_WS);
+    if (gjk.separated && gjk.upper - gjk.lower <= kCertificateTolerance * 1e-2) {
+      if (dist != nullptr) *dist = gjk.upper;
+      if (p1 != nullptr) *p1 = gjk.p_WA;
+      if (p2 != nullptr) *p2 = gjk.p_WB;
+      return true;
+    }
+    return fallback.shapeTriangleDistance(s, X_WS, P1, P2, P3, X_WM, dist, p1, p2);
+  }
+  template <typename Shape>
+  bool shapeTriangleDistance(const Shape& s, const fcl::Transform3d& X_WS, const fcl::Vector3d& P1,
+                             const fcl::Vector3d& P2, const fcl::Vector3d& P3, double* dist,
+                             fcl::Vector3d* p1, fcl::Vector3d* p2) const {
+    return shapeTriangleDistance(s, X_WS, P1, P2, P3, fcl::Transform3d::Identity(), dist, p1, p2);
+  }
+};
+
+// FCL's distance of a BVH mesh (`mesh`, placed at X_WM) and a convex shape of type Shape, its
+// leaves measured by `solver`; into `result`, whose distance on entry caps the traversal.
+template <typename Shape>
+void TraverseMeshAgainstConvex(const fcl::CollisionGeometryd& mesh, const fcl::Transform3d& X_WM,
+                               const fcl::CollisionGeometryd& shape, const fcl::Transform3d& X_WS,
+                               const TriangleGjkSolver& solver,
+                               const fcl::DistanceRequestd& request, fcl::DistanceResultd* result) {
+  fcl::detail::orientedBVHShapeDistance<
+      fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, TriangleGjkSolver>, fcl::OBBRSSd,
+      Shape, TriangleGjkSolver>(&mesh, X_WM, &shape, X_WS, &solver, request, *result);
+}
+
 // A shape's coarse hull (CoarseHull) for GJK, its margin the coarse hull's; a shape without one
 // as CoreOf (outside the bound tier).
 inline ConvexCore CoarseCoreOf(const ShapeEntry& shape) {

@@ -256,7 +256,8 @@ struct CollisionWorld::Impl {
     request.enable_nearest_points = convex;
     // FCL's BVH traversal starts from the result's distance and prunes every node not closer.
     if (!convex && cap < kInfinity) result.min_distance = cap;
-    fcl::distance(Object(a, bound), Object(b, bound), request, result);
+    if (convex || (a.is_mesh && b.is_mesh) || !MeshConvexDistance(a, b, request, &result))
+      fcl::distance(Object(a, bound), Object(b, bound), request, result);
     double distance = result.min_distance;
     if (!convex && distance >= cap) return cap;
     // (The other solver may find the shapes touching: FCL answers -1 then.)
@@ -273,6 +274,38 @@ struct CollisionWorld::Impl {
     if (distance > kContactDistance) return distance;
     if (!with_depth) return 0.0;
     return ContactDepth(a, b, bound);
+  }
+
+  // FCL's distance of a BVH mesh and a convex shape (either way round), with the triangles
+  // measured by GJK (TriangleGjkSolver); false, measuring nothing, for a shape it cannot take.
+  static bool MeshConvexDistance(const ShapeEntry& a, const ShapeEntry& b,
+                                 const fcl::DistanceRequestd& request,
+                                 fcl::DistanceResultd* result) {
+    const ShapeEntry& mesh = a.is_mesh ? a : b;
+    const ShapeEntry& other = a.is_mesh ? b : a;
+    TriangleGjkSolver solver;
+    solver.shape = CoreOf(other, /*bound=*/false);
+    if (!solver.shape.Measurable()) return false;
+    const fcl::CollisionGeometryd& m = *mesh.geometry;
+    const fcl::CollisionGeometryd& o = *other.geometry;
+    const fcl::Transform3d& X_WM = mesh.object->getTransform();
+    const fcl::Transform3d& X_WO = other.object->getTransform();
+    switch (o.getNodeType()) {
+      case fcl::GEOM_CONVEX:
+        TraverseMeshAgainstConvex<fcl::Convexd>(m, X_WM, o, X_WO, solver, request, result);
+        return true;
+      case fcl::GEOM_BOX:
+        TraverseMeshAgainstConvex<fcl::Boxd>(m, X_WM, o, X_WO, solver, request, result);
+        return true;
+      case fcl::GEOM_CYLINDER:
+        TraverseMeshAgainstConvex<fcl::Cylinderd>(m, X_WM, o, X_WO, solver, request, result);
+        return true;
+      case fcl::GEOM_CAPSULE:
+        TraverseMeshAgainstConvex<fcl::Capsuled>(m, X_WM, o, X_WO, solver, request, result);
+        return true;
+      default:
+        return false;
+    }
   }
 
   // A lower bound of the bound tier's distance of two shapes, from their coarse hulls (a shape
