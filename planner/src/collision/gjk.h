@@ -52,8 +52,13 @@ inline int FurthestVertex(const std::vector<fcl::Vector3d>& vertices,
   if (at < 0) {
     const std::vector<int>& from = starts != nullptr ? *starts : adjacency->starts;
     at = from.empty() ? 0 : from[0];
+    double best = d.dot(vertices[at]);
     for (const int i : from) {
-      if (d.dot(vertices[i]) > d.dot(vertices[at])) at = i;
+      const double value = d.dot(vertices[i]);
+      if (value > best) {
+        best = value;
+        at = i;
+      }
     }
   }
   double most = d.dot(vertices[at]);
