@@ -1548,6 +1548,45 @@ TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelow
   }
 }
 
+// The cost's worlds of two vendor KR6 R900 at random poses: the cover world's clearances lie
+// between the hull world's and the meshes', and above the hull's where the hull is loose (link 2
+// and link 4 are not convex).
+TEST(CollisionWorld, VendorCoverWorldLiesBetweenTheHullsAndTheMeshes) {
+  const std::string vendor = roboplace::testing::VendorUrdfDir();
+  if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
+  auto robot = VendorKr6(vendor);
+  Scene scene;
+  scene.robots = {Member("a", robot), Member("b", robot)};
+  scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
+  CollisionWorld exact(scene);
+  CollisionWorld hull(scene, MeshGeometry::kConvexHull);
+  CollisionWorld cover(scene, MeshGeometry::kConvexCover);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-1.2, 1.2);
+  const Isometry3 X_WBb = At(1.0, 0.3, 0.0, Vector3(0, 0, 3.0));
+  int tighter = 0;
+  for (int k = 0; k < 40; ++k) {
+    JointVector qa, qb;
+    for (int i = 0; i < kNumJoints; ++i) {
+      qa[i] = angle(rng);
+      qb[i] = angle(rng);
+    }
+    for (CollisionWorld* world : {&exact, &hull, &cover}) {
+      world->SetConfiguration(0, Isometry3::Identity(), qa);
+      world->SetConfiguration(1, X_WBb, qb);
+    }
+    const double in_meshes = exact.MinimumClearance().distance;
+    const double in_hulls = hull.MinimumClearance().distance;
+    const double in_covers = cover.MinimumClearance().distance;
+    if (in_meshes <= 0.0) continue;
+    // (The bounding polytopes of both lie within a millimetre outside the hulls.)
+    EXPECT_LE(in_covers, in_meshes + 1e-9) << k;
+    EXPECT_GE(in_covers, in_hulls - 2e-3) << k;
+    tighter += in_covers > in_hulls + 1e-3;
+  }
+  EXPECT_GT(tighter, 0);
+}
+
 // The distance of every checked pair of two vendor KR6 R900 (own pairs and between them), as the
 // world measures it through its bounds, caches and convex covers, against FCL's own distance of
 // the two meshes' triangles (BVH against BVH, nothing skipped) at the same poses: a bound that

@@ -350,18 +350,25 @@ TEST(LoadScene, ReadsAVendorUrdfWhoseMeshesAreMissingWhenToldToSkipThem) {
 }
 
 TEST(LoadScene, ReadsHowTheClearanceTermSeesMeshes) {
-  EXPECT_FALSE(LoadSceneFromString(MinimalScene(), "s.yaml").options.clearance_exact_meshes);
+  EXPECT_EQ(LoadSceneFromString(MinimalScene(), "s.yaml").options.clearance_meshes,
+            PlanOptions::ClearanceMeshes::kHull);
   const Scene exact = LoadSceneFromString(
       MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
                    "options: {clearance_meshes: exact}\n"),
       "s.yaml");
-  EXPECT_TRUE(exact.options.clearance_exact_meshes);
+  EXPECT_EQ(exact.options.clearance_meshes, PlanOptions::ClearanceMeshes::kExact);
   EXPECT_THAT(SceneToYaml(exact, "s.yaml"), HasSubstr("clearance_meshes: exact"));
+  const Scene cover = LoadSceneFromString(
+      MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
+                   "options: {clearance_meshes: cover}\n"),
+      "s.yaml");
+  EXPECT_EQ(cover.options.clearance_meshes, PlanOptions::ClearanceMeshes::kCover);
+  EXPECT_THAT(SceneToYaml(cover, "s.yaml"), HasSubstr("clearance_meshes: cover"));
   EXPECT_THAT(
       ErrorOf(MinimalScene("", "  - {name: T1, entry: [0, 0, 0.09], target: [0, 0, 0.03]}\n",
                            "options: {clearance_meshes: triangles}\n")),
-      HasSubstr("scene.yaml: options.clearance_meshes: expected 'hull' or 'exact', got "
-                "'triangles'"));
+      HasSubstr("scene.yaml: options.clearance_meshes: expected 'hull', 'cover' or 'exact', "
+                "got 'triangles'"));
 }
 
 // The input name of a file outside the scene's folder ends with its file name.

@@ -66,13 +66,25 @@ double ClearancePenalty(CollisionWorld* world, const std::vector<Isometry3>& X_W
 
 namespace {
 
+MeshGeometry WorldMeshes(PlanOptions::ClearanceMeshes meshes) {
+  switch (meshes) {
+    case PlanOptions::ClearanceMeshes::kExact:
+      return MeshGeometry::kExact;
+    case PlanOptions::ClearanceMeshes::kCover:
+      return MeshGeometry::kConvexCover;
+    case PlanOptions::ClearanceMeshes::kHull:
+      break;
+  }
+  return MeshGeometry::kConvexHull;
+}
+
 class FclClearanceTerm final : public ClearanceTerm {
  public:
-  // Mesh links as their convex hulls: GJK instead of a BVH traversal in every evaluation, and
-  // never more clearance than the meshes have (the verification measures the meshes).
+  // Mesh links as their convex hulls (or covers): GJK instead of a BVH traversal in every
+  // evaluation, and never more clearance than the meshes have (the verification measures the
+  // meshes).
   explicit FclClearanceTerm(const Scene& scene)
-      : prototype_(scene, scene.options.clearance_exact_meshes ? MeshGeometry::kExact
-                                                               : MeshGeometry::kConvexHull) {
+      : prototype_(scene, WorldMeshes(scene.options.clearance_meshes)) {
     limits_ = prototype_.LimitStructuralPairs(scene.weights.clearance_margin,
                                               scene.verification.clearance_margin,
                                               kStructuralConfigurations);

@@ -43,7 +43,8 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
       body.frame = link.frame;
       body.X_AL = link.X_AL;
       for (const PlacedShape& placed : link.collision) {
-        body.shapes.push_back(w.MakeShape(placed, body.name));
+        for (ShapeEntry& shape : w.MakeShapes(placed, body.name))
+          body.shapes.push_back(std::move(shape));
       }
       w.AddBody(std::move(body));
     }
@@ -53,7 +54,8 @@ CollisionWorld::CollisionWorld(const Scene& scene, MeshGeometry mesh_geometry)
     tool.frame = kNumJoints;
     tool.X_AL = robot.X_L6F();
     for (const PlacedShape& placed : robot.tool().geometry) {
-      tool.shapes.push_back(w.MakeShape(placed, tool.name));
+      for (ShapeEntry& shape : w.MakeShapes(placed, tool.name))
+        tool.shapes.push_back(std::move(shape));
     }
     w.AddBody(std::move(tool));
     entry.end_body = static_cast<int>(w.bodies.size());

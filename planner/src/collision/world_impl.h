@@ -72,8 +72,9 @@ struct CollisionWorld::Impl {
       // measured as that hull, exactly (and as a solid); any other mesh exactly only as a BVH.
       // A hull of many vertices comes with its bounding polytope: the cost's world measures that
       // in its place (within about 1 mm), the verification's world in its bound tier.
-      const bool polytope = mesh_geometry == MeshGeometry::kConvexHull && cached.outer;
-      const bool hull = mesh_geometry == MeshGeometry::kConvexHull || cached.convex;
+      const bool convex_world = mesh_geometry != MeshGeometry::kExact;
+      const bool polytope = convex_world && cached.outer;
+      const bool hull = convex_world || cached.convex;
       if (polytope) {
         geometry = cached.outer;
         entry.hull_vertices = &cached.outer->getVertices();
@@ -133,6 +134,37 @@ struct CollisionWorld::Impl {
       part.capsule = {part.p_LC, part.p_LC, piece.radius};
     }
     return entry;
+  }
+
+  // The shapes of a placed shape: with kConvexCover, a mesh with a convex cover as its pieces,
+  // each a convex shape of the body; else MakeShape's one.
+  std::vector<ShapeEntry> MakeShapes(const PlacedShape& placed, const std::string& owner) {
+    std::vector<ShapeEntry> shapes;
+    shapes.push_back(MakeShape(placed, owner));
+    if (mesh_geometry != MeshGeometry::kConvexCover || placed.shape.kind != ShapeKind::kMesh)
+      return shapes;
+    std::vector<CoverPiece> pieces;
+    {
+      std::lock_guard<std::mutex> lock(MeshCacheMutex());
+      pieces = CachedMesh(placed.shape.mesh).pieces;
+    }
+    if (pieces.empty()) return shapes;
+    shapes.clear();
+    for (const CoverPiece& piece : pieces) {
+      ShapeEntry& part = shapes.emplace_back();
+      part.geometry = piece.hull;
+      part.object = std::make_unique<fcl::CollisionObjectd>(part.geometry);
+      part.hull_vertices = &piece.hull->getVertices();
+      part.adjacency = piece.adjacency;
+      part.coarse = piece.coarse;
+      if (part.coarse)
+        part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
+      part.X_LS = placed.X_LS;
+      part.p_LC = placed.X_LS * piece.p_SC;
+      part.radius = piece.radius;
+      part.capsule = {part.p_LC, part.p_LC, piece.radius};
+    }
+    return shapes;
   }
 
   // Moves a body; its shapes follow when a query needs them (PlacedShapes).

@@ -286,10 +286,13 @@ class SceneReader : public YamlReader {
     }
     if (node["clearance_meshes"]) {
       const std::string meshes = String(node["clearance_meshes"], key + ".clearance_meshes");
-      if (meshes != "hull" && meshes != "exact") {
-        Fail(key + ".clearance_meshes", "expected 'hull' or 'exact', got '" + meshes + "'");
+      if (meshes != "hull" && meshes != "cover" && meshes != "exact") {
+        Fail(key + ".clearance_meshes",
+             "expected 'hull', 'cover' or 'exact', got '" + meshes + "'");
       }
-      options.clearance_exact_meshes = meshes == "exact";
+      options.clearance_meshes = meshes == "exact"   ? PlanOptions::ClearanceMeshes::kExact
+                                 : meshes == "cover" ? PlanOptions::ClearanceMeshes::kCover
+                                                     : PlanOptions::ClearanceMeshes::kHull;
     }
     if (node["planning_joint_margin_deg"]) {
       options.planning_joint_margin = DegToRad(

@@ -131,7 +131,10 @@ std::string SceneToYaml(const Scene& scene, const std::string& path) {
   out << YAML::Key << "insertion_samples" << YAML::Value << o.insertion_samples;
   out << YAML::Key << "max_evaluations" << YAML::Value << o.max_evaluations;
   out << YAML::Key << "replans" << YAML::Value << o.replans;
-  if (o.clearance_exact_meshes) out << YAML::Key << "clearance_meshes" << YAML::Value << "exact";
+  if (o.clearance_meshes != PlanOptions::ClearanceMeshes::kHull) {
+    out << YAML::Key << "clearance_meshes" << YAML::Value
+        << (o.clearance_meshes == PlanOptions::ClearanceMeshes::kExact ? "exact" : "cover");
+  }
   if (o.planning_joint_margin) {
     out << YAML::Key << "planning_joint_margin_deg" << YAML::Value
         << RadToDeg(*o.planning_joint_margin);

@@ -78,7 +78,10 @@ struct CollisionStatistics {
 /// or by their convex hulls (fcl::Convex, GJK on the hull instead of a triangle traversal, and a
 /// hull contains its mesh, so every distance is at most the exact one; for the cost's clearance
 /// term).
-enum class MeshGeometry { kExact, kConvexHull };
+/// kConvexCover: as kConvexHull, but a mesh that is not convex and whose hull lies loose on it
+/// by the convex pieces of its cover (each piece a shape of the body): closer to the mesh than
+/// its hull, and likewise never more clearance than the mesh.
+enum class MeshGeometry { kExact, kConvexHull, kConvexCover };
 
 class CollisionWorld {
  public:

@@ -97,9 +97,12 @@ struct PlanOptions {
   /// (PlanAndVerify). 0, or weights.k_clearance 0: one plan, as the search gives it.
   int replans = 3;
   /// How the clearance term of Q sees mesh links (key clearance_meshes): by their convex hulls
-  /// (`hull`, the default: GJK on the hull, much faster, never more clearance than the meshes) or
-  /// exactly (`exact`: a BVH of every triangle). The verification always measures the meshes.
-  bool clearance_exact_meshes = false;
+  /// (`hull`, the default: GJK on the hull, much faster, never more clearance than the meshes), by
+  /// the convex pieces of their covers where a hull lies loose (`cover`: closer to the meshes,
+  /// slower), or exactly (`exact`: a BVH of every triangle). The verification always measures the
+  /// meshes.
+  enum class ClearanceMeshes { kHull, kCover, kExact };
+  ClearanceMeshes clearance_meshes = ClearanceMeshes::kHull;
   /// rad, the distance from every joint limit a pose must keep to count as reachable in the
   /// criteria and the branch rule (key planning_joint_margin_deg); unset: the verification's
   /// joint_margin. A larger one leaves room for registration error: a plan whose joint sits at
