@@ -705,8 +705,8 @@ struct CollisionWorld::Impl {
   // *at_least (when given) is what the search found every pair to be at least: a lower bound of
   // the smallest clearance, at least `cap` (BodyDistance measures the triangles kMeasuredBeyond
   // past it, so often that clearance itself).
-  NearestPair Nearest(bool bound = false, double cap = kInfinity,
-                      double* at_least = nullptr) const {
+  NearestPair Nearest(bool bound = false, double cap = kInfinity, double* at_least = nullptr,
+                      bool cover_bound = false) const {
     statistics.pair_queries += static_cast<long>(pairs.size());
     NearestPair best;
     best.distance = cap;
@@ -772,7 +772,7 @@ struct CollisionWorld::Impl {
       // (A hull's distance raised to the exact one's bound, both lower bounds of it.)
       // (The bound tier's bound is the hull's: a caller that needs better asks exactly.)
       double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact,
-                              /*apart=*/lower > kContactDistance, /*cover=*/!bound);
+                              /*apart=*/lower > kContactDistance, /*cover=*/!bound || cover_bound);
       if (inexact) d = std::max(d, lower);
       CachePair(pair, d, d >= best.distance, inexact);
       RecordMeasured(pair, body_at_least);

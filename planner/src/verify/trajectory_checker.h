@@ -419,13 +419,14 @@ class TrajectoryChecker {
             std::min(check_.j5_distance, (robots_[a].p_WJ5 - robots_[b].p_WJ5).norm());
       }
     }
-    // A lower bound first (meshes that are not convex as their hulls), exact when it is below
-    // the margin: a sample whose bound clears the margin passes whatever its exact clearance.
-    // Below it, only the pairs that may come within the margin are measured exactly: when none
-    // does, what they were found to be at least is a lower bound (tighter than the hulls', often
-    // the clearance itself), refined later where the minimum needs it.
+    // A lower bound first (meshes that are not convex as their hulls, or as their covers where
+    // the minimum is made exact: a tighter bound spares samples the refinement), exact when it is
+    // below the margin: a sample whose bound clears the margin passes whatever its exact
+    // clearance. Below it, only the pairs that may come within the margin are measured exactly:
+    // when none does, what they were found to be at least is a lower bound (tighter than the
+    // hulls', often the clearance itself), refined later where the minimum needs it.
     bool exact = true;
-    ClearanceRecord clearance = world_->MinimumClearanceBound(&exact);
+    ClearanceRecord clearance = world_->MinimumClearanceBound(&exact, /*covers=*/exact_minimum_);
     if (!exact && clearance.distance < options_.clearance_margin) {
       double at_least = options_.clearance_margin;
       const ClearanceRecord below =

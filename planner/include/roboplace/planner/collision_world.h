@@ -139,8 +139,9 @@ class CollisionWorld {
   /// that is not its own convex hull is measured as that hull, a hull of many vertices as a
   /// polytope of few that contains it. *exact (when given) says whether the value is
   /// MinimumClearance() itself (always, in a world of primitives). The verification asks this at
-  /// each sample and the exact value only where it matters.
-  ClearanceRecord MinimumClearanceBound(bool* exact = nullptr) const;
+  /// each sample and the exact value only where it matters. With `covers`, a mesh with a convex
+  /// cover is measured by its pieces where its hull comes close: tighter, and dearer.
+  ClearanceRecord MinimumClearanceBound(bool* exact = nullptr, bool covers = false) const;
   /// Every checked pair closer than `threshold` (m), nearest first.
   std::vector<ClearanceRecord> ClearancesBelow(double threshold) const;
   /// Signed distance (m) between two named bodies at the current poses, whether or not the pair
