@@ -119,21 +119,26 @@ struct CollisionWorld::Impl {
     }
     entry.capsule.p_A = placed.X_LS * entry.capsule.p_A;
     entry.capsule.p_B = placed.X_LS * entry.capsule.p_B;
-    for (const CoverPiece& piece : pieces) {
-      ShapeEntry& part = entry.pieces.emplace_back();
-      part.geometry = piece.hull;
-      part.object = std::make_unique<fcl::CollisionObjectd>(part.geometry);
-      part.hull_vertices = &piece.hull->getVertices();
-      part.adjacency = piece.adjacency;
-      part.coarse = piece.coarse;
-      if (part.coarse)
-        part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
-      part.X_LS = placed.X_LS;
-      part.p_LC = placed.X_LS * piece.p_SC;
-      part.radius = piece.radius;
-      part.capsule = {part.p_LC, part.p_LC, piece.radius};
-    }
+    for (const CoverPiece& piece : pieces) entry.pieces.push_back(MakePiece(piece, placed.X_LS));
     return entry;
+  }
+
+  // One piece of a mesh's convex cover as a convex shape of the mesh's body (X_LS: the mesh's
+  // frame in the body's).
+  static ShapeEntry MakePiece(const CoverPiece& piece, const Isometry3& X_LS) {
+    ShapeEntry part;
+    part.geometry = piece.hull;
+    part.object = std::make_unique<fcl::CollisionObjectd>(part.geometry);
+    part.hull_vertices = &piece.hull->getVertices();
+    part.adjacency = piece.adjacency;
+    part.coarse = piece.coarse;
+    if (part.coarse)
+      part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
+    part.X_LS = X_LS;
+    part.p_LC = X_LS * piece.p_SC;
+    part.radius = piece.radius;
+    part.capsule = {part.p_LC, part.p_LC, piece.radius};
+    return part;
   }
 
   // The shapes of a placed shape: with kConvexCover, a mesh with a convex cover as its pieces,
@@ -150,20 +155,7 @@ struct CollisionWorld::Impl {
     }
     if (pieces.empty()) return shapes;
     shapes.clear();
-    for (const CoverPiece& piece : pieces) {
-      ShapeEntry& part = shapes.emplace_back();
-      part.geometry = piece.hull;
-      part.object = std::make_unique<fcl::CollisionObjectd>(part.geometry);
-      part.hull_vertices = &piece.hull->getVertices();
-      part.adjacency = piece.adjacency;
-      part.coarse = piece.coarse;
-      if (part.coarse)
-        part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
-      part.X_LS = placed.X_LS;
-      part.p_LC = placed.X_LS * piece.p_SC;
-      part.radius = piece.radius;
-      part.capsule = {part.p_LC, part.p_LC, piece.radius};
-    }
+    for (const CoverPiece& piece : pieces) shapes.push_back(MakePiece(piece, placed.X_LS));
     return shapes;
   }
 
