@@ -1485,6 +1485,15 @@ std::shared_ptr<const Robot> VendorKr6(const std::string& vendor,
       LoadRobotFromUrdf(vendor + "/kuka_kr6_support/urdf/kr6r900sixx.urdf", options));
 }
 
+// Two vendor KR6 R900, "a" and "b", both at W's origin until placed, and a table top.
+Scene TwoVendorKr6AndATable(const std::string& vendor) {
+  auto robot = VendorKr6(vendor);
+  Scene scene;
+  scene.robots = {Member("a", robot), Member("b", robot)};
+  scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
+  return scene;
+}
+
 TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
@@ -1515,10 +1524,7 @@ TEST(CollisionWorld, UsesTheVendorCollisionMeshesWhenPresent) {
 TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelowThem) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
-  auto robot = VendorKr6(vendor);
-  Scene scene;
-  scene.robots = {Member("a", robot), Member("b", robot)};
-  scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
+  const Scene scene = TwoVendorKr6AndATable(vendor);
   CollisionWorld world(scene);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> step(-0.01, 0.01);
@@ -1554,10 +1560,7 @@ TEST(CollisionWorld, VendorMeshesGiveFreshDistancesAfterSmallMovesAndBoundsBelow
 TEST(CollisionWorld, VendorCoverWorldLiesBetweenTheHullsAndTheMeshes) {
   const std::string vendor = roboplace::testing::VendorUrdfDir();
   if (vendor.empty()) GTEST_SKIP() << "no ../shared/vendor-urdf";
-  auto robot = VendorKr6(vendor);
-  Scene scene;
-  scene.robots = {Member("a", robot), Member("b", robot)};
-  scene.environment = {Object("table", Box(1.0, 0.5, 0.05), At(0.7, 0.0, 0.55))};
+  const Scene scene = TwoVendorKr6AndATable(vendor);
   CollisionWorld exact(scene);
   CollisionWorld hull(scene, MeshGeometry::kConvexHull);
   CollisionWorld cover(scene, MeshGeometry::kConvexCover);

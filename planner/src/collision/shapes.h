@@ -167,6 +167,9 @@ inline ConvexCore CoreOf(const ShapeEntry& shape, bool bound) {
 // GjkDistance, and by FCL's own libccd where that finds them touching or does not converge (its
 // answer is then FCL's). The traversal asks nothing else of it.
 struct TriangleGjkSolver {
+  // How far apart a leaf's two bounds may lie for its answer to stand (1 um: a traversal's leaves
+  // decide which triangle is nearest, so they are held tighter than a shape pair's certificate).
+  static constexpr double kLeafTolerance = 1e-6;
   ConvexCore shape;
   fcl::detail::GJKSolver_libccd<double> fallback;
 
@@ -181,7 +184,7 @@ struct TriangleGjkSolver {
     const Vector3 centroid =
         (triangle.corners[0] + triangle.corners[1] + triangle.corners[2]) / 3.0;
     const ConvexDistance gjk = GjkDistance(shape, triangle, centroid - shape.p_WS);
-    if (gjk.separated && gjk.upper - gjk.lower <= kCertificateTolerance * 1e-2) {
+    if (gjk.separated && gjk.upper - gjk.lower <= kLeafTolerance) {
       if (dist != nullptr) *dist = gjk.upper;
       if (p1 != nullptr) *p1 = gjk.p_WA;
       if (p2 != nullptr) *p2 = gjk.p_WB;
