@@ -677,6 +677,17 @@ struct CollisionWorld::Impl {
     }
   }
 
+  // Caches `bound`, a lower bound of the pair's clearance where its bodies are now, unless the
+  // cache already holds as much: a later query there starts from it.
+  void KeepLowerBound(const CheckedPair& pair, double bound) const {
+    if (!Cached(pair)) {
+      has_body_witness = false;  // (Not this pair's.)
+      CachePair(pair, bound, /*at_least=*/true);
+    } else if (pair.at_least && bound > pair.distance) {
+      pair.distance = bound;
+    }
+  }
+
   // Keeps `distance`, a lower bound of the pair's clearance where its bodies are now, when it
   // beats what the last one kept still says there (MeasuredLowerBound).
   void RecordMeasured(const CheckedPair& pair, double distance) const {
@@ -739,6 +750,7 @@ struct CollisionWorld::Impl {
         if (shapes >= best.distance) {
           ++statistics.pruned;
           least = std::min(least, shapes);
+          KeepLowerBound(pair, shapes);
           continue;
         }
         // Exactly, a pair whose bound tier is a lower bound goes back into the heap at that
@@ -766,7 +778,9 @@ struct CollisionWorld::Impl {
       double d = BodyDistance(pair.a, pair.b, /*depth=*/true, best.distance, inexact,
                               /*apart=*/lower > kContactDistance, /*cover=*/!bound || cover_bound);
       if (inexact) d = std::max(d, lower);
-      CachePair(pair, d, d >= best.distance, inexact);
+      // Beyond the best, what it was found to be at least (often far more than the best).
+      const bool beyond = d >= best.distance;
+      CachePair(pair, beyond ? std::max(d, body_at_least) : d, beyond, inexact);
       RecordMeasured(pair, body_at_least);
       least = std::min(least, inexact ? d : std::max(d, body_at_least));
       if (d < best.distance) best = {p, d, !inexact};

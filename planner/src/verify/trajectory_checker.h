@@ -425,8 +425,15 @@ class TrajectoryChecker {
     // clearance. Below it, only the pairs that may come within the margin are measured exactly:
     // when none does, what they were found to be at least is a lower bound (tighter than the
     // hulls', often the clearance itself), refined later where the minimum needs it.
+    // Where the minimum is made exact, the entry is measured exactly: the guides hold still from
+    // there on, so what is measured between their bodies and with the environment holds at every
+    // later sample (the world's cache), and the bounds of those samples are the moving pairs'.
     bool exact = true;
     ClearanceRecord clearance = world_->MinimumClearanceBound(&exact, /*covers=*/exact_minimum_);
+    if (!exact && exact_minimum_ && check_.samples == 1) {
+      clearance = world_->MinimumClearance();
+      exact = true;
+    }
     if (!exact && clearance.distance < options_.clearance_margin) {
       double at_least = options_.clearance_margin;
       const ClearanceRecord below =
