@@ -686,6 +686,42 @@ TEST(CollisionWorld, BoundsTheSmallestClearanceFromBelowExactlyWhereNoConcaveMes
   EXPECT_GT(inexact, 0);
 }
 
+// With a cap, the bound query answers as without one where its bound is below the cap, and the cap
+// with no pair otherwise; then the exact clearance is at least the cap.
+TEST(CollisionWorld, BoundsTheSmallestClearanceOnlyBelowACap) {
+  const Scene scene = RobotBesideConcaveMesh();
+  CollisionWorld world(scene);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  std::uniform_real_distribution<double> cap_at(0.0, 0.3);
+  int below = 0, above = 0;
+  for (int k = 0; k < 200; ++k) {
+    JointVector q;
+    for (int i = 0; i < kNumJoints; ++i) q[i] = angle(rng);
+    const double cap = cap_at(rng);
+    world.SetConfiguration(0, Isometry3::Identity(), q);
+    bool exact = false;
+    const ClearanceRecord capped = world.MinimumClearanceBound(&exact, /*covers=*/true, cap);
+    CollisionWorld fresh(scene);
+    fresh.SetConfiguration(0, Isometry3::Identity(), q);
+    const ClearanceRecord bound = fresh.MinimumClearanceBound(nullptr, /*covers=*/true);
+    const double truth = fresh.MinimumClearance().distance;
+    if (bound.distance < cap) {
+      ++below;
+      EXPECT_FALSE(capped.body_a.empty()) << k;
+      EXPECT_LE(capped.distance, truth + 1e-4) << k;
+      EXPECT_LT(capped.distance, cap) << k;
+    } else {
+      ++above;
+      EXPECT_TRUE(capped.body_a.empty()) << k;
+      EXPECT_EQ(capped.distance, cap) << k;
+      EXPECT_GE(truth, cap - 1e-4) << k;
+    }
+  }
+  EXPECT_GT(below, 10);
+  EXPECT_GT(above, 10);
+}
+
 // Where no pair comes below the cap, the query still says what it found the pairs to be at least:
 // never above the exact clearance, never below the cap, and the exact clearance where the closest
 // pair was measured (its triangles are measured 20 mm past the cap).

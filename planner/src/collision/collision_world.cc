@@ -320,8 +320,8 @@ ClearanceRecord CollisionWorld::MinimumClearanceBelow(double cap, double* at_lea
   return impl_->Record(impl_->Nearest(/*bound=*/false, cap, at_least));
 }
 
-ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact, bool covers) const {
-  const NearestPair nearest = impl_->Nearest(/*bound=*/true, kInfinity, nullptr, covers);
+ClearanceRecord CollisionWorld::MinimumClearanceBound(bool* exact, bool covers, double cap) const {
+  const NearestPair nearest = impl_->Nearest(/*bound=*/true, cap, nullptr, covers);
   if (exact != nullptr) *exact = nearest.exact;
   return impl_->Record(nearest);
 }

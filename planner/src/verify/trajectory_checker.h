@@ -428,8 +428,13 @@ class TrajectoryChecker {
     // Where the minimum is made exact, the entry is measured exactly: the guides hold still from
     // there on, so what is measured between their bodies and with the environment holds at every
     // later sample (the world's cache), and the bounds of those samples are the moving pairs'.
+    // Later bounds are sought only below the least exact clearance found so far: a sample known
+    // to be at least that needs no refinement (its profile shows that clearance).
     bool exact = true;
-    ClearanceRecord clearance = world_->MinimumClearanceBound(&exact, /*covers=*/exact_minimum_);
+    const double cap = exact_minimum_ ? check_.min_clearance.distance : kInfinity;
+    ClearanceRecord clearance =
+        world_->MinimumClearanceBound(&exact, /*covers=*/exact_minimum_, cap);
+    const bool above_minimum = clearance.body_a.empty() && cap < kInfinity;
     if (!exact && exact_minimum_ && check_.samples == 1) {
       clearance = world_->MinimumClearance();
       exact = true;
@@ -447,7 +452,7 @@ class TrajectoryChecker {
     }
     clearance.s = s;
     check_.clearance_profile.emplace_back(s, clearance.distance);
-    if (!exact) {
+    if (!exact && !above_minimum) {
       BoundedSample& sample = bounded_.emplace_back();
       sample.bound = clearance.distance;
       sample.record = clearance;

@@ -34,6 +34,7 @@
 //   ClearanceRecord c = world.MinimumClearance();      // c.distance, c.body_a, c.body_b
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -140,8 +141,11 @@ class CollisionWorld {
   /// polytope of few that contains it. *exact (when given) says whether the value is
   /// MinimumClearance() itself (always, in a world of primitives). The verification asks this at
   /// each sample and the exact value only where it matters. With `covers`, a mesh with a convex
-  /// cover is measured by its pieces where its hull comes close: tighter, and dearer.
-  ClearanceRecord MinimumClearanceBound(bool* exact = nullptr, bool covers = false) const;
+  /// cover is measured by its pieces where its hull comes close: tighter, and dearer. With a
+  /// `cap`, only a bound below it is sought, as MinimumClearanceBelow: distance `cap` and empty
+  /// names when no pair's bound comes below it.
+  ClearanceRecord MinimumClearanceBound(bool* exact = nullptr, bool covers = false,
+                                        double cap = std::numeric_limits<double>::infinity()) const;
   /// Every checked pair closer than `threshold` (m), nearest first.
   std::vector<ClearanceRecord> ClearancesBelow(double threshold) const;
   /// Signed distance (m) between two named bodies at the current poses, whether or not the pair
