@@ -127,10 +127,6 @@ ShapeEntry CloneShape(const ShapeEntry& shape) {
   shape_twin.bound_vertices = shape.bound_vertices;
   shape_twin.adjacency = shape.adjacency;
   shape_twin.coarse = shape.coarse;
-  if (shape.coarse) {
-    shape_twin.coarse_object =
-        std::make_unique<fcl::CollisionObjectd>(shape.coarse->convex, shape.object->getTransform());
-  }
   if (shape.bound_geometry) {
     shape_twin.bound_object =
         std::make_unique<fcl::CollisionObjectd>(shape.bound_geometry, shape.object->getTransform());
@@ -162,7 +158,6 @@ void CopyShapePlacement(const ShapeEntry& from, ShapeEntry* to) {
   to->object->setTransform(X_WS);
   if (to->bound_object) to->bound_object->setTransform(X_WS);
   if (to->outer_object) to->outer_object->setTransform(X_WS);
-  if (to->coarse_object) to->coarse_object->setTransform(X_WS);
   to->p_WC = from.p_WC;
   to->p_WA = from.p_WA;
   to->p_WB = from.p_WB;

@@ -43,9 +43,9 @@ struct ShapeEntry {
   // The neighbours of convex_vertices(), and the vertex the last support search ended at (the
   // next one starts there: successive directions are mostly close).
   std::shared_ptr<const HullAdjacency> adjacency;
-  // The coarse hull of convex_vertices() (CoarseHull), when it has many; placed with the shape.
+  // The coarse hull of convex_vertices() (CoarseHull), when it has many: where support searches
+  // start, and cheaper support bounds (SupportBound).
   std::shared_ptr<const CoarseHull> coarse;
-  std::unique_ptr<fcl::CollisionObjectd> coarse_object;
   // The bound tier's object of a mesh whose hull has many vertices: a polytope of few that
   // contains the hull (distances to it are lower bounds), with its vertices. Null otherwise.
   std::shared_ptr<fcl::Convexd> outer_geometry;
@@ -210,19 +210,6 @@ void TraverseMeshAgainstConvex(const fcl::CollisionGeometryd& mesh, const fcl::T
   fcl::detail::orientedBVHShapeDistance<
       fcl::detail::MeshShapeDistanceTraversalNodeOBBRSS<Shape, TriangleGjkSolver>, fcl::OBBRSSd,
       Shape, TriangleGjkSolver>(&mesh, X_WM, &shape, X_WS, &solver, request, *result);
-}
-
-// A shape's coarse hull (CoarseHull) for GJK, its margin the coarse hull's; a shape without one
-// as CoreOf (outside the bound tier).
-inline ConvexCore CoarseCoreOf(const ShapeEntry& shape) {
-  if (shape.coarse == nullptr) return CoreOf(shape, /*bound=*/false);
-  ConvexCore core;
-  core.kind = ConvexCore::Kind::kVertices;
-  core.R_WS = shape.R_WS;
-  core.p_WS = shape.p_WS;
-  core.vertices = &shape.coarse->convex->getVertices();
-  core.margin = shape.coarse->margin;
-  return core;
 }
 
 // At least ExactSupportAlong, cheaper for big hulls: their coarse hull's support plus its margin.

@@ -95,8 +95,6 @@ struct CollisionWorld::Impl {
       if (!polytope) {  // The hull's search helpers, and its polytope for the bound tier.
         entry.adjacency = cached.adjacency;
         entry.coarse = cached.coarse;
-        if (entry.coarse)
-          entry.coarse_object = std::make_unique<fcl::CollisionObjectd>(entry.coarse->convex);
         if (cached.outer) {
           entry.outer_geometry = cached.outer;
           entry.outer_adjacency = cached.outer_adjacency;
@@ -132,8 +130,6 @@ struct CollisionWorld::Impl {
     part.hull_vertices = &piece.hull->getVertices();
     part.adjacency = piece.adjacency;
     part.coarse = piece.coarse;
-    if (part.coarse)
-      part.coarse_object = std::make_unique<fcl::CollisionObjectd>(part.coarse->convex);
     part.X_LS = X_LS;
     part.p_LC = X_LS * piece.p_SC;
     part.radius = piece.radius;
@@ -187,7 +183,6 @@ struct CollisionWorld::Impl {
     shape.object->setTransform(X_WS);
     if (shape.bound_object) shape.bound_object->setTransform(X_WS);
     if (shape.outer_object) shape.outer_object->setTransform(X_WS);
-    if (shape.coarse_object) shape.coarse_object->setTransform(X_WS);
     shape.R_WS = X_WS.linear();
     shape.p_WS = X_WS.translation();
     shape.p_WC = X_WL * shape.p_LC;
@@ -330,17 +325,6 @@ struct CollisionWorld::Impl {
       default:
         return false;
     }
-  }
-
-  // A lower bound of the bound tier's distance of two shapes, from their coarse hulls (a shape
-  // without one as it is in the bound tier) less the coarse margins; -inf in contact.
-  double CoarseDistance(const ShapeEntry& a, const ShapeEntry& b) const {
-    ++statistics.shape_queries;
-    const ConvexCore core_a = CoarseCoreOf(a), core_b = CoarseCoreOf(b);
-    if (!core_a.Measurable() || !core_b.Measurable()) return -kInfinity;
-    // GJK's lower bound holds wherever it stops: to a micrometre is enough.
-    const ConvexDistance gjk = GjkDistance(core_a, core_b, b.p_WC - a.p_WC, 1e-6);
-    return gjk.separated ? gjk.lower : -kInfinity;
   }
 
   static fcl::CollisionObjectd* Object(const ShapeEntry& shape, bool bound) {
@@ -510,13 +494,6 @@ struct CollisionWorld::Impl {
         if (spheres >= best) {
           at_least = std::min(at_least, spheres);
           continue;
-        }
-        if ((sa.coarse || sb.coarse) && best > 0.0) {
-          const double coarse = CoarseDistance(sa, sb);
-          if (coarse >= best) {
-            at_least = std::min(at_least, coarse);
-            continue;
-          }
         }
         has_witness = false;
         double d = 0.0;
