@@ -282,5 +282,63 @@ TEST(TriangleGjkSolver, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
   EXPECT_GT(apart, 20);
 }
 
+// The descent of a BVH mesh against a convex shape, against FCL measuring the same mesh against
+// the shape's surface as a second BVH (exact triangle pairs): equal where they are apart; below a
+// cap, nothing found where the distance is at least the cap, and the distance where it is less.
+TEST(MeshConvexDescent, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
+  std::mt19937 random(23);
+  std::uniform_real_distribution<double> offset(-0.45, 0.45);
+  const TriangleMesh l_mesh = LMesh();
+  const auto bvh = std::static_pointer_cast<fcl::BVHModel<fcl::OBBRSSd>>(MakeMesh(l_mesh));
+  int apart = 0, capped = 0;
+  for (int k = 0; k < 80; ++k) {
+    const TriangleMesh hull = RandomHull(&random, 50, Vector3(0.08, 0.05, 0.12));
+    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
+    const std::vector<fcl::Vector3d> vertices(hull.vertices.begin(), hull.vertices.end());
+    const HullAdjacency adjacency = MakeAdjacency(hull);
+    fcl::Transform3d X_WM = fcl::Transform3d::Identity();
+    X_WM.linear() = RandomRotation(&random);
+    fcl::Transform3d X_WS = fcl::Transform3d::Identity();
+    X_WS.linear() = RandomRotation(&random);
+    X_WS.translation() = Vector3(offset(random), offset(random), offset(random));
+
+    ConvexCore shape;
+    shape.kind = ConvexCore::Kind::kVertices;
+    shape.vertices = &vertices;
+    shape.adjacency = &adjacency;
+    shape.R_WS = X_WS.linear();
+    shape.p_WS = X_WS.translation();
+    double radius = 0.0;
+    for (const Vector3& v : hull.vertices) radius = std::max(radius, v.norm());
+
+    fcl::CollisionObjectd mesh_object(bvh, X_WM), surface_object(hull_surface, X_WS);
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd theirs;
+    fcl::distance(&mesh_object, &surface_object, request, theirs);
+    if (theirs.min_distance <= 1e-6) continue;  // Touching, or the hull inside the L's box.
+    ++apart;
+    double best = kInfinity;
+    Vector3 p_WM, p_WS;
+    MeshConvexDescent descent(*bvh, X_WM, shape, X_WS.translation(), radius);
+    ASSERT_TRUE(descent.Run(&best, &p_WM, &p_WS)) << k;
+    EXPECT_NEAR(best, theirs.min_distance, 1e-8) << k;
+    EXPECT_NEAR((p_WM - p_WS).norm(), best, 1e-8) << k;
+
+    // Below a cap.
+    const double cap = theirs.min_distance * (k % 2 == 0 ? 0.9 : 1.1);
+    double below = cap;
+    MeshConvexDescent capped_descent(*bvh, X_WM, shape, X_WS.translation(), radius);
+    ASSERT_TRUE(capped_descent.Run(&below, &p_WM, &p_WS)) << k;
+    if (k % 2 == 0) {
+      EXPECT_EQ(below, cap) << k;
+    } else {
+      ++capped;
+      EXPECT_NEAR(below, theirs.min_distance, 1e-8) << k;
+    }
+  }
+  EXPECT_GT(apart, 20);
+  EXPECT_GT(capped, 10);
+}
+
 }  // namespace
 }  // namespace roboplace::planner::collision

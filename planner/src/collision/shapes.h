@@ -200,6 +200,79 @@ struct TriangleGjkSolver {
   }
 };
 
+// The distance of a BVH mesh (`mesh`, placed at X_WM) and the convex `shape` (within the sphere
+// at p_WC of `radius`) where it is below *best, into *best, with its witness points (mesh side
+// p_WM, shape side p_WS); *best is left as it is where nothing comes below it. FCL's tree is
+// descended closer child first, a node pruned by the distance of its box to the shape's bounding
+// sphere (cheaper than FCL's test of the node's box against the shape's, which a tool's long
+// cylinder or a flange's hull fill loosely); each leaf, a triangle, is measured by GJK. False
+// where a leaf could not be decided (touching the shape, or not certified): the caller measures
+// another way then, and *best may have come down already.
+class MeshConvexDescent {
+ public:
+  MeshConvexDescent(const fcl::BVHModel<fcl::OBBRSSd>& mesh, const fcl::Transform3d& X_WM,
+                    const ConvexCore& shape, const Vector3& p_WC, double radius)
+      : mesh_(mesh), X_WM_(X_WM), shape_(shape), p_WC_(p_WC), radius_(radius) {}
+
+  bool Run(double* best, Vector3* p_WM, Vector3* p_WS) {
+    best_ = best;
+    p_WM_ = p_WM;
+    p_WS_ = p_WS;
+    return mesh_.getNumBVs() == 0 || NodeBound(0) >= *best_ || Descend(0);
+  }
+
+ private:
+  // A lower bound of the distance of the node's triangles to the shape: its box against the
+  // shape's bounding sphere (GJK on the box and the shape itself costs more than it prunes).
+  double NodeBound(int node) const {
+    const fcl::OBBd& obb = mesh_.getBV(node).bv.obb;
+    const Vector3 p_WB = X_WM_ * obb.To;
+    const Vector3 p_BC = (X_WM_.linear() * obb.axis).transpose() * (p_WC_ - p_WB);
+    return (p_BC.cwiseAbs() - obb.extent).cwiseMax(0.0).norm() - radius_;
+  }
+
+  bool Descend(int node) {
+    const fcl::BVNode<fcl::OBBRSSd>& bv = mesh_.getBV(node);
+    if (bv.isLeaf()) return Leaf(bv.primitiveId());
+    std::array<std::pair<double, int>, 2> children{
+        std::pair{NodeBound(bv.leftChild()), bv.leftChild()},
+        std::pair{NodeBound(bv.rightChild()), bv.rightChild()}};
+    if (children[1].first < children[0].first) std::swap(children[0], children[1]);
+    for (const auto& [bound, child] : children) {
+      if (bound >= *best_) continue;  // (Checked again: the first child may have lowered best.)
+      if (!Descend(child)) return false;
+    }
+    return true;
+  }
+
+  bool Leaf(int triangle_index) {
+    const fcl::Triangle& t = mesh_.tri_indices[triangle_index];
+    ConvexCore triangle;
+    triangle.kind = ConvexCore::Kind::kTriangle;
+    triangle.corners = {X_WM_ * mesh_.vertices[t[0]], X_WM_ * mesh_.vertices[t[1]],
+                        X_WM_ * mesh_.vertices[t[2]]};
+    const Vector3 centroid =
+        (triangle.corners[0] + triangle.corners[1] + triangle.corners[2]) / 3.0;
+    const ConvexDistance gjk = GjkDistance(shape_, triangle, centroid - shape_.p_WS);
+    if (!gjk.separated || gjk.upper - gjk.lower > TriangleGjkSolver::kLeafTolerance) return false;
+    if (gjk.upper < *best_) {
+      *best_ = gjk.upper;
+      *p_WS_ = gjk.p_WA;
+      *p_WM_ = gjk.p_WB;
+    }
+    return true;
+  }
+
+  const fcl::BVHModel<fcl::OBBRSSd>& mesh_;
+  const fcl::Transform3d& X_WM_;
+  const ConvexCore& shape_;
+  Vector3 p_WC_;
+  double radius_;
+  double* best_ = nullptr;
+  Vector3* p_WM_ = nullptr;
+  Vector3* p_WS_ = nullptr;
+};
+
 // FCL's distance of a BVH mesh (`mesh`, placed at X_WM) and a convex shape of type Shape, its
 // leaves measured by `solver`; into `result`, whose distance on entry caps the traversal.
 template <typename Shape>

@@ -309,6 +309,21 @@ struct CollisionWorld::Impl {
     const fcl::CollisionGeometryd& o = *other.geometry;
     const fcl::Transform3d& X_WM = mesh.object->getTransform();
     const fcl::Transform3d& X_WO = other.object->getTransform();
+    if (m.getNodeType() == fcl::BV_OBBRSS) {
+      double best = result->min_distance;
+      Vector3 p_WM = Vector3::Zero(), p_WO = Vector3::Zero();
+      MeshConvexDescent descent(static_cast<const fcl::BVHModel<fcl::OBBRSSd>&>(m), X_WM,
+                                solver.shape, other.p_WC, other.radius);
+      if (descent.Run(&best, &p_WM, &p_WO)) {
+        if (best < result->min_distance) {
+          result->min_distance = best;
+          result->nearest_points[0] = a.is_mesh ? p_WM : p_WO;
+          result->nearest_points[1] = a.is_mesh ? p_WO : p_WM;
+        }
+        return true;
+      }
+      // (A leaf touching or not certified: FCL's traversal measures the pair, from the cap.)
+    }
     switch (o.getNodeType()) {
       case fcl::GEOM_CONVEX:
         TraverseMeshAgainstConvex<fcl::Convexd>(m, X_WM, o, X_WO, solver, request, result);
