@@ -159,6 +159,39 @@ TEST(Gjk, MeasuresTwoHullsAsTheirClosestVertexFaceOrEdgePair) {
   EXPECT_GT(apart, 50);
 }
 
+// Asked to stop once its lower bound reaches `enough`, GJK's bounds still hold: the lower one is
+// at most the distance, and where the distance is below `enough` it is still measured closely.
+TEST(Gjk, StopsWhereItsLowerBoundIsEnoughWithBoundsThatHold) {
+  std::mt19937 random(29);
+  std::uniform_real_distribution<double> offset(-0.5, 0.5);
+  std::uniform_real_distribution<double> fraction(0.5, 1.5);
+  int enough = 0, below = 0;
+  for (int k = 0; k < 150; ++k) {
+    const PlacedHull a = MakePlacedHull(&random, 40, Vector3(0.2, 0.1, 0.15), Vector3::Zero());
+    const PlacedHull b = MakePlacedHull(&random, 40, Vector3(0.1, 0.25, 0.1),
+                                        Vector3(offset(random), offset(random), offset(random)));
+    // (Overlapping hulls need not have a vertex inside the other: GJK tells them apart.)
+    const ConvexDistance full = GjkDistance(a.Core(), b.Core(), b.p_WS - a.p_WS);
+    if (!full.separated) continue;
+    const double exact = PolytopeDistance(a.InWorld(), b.InWorld());
+    ASSERT_NEAR(full.upper, exact, 1e-8) << k;
+    const double limit = fraction(random) * exact;
+    const ConvexDistance gjk = GjkDistance(a.Core(), b.Core(), b.p_WS - a.p_WS, 1e-6, 64, limit);
+    ASSERT_TRUE(gjk.separated) << k;
+    EXPECT_LE(gjk.lower, exact + 1e-12) << k;
+    EXPECT_GE(gjk.upper, exact - 1e-9) << k;
+    if (limit <= exact) {
+      ++enough;
+      EXPECT_TRUE(gjk.lower >= limit || gjk.upper - gjk.lower <= 1e-6) << k;
+    } else {
+      ++below;
+      EXPECT_NEAR(gjk.lower, exact, 1e-6) << k;
+    }
+  }
+  EXPECT_GT(enough, 30);
+  EXPECT_GT(below, 30);
+}
+
 TEST(Gjk, MeasuresBoxesSpheresCapsulesAndCylindersAsTheirClosedForms) {
   // Two boxes apart along x and y: the distance of their nearest edges.
   ConvexCore box;

@@ -322,11 +322,13 @@ inline bool ClosestToOrigin(std::array<Vertex, 4>* s, int* n, std::array<double,
 }  // namespace gjk
 
 // The distance of the convex shapes a and b, searched from the direction `from_a_to_b` (the line
-// between their centres, say) until its bounds lie within `tolerance` of each other or
-// `max_iterations` supports were taken (the bounds hold either way, further apart).
+// between their centres, say) until its bounds lie within `tolerance` of each other, its lower
+// bound reaches `enough` or `max_iterations` supports were taken (the bounds hold either way,
+// further apart).
 inline ConvexDistance GjkDistance(const ConvexCore& a, const ConvexCore& b,
                                   const Vector3& from_a_to_b, double tolerance = 1e-9,
-                                  int max_iterations = 64) {
+                                  int max_iterations = 64,
+                                  double enough = std::numeric_limits<double>::infinity()) {
   using gjk::Vertex;
   ConvexDistance result;
   a.at = -1;
@@ -351,7 +353,7 @@ inline ConvexDistance GjkDistance(const ConvexCore& a, const ConvexCore& b,
     w.w = w.a - w.b;
     // Every point x of a - b has v . x >= v . w: the gap along v.
     lower = std::max(lower, v.dot(w.w) / norm);
-    if (lower > margins && norm - lower <= tolerance) break;
+    if (lower > margins && (norm - lower <= tolerance || lower - margins >= enough)) break;
     if (lower <= margins && norm <= margins) return result;  // Within the margins: touching.
     bool seen = false;
     for (int k = 0; k < n; ++k) seen = seen || s[k].w == w.w;

@@ -10,6 +10,8 @@ namespace roboplace::planner {
 using namespace collision;  // NOLINT(google-build-using-namespace): the world's own parts.
 
 struct CollisionWorld::Impl {
+  // How close PieceLowerBound's bound comes to the distance.
+  static constexpr double kPieceTolerance = 1e-6;
   std::vector<Body> bodies;
   std::vector<RobotEntry> robots;
   std::vector<CheckedPair> pairs;
@@ -402,7 +404,7 @@ struct CollisionWorld::Impl {
         continue;
       }
       has_witness = false;
-      const double d = ShapeDistance(*pa, *pb, /*with_depth=*/false, /*bound=*/true);
+      const double d = PieceLowerBound(*pa, *pb, limit);
       if (d < least) {
         least = d;
         witness = has_witness;
@@ -414,6 +416,29 @@ struct CollisionWorld::Impl {
     has_witness = witness;
     last_witness = direction;
     return std::min(least, skipped);
+  }
+
+  // A lower bound of the bound tier's distance of two convex shapes (cover pieces, or a piece and
+  // a shape), within 1 um of it below `limit`; at least `limit` where they are that far apart.
+  // GJK's own lower bound, which holds wherever it stops: a cover's bound needs no more. Touching
+  // shapes (or ones GJK cannot measure) as ShapeDistance measures them, without their depth.
+  double PieceLowerBound(const ShapeEntry& a, const ShapeEntry& b, double limit) const {
+    const ConvexCore core_a = CoreOf(a, /*bound=*/true), core_b = CoreOf(b, /*bound=*/true);
+    if (core_a.Measurable() && core_b.Measurable()) {
+      ++statistics.shape_queries;
+      const ConvexDistance gjk =
+          GjkDistance(core_a, core_b, b.p_WC - a.p_WC, kPieceTolerance, 64, limit);
+      if (gjk.separated && gjk.lower > kContactDistance) {
+        ++statistics.gjk_answers;
+        const Vector3 d = gjk.p_WB - gjk.p_WA;
+        if (d.squaredNorm() > 0.0) {
+          last_witness = d.normalized();
+          has_witness = true;
+        }
+        return gjk.lower;
+      }
+    }
+    return ShapeDistance(a, b, /*with_depth=*/false, /*bound=*/true);
   }
 
   // Whether `shape` may lie wholly inside `other`, when `other` is a BVH mesh (a solid shape
