@@ -487,7 +487,10 @@ inline bool PointInsideMesh(const TriangleMesh& mesh, const Vector3& p_S) {
                                                Vector3(-0.6412, 0.2311, 0.7319).normalized(),
                                                Vector3(0.1234, -0.8765, -0.4650).normalized()};
   int inside = 0;
-  for (const Vector3& d : kRays) {
+  for (int ray = 0; ray < 3; ++ray) {
+    // (Two rays that agree decide the majority.)
+    if (ray == 2 && (inside == 0 || inside == 2)) break;
+    const Vector3& d = kRays[ray];
     int crossings = 0;
     for (const auto& t : mesh.triangles) {
       const Vector3& v0 = mesh.vertices[t[0]];

@@ -443,8 +443,9 @@ struct CollisionWorld::Impl {
 
   // Whether `shape` may lie wholly inside `other`, when `other` is a BVH mesh (a solid shape
   // enclosing another is a contact to FCL already): not when a point of it lies outside the
-  // mesh's bounding sphere or the shape reaches beyond the mesh's hull along the line between
-  // their centres; else whether that point lies inside the mesh.
+  // mesh's bounding sphere, the shape reaches beyond the mesh's hull along the line between
+  // their centres or the point lies outside that hull; else whether the point lies inside the
+  // mesh.
   static bool Inside(const ShapeEntry& shape, const ShapeEntry& other) {
     if (!other.is_mesh) return false;
     Vector3 p_WQ = shape.p_WS;  // A primitive's centre.
@@ -456,6 +457,12 @@ struct CollisionWorld::Impl {
     const Vector3 d = shape.p_WC - other.p_WC;
     const Vector3 u = d.norm() > 0.0 ? Vector3(d.normalized()) : Vector3::UnitX();
     if (ExactSupportAlong(shape, u) > ExactSupportAlong(other, u)) return false;
+    // The point outside the mesh's hull (GJK, far cheaper than the rays): not inside it.
+    ConvexCore point;
+    point.p_WS = p_WQ;
+    const ConvexCore hull = CoreOf(other, /*bound=*/false);
+    if (hull.Measurable() && GjkDistance(hull, point, p_WQ - other.p_WC, 1e-6).separated)
+      return false;
     return PointInsideMesh(*other.mesh, other.R_WS.transpose() * (p_WQ - other.p_WS));
   }
 
