@@ -274,6 +274,24 @@ TriangleMesh LMesh() {
   return mesh;
 }
 
+// A random hull of 50 points beside the L mesh: the mesh turned at random about W's origin
+// (X_WM), the hull turned at random and moved by up to `offset` along each axis (X_WS).
+struct HullBesideMesh {
+  HullBesideMesh(std::mt19937* random, std::uniform_real_distribution<double>* offset)
+      : hull(RandomHull(random, 50, Vector3(0.08, 0.05, 0.12))),
+        vertices(hull.vertices.begin(), hull.vertices.end()),
+        adjacency(MakeAdjacency(hull)) {
+    X_WM.linear() = RandomRotation(random);
+    X_WS.linear() = RandomRotation(random);
+    X_WS.translation() = Vector3((*offset)(*random), (*offset)(*random), (*offset)(*random));
+  }
+  TriangleMesh hull;
+  std::vector<fcl::Vector3d> vertices;
+  HullAdjacency adjacency;
+  fcl::Transform3d X_WM = fcl::Transform3d::Identity();
+  fcl::Transform3d X_WS = fcl::Transform3d::Identity();
+};
+
 // A BVH mesh against a convex shape with the triangles measured by GJK, against FCL measuring
 // the same mesh against the shape's own surface as a second BVH (exact triangle pairs): equal
 // where they are apart.
@@ -284,16 +302,14 @@ TEST(TriangleGjkSolver, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
   const std::shared_ptr<fcl::CollisionGeometryd> bvh = MakeMesh(l_mesh);
   int apart = 0;
   for (int k = 0; k < 60; ++k) {
-    const TriangleMesh hull = RandomHull(&random, 50, Vector3(0.08, 0.05, 0.12));
+    const HullBesideMesh pose(&random, &offset);
+    const TriangleMesh& hull = pose.hull;
     const std::shared_ptr<fcl::Convexd> convex = MakeConvexHull(hull);
     const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
-    const std::vector<fcl::Vector3d> vertices(hull.vertices.begin(), hull.vertices.end());
-    const HullAdjacency adjacency = MakeAdjacency(hull);
-    fcl::Transform3d X_WM = fcl::Transform3d::Identity();
-    X_WM.linear() = RandomRotation(&random);
-    fcl::Transform3d X_WS = fcl::Transform3d::Identity();
-    X_WS.linear() = RandomRotation(&random);
-    X_WS.translation() = Vector3(offset(random), offset(random), offset(random));
+    const std::vector<fcl::Vector3d>& vertices = pose.vertices;
+    const HullAdjacency& adjacency = pose.adjacency;
+    const fcl::Transform3d& X_WM = pose.X_WM;
+    const fcl::Transform3d& X_WS = pose.X_WS;
 
     TriangleGjkSolver solver;
     solver.shape.kind = ConvexCore::Kind::kVertices;
@@ -325,15 +341,13 @@ TEST(MeshConvexDescent, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
   const auto bvh = std::static_pointer_cast<fcl::BVHModel<fcl::OBBRSSd>>(MakeMesh(l_mesh));
   int apart = 0, capped = 0;
   for (int k = 0; k < 80; ++k) {
-    const TriangleMesh hull = RandomHull(&random, 50, Vector3(0.08, 0.05, 0.12));
+    const HullBesideMesh pose(&random, &offset);
+    const TriangleMesh& hull = pose.hull;
     const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
-    const std::vector<fcl::Vector3d> vertices(hull.vertices.begin(), hull.vertices.end());
-    const HullAdjacency adjacency = MakeAdjacency(hull);
-    fcl::Transform3d X_WM = fcl::Transform3d::Identity();
-    X_WM.linear() = RandomRotation(&random);
-    fcl::Transform3d X_WS = fcl::Transform3d::Identity();
-    X_WS.linear() = RandomRotation(&random);
-    X_WS.translation() = Vector3(offset(random), offset(random), offset(random));
+    const std::vector<fcl::Vector3d>& vertices = pose.vertices;
+    const HullAdjacency& adjacency = pose.adjacency;
+    const fcl::Transform3d& X_WM = pose.X_WM;
+    const fcl::Transform3d& X_WS = pose.X_WS;
 
     ConvexCore shape;
     shape.kind = ConvexCore::Kind::kVertices;

@@ -261,11 +261,7 @@ struct CollisionWorld::Impl {
         if (gjk.separated && gjk.upper > kContactDistance &&
             gjk.upper - gjk.lower <= kCertificateTolerance) {
           ++statistics.gjk_answers;
-          const Vector3 d = gjk.p_WB - gjk.p_WA;
-          if (d.squaredNorm() > 0.0) {
-            last_witness = d.normalized();
-            has_witness = true;
-          }
+          KeepWitness(gjk);
           return gjk.upper;
         }
       }
@@ -418,10 +414,19 @@ struct CollisionWorld::Impl {
     return std::min(least, skipped);
   }
 
+  // The direction between GJK's witness points, for CheckedPair::axis (last_witness).
+  void KeepWitness(const ConvexDistance& gjk) const {
+    const Vector3 d = gjk.p_WB - gjk.p_WA;
+    if (d.squaredNorm() > 0.0) {
+      last_witness = d.normalized();
+      has_witness = true;
+    }
+  }
+
   // A lower bound of the bound tier's distance of two convex shapes (cover pieces, or a piece and
-  // a shape), within 1 um of it below `limit`; at least `limit` where they are that far apart.
-  // GJK's own lower bound, which holds wherever it stops: a cover's bound needs no more. Touching
-  // shapes (or ones GJK cannot measure) as ShapeDistance measures them, without their depth.
+  // a shape): GJK's own lower bound, which holds wherever it stops (a cover's bound needs no
+  // more), run to within 1 um of the distance or until it reaches `limit`. Touching shapes (or
+  // ones GJK cannot measure) as ShapeDistance measures them, without their depth.
   double PieceLowerBound(const ShapeEntry& a, const ShapeEntry& b, double limit) const {
     const ConvexCore core_a = CoreOf(a, /*bound=*/true), core_b = CoreOf(b, /*bound=*/true);
     if (core_a.Measurable() && core_b.Measurable()) {
@@ -430,11 +435,7 @@ struct CollisionWorld::Impl {
           GjkDistance(core_a, core_b, b.p_WC - a.p_WC, kPieceTolerance, 64, limit);
       if (gjk.separated && gjk.lower > kContactDistance) {
         ++statistics.gjk_answers;
-        const Vector3 d = gjk.p_WB - gjk.p_WA;
-        if (d.squaredNorm() > 0.0) {
-          last_witness = d.normalized();
-          has_witness = true;
-        }
+        KeepWitness(gjk);
         return gjk.lower;
       }
     }
