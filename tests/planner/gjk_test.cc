@@ -285,6 +285,16 @@ struct HullBesideMesh {
     X_WS.linear() = RandomRotation(random);
     X_WS.translation() = Vector3((*offset)(*random), (*offset)(*random), (*offset)(*random));
   }
+  // The hull as GJK measures it, placed at X_WS.
+  ConvexCore Core() const {
+    ConvexCore core;
+    core.kind = ConvexCore::Kind::kVertices;
+    core.vertices = &vertices;
+    core.adjacency = &adjacency;
+    core.R_WS = X_WS.linear();
+    core.p_WS = X_WS.translation();
+    return core;
+  }
   TriangleMesh hull;
   std::vector<fcl::Vector3d> vertices;
   HullAdjacency adjacency;
@@ -303,20 +313,13 @@ TEST(TriangleGjkSolver, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
   int apart = 0;
   for (int k = 0; k < 60; ++k) {
     const HullBesideMesh pose(&random, &offset);
-    const TriangleMesh& hull = pose.hull;
-    const std::shared_ptr<fcl::Convexd> convex = MakeConvexHull(hull);
-    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
-    const std::vector<fcl::Vector3d>& vertices = pose.vertices;
-    const HullAdjacency& adjacency = pose.adjacency;
     const fcl::Transform3d& X_WM = pose.X_WM;
     const fcl::Transform3d& X_WS = pose.X_WS;
+    const std::shared_ptr<fcl::Convexd> convex = MakeConvexHull(pose.hull);
+    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(pose.hull);
 
     TriangleGjkSolver solver;
-    solver.shape.kind = ConvexCore::Kind::kVertices;
-    solver.shape.vertices = &vertices;
-    solver.shape.adjacency = &adjacency;
-    solver.shape.R_WS = X_WS.linear();
-    solver.shape.p_WS = X_WS.translation();
+    solver.shape = pose.Core();
     fcl::DistanceRequestd request;
     fcl::DistanceResultd ours;
     TraverseMeshAgainstConvex<fcl::Convexd>(*bvh, X_WM, *convex, X_WS, solver, request, &ours);
@@ -342,21 +345,12 @@ TEST(MeshConvexDescent, MeasuresAMeshAgainstAHullAsFclsTrianglePairsDo) {
   int apart = 0, capped = 0;
   for (int k = 0; k < 80; ++k) {
     const HullBesideMesh pose(&random, &offset);
-    const TriangleMesh& hull = pose.hull;
-    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(hull);
-    const std::vector<fcl::Vector3d>& vertices = pose.vertices;
-    const HullAdjacency& adjacency = pose.adjacency;
     const fcl::Transform3d& X_WM = pose.X_WM;
     const fcl::Transform3d& X_WS = pose.X_WS;
-
-    ConvexCore shape;
-    shape.kind = ConvexCore::Kind::kVertices;
-    shape.vertices = &vertices;
-    shape.adjacency = &adjacency;
-    shape.R_WS = X_WS.linear();
-    shape.p_WS = X_WS.translation();
-    double radius = 0.0;
-    for (const Vector3& v : hull.vertices) radius = std::max(radius, v.norm());
+    const std::shared_ptr<fcl::CollisionGeometryd> hull_surface = MakeMesh(pose.hull);
+    const ConvexCore shape = pose.Core();
+    double radius = 0.0;  // (About S's origin.)
+    for (const Vector3& v : pose.hull.vertices) radius = std::max(radius, v.norm());
 
     fcl::CollisionObjectd mesh_object(bvh, X_WM), surface_object(hull_surface, X_WS);
     fcl::DistanceRequestd request;
